@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.18)
+project(a2b VERSION 0.1.0 DESCRIPTION "Audio to body dynamics for animators" LANGUAGES CXX)
+
+# One version for the CLI, the Python module, the add-on and model metadata.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(A2B_PYTHON "Build the _a2b Python module and stage the Blender add-on" ON)
+option(A2B_TESTS "Build the GoogleTest suites" ON)
+set(A2B_SANITIZE "" CACHE STRING "Sanitizers for a checking build, e.g. address,undefined")
+
+if(A2B_SANITIZE)
+  add_compile_options(-fsanitize=${A2B_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${A2B_SANITIZE})
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -fopenmp-simd)
+
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
+
+configure_file(native/common/version.h.in ${CMAKE_BINARY_DIR}/generated/common/version.h @ONLY)
+
+# The core: one library, one folder per pipeline stage (DESIGN.md).
+file(GLOB A2B_CORE_SOURCES CONFIGURE_DEPENDS
+  native/common/*.cpp native/audio/*.cpp native/features/*.cpp)
+add_library(a2b_core STATIC ${A2B_CORE_SOURCES})
+target_include_directories(a2b_core PUBLIC native ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(a2b_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE PkgConfig::SNDFILE PkgConfig::SAMPLERATE)
+
+file(GLOB A2B_CLI_SOURCES CONFIGURE_DEPENDS native/cli/*.cpp)
+add_executable(a2b ${A2B_CLI_SOURCES})
+target_link_libraries(a2b PRIVATE a2b_core)
+
+if(A2B_PYTHON)
+  # _a2b is built for Debian's /usr/bin/python3 (3.11), the Python that
+  # Debian's Blender runs; the bpy 4.5/5.0 wheels are cp311 and load it too.
+  if(NOT Python_EXECUTABLE)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.10 REQUIRED CONFIG)
+  pybind11_add_module(_a2b native/python/module.cpp)
+  target_link_libraries(_a2b PRIVATE a2b_core)
+
+  # Stage the add-on: its Python files plus the compiled module (DESIGN.md,
+  # "The Blender add-on"). Tests load this folder.
+  set(A2B_ADDON_STAGE ${CMAKE_BINARY_DIR}/addon/a2b_blender)
+  file(GLOB_RECURSE A2B_ADDON_FILES CONFIGURE_DEPENDS
+    ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.py ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.pyi)
+  add_custom_target(stage_addon ALL
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${A2B_ADDON_STAGE}
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_SOURCE_DIR}/addon/a2b_blender ${A2B_ADDON_STAGE}
+    COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:_a2b> ${A2B_ADDON_STAGE}/
+    DEPENDS _a2b ${A2B_ADDON_FILES}
+    COMMENT "Staging the add-on in ${A2B_ADDON_STAGE}")
+endif()
+
+if(A2B_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB A2B_TEST_SOURCES CONFIGURE_DEPENDS tests/native/*.cpp)
+  add_executable(a2b_tests ${A2B_TEST_SOURCES})
+  target_link_libraries(a2b_tests PRIVATE a2b_core GTest::gtest_main PkgConfig::SNDFILE)
+  target_compile_definitions(a2b_tests PRIVATE A2B_CLI="$<TARGET_FILE:a2b>")
+  add_dependencies(a2b_tests a2b)
+  include(GoogleTest)
+  gtest_discover_tests(a2b_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
+file(GLOB A2B_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+foreach(src ${A2B_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE a2b_core)
+endforeach()

@@ -1,0 +1,273 @@
+#include "audio/audio.h"
+
+#include <samplerate.h>
+#include <sndfile.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <regex>
+
+#include "common/error.h"
+
+namespace a2b {
+namespace {
+
+constexpr int kSrcQuality = SRC_SINC_BEST_QUALITY;
+constexpr int64_t kBlockFrames = 1 << 16;
+
+std::string format_name(int format) {
+  SF_FORMAT_INFO info{};
+  info.format = format;
+  if (sf_command(nullptr, SFC_GET_FORMAT_INFO, &info, sizeof info) != 0 || !info.name) return "unknown";
+  return info.name;
+}
+
+struct SndfileCloser {
+  void operator()(SNDFILE* f) const { sf_close(f); }
+};
+using SndfilePtr = std::unique_ptr<SNDFILE, SndfileCloser>;
+
+SndfilePtr open_checked(const std::string& path, SF_INFO& sfinfo, const AudioLimits& limits) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) throw InvalidInput(path + ": no such file");
+  if (S_ISDIR(st.st_mode)) throw InvalidInput(path + ": is a folder, expected an audio file");
+  if (st.st_size == 0) throw InvalidInput(path + ": file is empty (0 bytes)");
+  sfinfo = SF_INFO{};
+  SndfilePtr file(sf_open(path.c_str(), SFM_READ, &sfinfo));
+  if (!file) {
+    std::string reason = sf_strerror(nullptr);
+    throw InvalidInput(path + ": not an audio file a2b can read (libsndfile: " + reason + ")");
+  }
+  if (sfinfo.channels <= 0)
+    throw InvalidInput(path + ": header declares " + std::to_string(sfinfo.channels) + " channels");
+  if (sfinfo.channels > limits.max_channels)
+    throw InvalidInput(path + ": has " + std::to_string(sfinfo.channels) +
+                       " channels; a2b reads at most " + std::to_string(limits.max_channels));
+  if (sfinfo.samplerate < limits.min_sample_rate || sfinfo.samplerate > limits.max_sample_rate)
+    throw InvalidInput(path + ": sample rate " + std::to_string(sfinfo.samplerate) +
+                       " Hz is outside the supported range " +
+                       std::to_string(int(limits.min_sample_rate)) + "-" +
+                       std::to_string(int(limits.max_sample_rate)) + " Hz");
+  if (sfinfo.frames <= 0) throw InvalidInput(path + ": holds no audio samples");
+  const double seconds = double(sfinfo.frames) / sfinfo.samplerate;
+  if (seconds > limits.max_seconds) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, ": is %.0f s long; a2b reads at most %.0f s (%.1f hours)", seconds,
+                  limits.max_seconds, limits.max_seconds / 3600);
+    throw InvalidInput(path + msg);
+  }
+  return file;
+}
+
+// libsndfile accepts a WAV or AIFF whose data chunk is cut short and reads what
+// is there; its log says so ("data : 88200 (should be 49956)"). a2b refuses
+// such a file rather than bake a performance that silently stops early.
+void check_not_truncated(SNDFILE* file, const std::string& path) {
+  char log[8192] = {0};
+  sf_command(file, SFC_GET_LOG_INFO, log, sizeof log);
+  static const std::regex chunk(R"((?:^|\n)(data|SSND) *: *(\d+) *\(should be (\d+)\))");
+  std::cmatch m;
+  if (std::regex_search(log, m, chunk)) {
+    const long long declared = std::stoll(m[2]), present = std::stoll(m[3]);
+    if (present < declared)
+      throw InvalidInput(path + ": file is truncated (header declares " + std::to_string(declared) +
+                         " bytes of audio, " + std::to_string(present) + " are present)");
+  }
+}
+
+// Streams mono blocks through libsamplerate into `out`.
+class MonoResampler {
+ public:
+  MonoResampler(double from, double to, std::vector<float>& out) : ratio_(to / from), out_(out) {
+    if (from == to) return;
+    int err = 0;
+    state_ = src_new(kSrcQuality, 1, &err);
+    if (!state_) throw Error(std::string("libsamplerate: ") + src_strerror(err));
+  }
+  ~MonoResampler() {
+    if (state_) src_delete(state_);
+  }
+  void push(const float* in, int64_t count, bool last) {
+    if (!state_) {
+      out_.insert(out_.end(), in, in + count);
+      return;
+    }
+    SRC_DATA data{};
+    data.src_ratio = ratio_;
+    data.end_of_input = last ? 1 : 0;
+    buffer_.resize(static_cast<size_t>(count * ratio_) + 4096);
+    data.data_in = in;
+    data.input_frames = count;
+    for (;;) {
+      data.data_out = buffer_.data();
+      data.output_frames = static_cast<long>(buffer_.size());
+      if (int err = src_process(state_, &data))
+        throw Error(std::string("libsamplerate: ") + src_strerror(err));
+      out_.insert(out_.end(), buffer_.data(), buffer_.data() + data.output_frames_gen);
+      data.data_in += data.input_frames_used;
+      data.input_frames -= data.input_frames_used;
+      if (data.input_frames == 0 && (!last || data.output_frames_gen == 0)) break;
+    }
+  }
+
+ private:
+  double ratio_;
+  std::vector<float>& out_;
+  SRC_STATE* state_ = nullptr;
+  std::vector<float> buffer_;
+};
+
+// Index of the first NaN or Inf in x[0..n), or -1. v·0 is NaN exactly for
+// non-finite v, so one vectorised sum checks a whole block.
+__attribute__((target_clones("arch=x86-64-v3", "default"))) int64_t first_non_finite(const float* x, int64_t n) {
+  float probe = 0;
+#pragma omp simd reduction(+ : probe)
+  for (int64_t i = 0; i < n; ++i) probe += x[i] * 0.0f;
+  if (probe == 0) return -1;
+  for (int64_t i = 0; i < n; ++i)
+    if (!std::isfinite(x[i])) return i;
+  return -1;
+}
+
+// mono[i] = mean of the channels of frame i; accumulates each channel's and
+// the mix's energy (for the phase-opposition warning).
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void downmix(const float* __restrict in, int64_t frames,
+                                                               int channels, float* __restrict mono,
+                                                               double* channel_energy, double* mix_energy) {
+  float mix = 0;
+  if (channels == 1) {
+#pragma omp simd reduction(+ : mix)
+    for (int64_t i = 0; i < frames; ++i) {
+      mono[i] = in[i];
+      mix += in[i] * in[i];
+    }
+    channel_energy[0] += mix;
+  } else if (channels == 2) {
+    float left = 0, right = 0;
+#pragma omp simd reduction(+ : mix, left, right)
+    for (int64_t i = 0; i < frames; ++i) {
+      const float l = in[2 * i], r = in[2 * i + 1];
+      mono[i] = 0.5f * (l + r);
+      left += l * l;
+      right += r * r;
+      mix += mono[i] * mono[i];
+    }
+    channel_energy[0] += left;
+    channel_energy[1] += right;
+  } else {
+    const float inv = 1.0f / channels;
+    for (int64_t i = 0; i < frames; ++i) {
+      float sum = 0;
+      for (int c = 0; c < channels; ++c) {
+        const float v = in[i * channels + c];
+        sum += v;
+        channel_energy[c] += double(v) * v;
+      }
+      mono[i] = sum * inv;
+      mix += mono[i] * mono[i];
+    }
+  }
+  *mix_energy += mix;
+}
+
+}  // namespace
+
+const char* resampler_name() { return "libsamplerate SRC_SINC_MEDIUM_QUALITY"; }
+
+AudioInfo probe_audio(const std::string& path, const AudioLimits& limits) {
+  SF_INFO sfinfo;
+  SndfilePtr file = open_checked(path, sfinfo, limits);
+  AudioInfo info;
+  info.path = path;
+  info.format = format_name(sfinfo.format & SF_FORMAT_TYPEMASK);
+  info.subtype = format_name(sfinfo.format & SF_FORMAT_SUBMASK);
+  info.sample_rate = sfinfo.samplerate;
+  info.channels = sfinfo.channels;
+  info.frames = sfinfo.frames;
+  return info;
+}
+
+Audio load_audio(const std::string& path, const AudioOptions& options) {
+  SF_INFO sfinfo;
+  SndfilePtr file = open_checked(path, sfinfo, options.limits);
+  check_not_truncated(file.get(), path);
+
+  Audio audio;
+  audio.info = probe_audio(path, options.limits);
+  audio.sample_rate = options.sample_rate;
+  const int channels = sfinfo.channels;
+  const double ratio = options.sample_rate / sfinfo.samplerate;
+  audio.samples.reserve(static_cast<size_t>(sfinfo.frames * ratio) + 1024);
+
+  MonoResampler resampler(sfinfo.samplerate, options.sample_rate, audio.samples);
+  std::vector<float> block(kBlockFrames * channels), mono(kBlockFrames);
+  std::vector<double> channel_energy(channels, 0.0);
+  double mix_energy = 0.0;
+  int64_t frames_read = 0;
+  for (;;) {
+    const int64_t got = sf_readf_float(file.get(), block.data(), kBlockFrames);
+    if (got < 0) throw InvalidInput(path + ": read error (" + sf_strerror(file.get()) + ")");
+    const int64_t bad = first_non_finite(block.data(), got * channels);
+    if (bad >= 0) {
+      char at[64];
+      std::snprintf(at, sizeof at, "%.3f s", double(frames_read + bad / channels) / sfinfo.samplerate);
+      throw InvalidInput(path + ": contains a non-finite sample (NaN or Inf) at " + at);
+    }
+    downmix(block.data(), got, channels, mono.data(), channel_energy.data(), &mix_energy);
+    frames_read += got;
+    const bool last = got < kBlockFrames;
+    resampler.push(mono.data(), got, last);
+    if (last) break;
+  }
+  if (frames_read < sfinfo.frames)
+    throw InvalidInput(path + ": file is truncated (header declares " + std::to_string(sfinfo.frames) +
+                       " frames, " + std::to_string(frames_read) + " could be read)");
+  if (frames_read == 0) throw InvalidInput(path + ": holds no audio samples");
+
+  // A stereo file whose channels cancel in the mix reads as near silence: say
+  // so, rather than pass silence off as music.
+  double loudest_channel = 0;
+  for (double e : channel_energy) loudest_channel = std::max(loudest_channel, e);
+  if (channels > 1 && loudest_channel > 0 && mix_energy < 1e-3 * loudest_channel)
+    audio.warnings.push_back(path +
+                             ": the channels cancel when mixed to mono (phase opposition?); "
+                             "the features see near silence");
+
+  audio.gain = normalize_loudness(audio.samples, options.target_rms, options.silence_rms, &audio.source_rms);
+  if (audio.source_rms < options.silence_rms)
+    audio.warnings.push_back(path + ": is silent (RMS below -100 dBFS); features are computed unscaled");
+  return audio;
+}
+
+std::vector<float> resample(const float* samples, int64_t count, double from_rate, double to_rate) {
+  if (!(from_rate > 0) || !(to_rate > 0) || to_rate / from_rate > 256 || from_rate / to_rate > 256)
+    throw InvalidInput("cannot resample from " + std::to_string(from_rate) + " Hz to " +
+                       std::to_string(to_rate) + " Hz");
+  std::vector<float> out;
+  out.reserve(static_cast<size_t>(count * to_rate / from_rate) + 1024);
+  MonoResampler resampler(from_rate, to_rate, out);
+  resampler.push(samples, count, true);
+  return out;
+}
+
+double normalize_loudness(std::vector<float>& samples, double target_rms, double silence_rms,
+                          double* rms_out) {
+  double energy = 0;
+  const float* x = samples.data();
+  const size_t n = samples.size();
+#pragma omp simd reduction(+ : energy)
+  for (size_t i = 0; i < n; ++i) energy += double(x[i]) * x[i];
+  const double rms = samples.empty() ? 0.0 : std::sqrt(energy / samples.size());
+  if (rms_out) *rms_out = rms;
+  if (rms < silence_rms) return 1.0;
+  const double gain = target_rms / rms;
+  const float g = static_cast<float>(gain);
+  float* y = samples.data();
+#pragma omp simd
+  for (size_t i = 0; i < n; ++i) y[i] *= g;
+  return gain;
+}
+
+}  // namespace a2b

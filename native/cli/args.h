@@ -1,0 +1,81 @@
+// A small, strict command-line parser: every option must be known, every
+// value well-formed; the error names the option and what was wrong.
+#pragma once
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+
+namespace a2b::cli {
+
+class Args {
+ public:
+  // `flags`: options without a value; `valued`: options taking one value.
+  Args(const std::vector<std::string>& argv, const std::set<std::string>& flags,
+       const std::set<std::string>& valued) {
+    for (size_t i = 0; i < argv.size(); ++i) {
+      const std::string& a = argv[i];
+      if (a.size() > 1 && a[0] == '-' && !is_number(a)) {
+        std::string name = a, value;
+        const size_t eq = a.find('=');
+        if (eq != std::string::npos) {
+          name = a.substr(0, eq);
+          value = a.substr(eq + 1);
+        }
+        if (flags.count(name) && eq == std::string::npos) {
+          options_[name] = "1";
+        } else if (valued.count(name)) {
+          if (eq == std::string::npos) {
+            if (i + 1 >= argv.size()) throw InvalidInput("option " + name + " needs a value");
+            value = argv[++i];
+          }
+          options_[name] = value;
+        } else {
+          throw InvalidInput("unknown option " + name);
+        }
+      } else {
+        positional_.push_back(a);
+      }
+    }
+  }
+
+  bool has(const std::string& name) const { return options_.count(name) > 0; }
+  std::string get(const std::string& name, const std::string& fallback = "") const {
+    auto it = options_.find(name);
+    return it == options_.end() ? fallback : it->second;
+  }
+  double number(const std::string& name, double fallback, double lo, double hi) const {
+    if (!has(name)) return fallback;
+    const std::string v = get(name);
+    double x = 0;
+    size_t used = 0;
+    try {
+      x = std::stod(v, &used);
+    } catch (...) {
+      used = 0;
+    }
+    if (used != v.size() || v.empty()) throw InvalidInput("option " + name + ": '" + v + "' is not a number");
+    if (!(x >= lo && x <= hi))
+      throw InvalidInput("option " + name + ": " + v + " is outside [" + trim(lo) + ", " + trim(hi) + "]");
+    return x;
+  }
+  const std::vector<std::string>& positional() const { return positional_; }
+
+ private:
+  static bool is_number(const std::string& s) {
+    return s.size() > 1 && (std::isdigit(static_cast<unsigned char>(s[1])) || s[1] == '.');
+  }
+  static std::string trim(double v) {
+    std::string s = std::to_string(v);
+    s.erase(s.find_last_not_of('0') + 1);
+    if (!s.empty() && s.back() == '.') s.pop_back();
+    return s;
+  }
+  std::map<std::string, std::string> options_;
+  std::vector<std::string> positional_;
+};
+
+}  // namespace a2b::cli

@@ -1,0 +1,58 @@
+#include "common/atomic_file.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+#include "common/error.h"
+
+namespace a2b {
+namespace fs = std::filesystem;
+
+namespace {
+std::atomic<unsigned> temp_counter{0};
+}
+
+AtomicFile::AtomicFile(std::string final_path) : final_path_(std::move(final_path)) {
+  if (final_path_.empty()) throw InvalidInput("output path is empty");
+  fs::path dest(final_path_);
+  fs::path dir = dest.parent_path().empty() ? fs::path(".") : dest.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw InvalidInput(final_path_ + ": folder '" + dir.string() + "' does not exist");
+  if (fs::is_directory(dest, ec))
+    throw InvalidInput(final_path_ + ": is a folder, expected a file name");
+  temp_path_ = (dir / ("." + dest.filename().string() + ".tmp-" + std::to_string(getpid()) + "-" +
+                       std::to_string(temp_counter++)))
+                   .string();
+  file_ = std::fopen(temp_path_.c_str(), "wb");
+  if (!file_)
+    throw InvalidInput(final_path_ + ": cannot write in '" + dir.string() + "' (" +
+                       std::strerror(errno) + ")");
+}
+
+AtomicFile::~AtomicFile() {
+  if (file_) std::fclose(file_);
+  if (!committed_) std::remove(temp_path_.c_str());
+}
+
+void AtomicFile::write(const void* data, size_t bytes) {
+  if (bytes && std::fwrite(data, 1, bytes, file_) != bytes)
+    throw Error(final_path_ + ": write failed (" + std::strerror(errno) + ")");
+}
+
+void AtomicFile::commit() {
+  if (std::fflush(file_) != 0 || fsync(fileno(file_)) != 0)
+    throw Error(final_path_ + ": write failed (" + std::strerror(errno) + ")");
+  std::fclose(file_);
+  file_ = nullptr;
+  if (std::rename(temp_path_.c_str(), final_path_.c_str()) != 0)
+    throw Error(final_path_ + ": cannot rename the finished output into place (" +
+                std::strerror(errno) + ")");
+  committed_ = true;
+}
+
+}  // namespace a2b

@@ -1,0 +1,35 @@
+// Outputs are written to a temporary name beside the destination and renamed
+// over it only when complete, so a failure or a kill never leaves a partial
+// file under the final name and never damages the previous one (DESIGN.md,
+// "Errors").
+#pragma once
+
+#include <cstdio>
+#include <string>
+
+namespace a2b {
+
+class AtomicFile {
+ public:
+  // Opens "<dir>/.<name>.tmp-<pid>-<n>" for writing. Throws InvalidInput when
+  // the destination's folder does not exist or cannot be written.
+  explicit AtomicFile(std::string final_path);
+  ~AtomicFile();  // removes the temporary file unless commit() succeeded
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  void write(const void* data, size_t bytes);
+  void write(const std::string& text) { write(text.data(), text.size()); }
+  // Flushes, fsyncs and renames the temporary file to the final path.
+  void commit();
+
+  const std::string& path() const { return final_path_; }
+
+ private:
+  std::string final_path_;
+  std::string temp_path_;
+  std::FILE* file_ = nullptr;
+  bool committed_ = false;
+};
+
+}  // namespace a2b

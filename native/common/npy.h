@@ -1,0 +1,22 @@
+// NumPy .npy files (format 1.0, little-endian float32, C order): the array
+// format a2b writes for features and keypoints, readable by numpy.load.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace a2b {
+
+// Writes `data` (row-major, product(shape) floats) atomically to `path`.
+void write_npy(const std::string& path, const float* data, const std::vector<size_t>& shape);
+
+struct NpyArray {
+  std::vector<size_t> shape;
+  std::vector<float> data;
+};
+
+// Reads a float32 (or float64, converted) C-order .npy file; throws InvalidInput
+// naming the file when it is not one.
+NpyArray read_npy(const std::string& path);
+
+}  // namespace a2b

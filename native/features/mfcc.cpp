@@ -1,0 +1,263 @@
+#include "features/mfcc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+#include "common/error.h"
+
+namespace a2b {
+namespace {
+
+constexpr float kEpsilon = std::numeric_limits<float>::epsilon();  // Kaldi's floor on mel energies
+
+double mel(double hz) { return 1127.0 * std::log(1.0 + hz / 700.0); }
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw InvalidInput("MFCC option " + what);
+}
+
+// Σ a[i] b[i], vectorised (the pragma allows reassociating the sum).
+__attribute__((target_clones("arch=x86-64-v3", "default"))) float dot(const float* __restrict a,
+                                                                const float* __restrict b, int n) {
+  float sum = 0;
+#pragma omp simd reduction(+ : sum)
+  for (int i = 0; i < n; ++i) sum += a[i] * b[i];
+  return sum;
+}
+
+// Kaldi's per-frame processing of `raw` (n samples, clobbered): remove the DC
+// offset, take the raw log energy, then pre-emphasise and window into `frame`:
+//   d[i] = x[i] − mean,  E = Σ d[i]²,  y[i] = (d[i] − p·d[i−1]) · w[i],  d[−1] = d[0].
+// Returns log(max(E, ε)).
+__attribute__((target_clones("arch=x86-64-v3", "default"))) float prepare_frame(
+    float* __restrict raw, const float* __restrict window, int n, bool remove_dc, float p,
+    float* __restrict frame) {
+  float mean = 0;
+  if (remove_dc) {
+#pragma omp simd reduction(+ : mean)
+    for (int i = 0; i < n; ++i) mean += raw[i];
+    mean /= n;
+  }
+  float energy = 0;
+#pragma omp simd reduction(+ : energy)
+  for (int i = 0; i < n; ++i) {
+    raw[i] -= mean;
+    energy += raw[i] * raw[i];
+  }
+  frame[0] = (raw[0] - p * raw[0]) * window[0];
+#pragma omp simd
+  for (int i = 1; i < n; ++i) frame[i] = (raw[i] - p * raw[i - 1]) * window[i];
+  return std::log(std::max(energy, kEpsilon));
+}
+
+}  // namespace
+
+void MfccOptions::check() const {
+  require(sample_rate >= 8000 && sample_rate <= 192000, "sample_rate must be in [8000, 192000] Hz");
+  require(frame_rate > 0 && frame_rate <= 1000, "frame_rate must be in (0, 1000] Hz");
+  const double window = std::floor(sample_rate * window_seconds);
+  require(window >= 16, "window_seconds gives fewer than 16 samples");
+  require(fft_size >= window && (fft_size & (fft_size - 1)) == 0,
+          "fft_size must be a power of two no smaller than the window (" +
+              std::to_string(int(window)) + " samples)");
+  require(num_mel_bins >= 4 && num_mel_bins <= 256, "num_mel_bins must be in [4, 256]");
+  require(low_freq >= 0 && low_freq < high_freq && high_freq <= sample_rate / 2,
+          "low_freq/high_freq must satisfy 0 <= low < high <= Nyquist");
+  require(num_ceps >= 2 && num_ceps <= num_mel_bins, "num_ceps must be in [2, num_mel_bins]");
+  require(preemphasis >= 0 && preemphasis <= 1, "preemphasis must be in [0, 1]");
+  require(cepstral_lifter >= 0, "cepstral_lifter must be >= 0");
+  require(energy_floor >= 0, "energy_floor must be >= 0");
+  require(input_scale > 0, "input_scale must be > 0");
+  require(dither >= 0 && dither <= 1000, "dither must be in [0, 1000]");
+  require(delta_window >= 1 && delta_window <= 10, "delta_window must be in [1, 10]");
+}
+
+std::string MfccOptions::to_json() const {
+  std::ostringstream s;
+  s.precision(17);
+  s << "{\"algorithm\": \"kaldi-mfcc\", \"sample_rate\": " << sample_rate
+    << ", \"frame_rate\": " << frame_rate << ", \"window_seconds\": " << window_seconds
+    << ", \"window_type\": \"hamming\", \"fft_size\": " << fft_size
+    << ", \"num_mel_bins\": " << num_mel_bins << ", \"low_freq\": " << low_freq
+    << ", \"high_freq\": " << high_freq << ", \"num_ceps\": " << num_ceps
+    << ", \"use_energy\": true, \"raw_energy\": true, \"cepstral_lifter\": " << cepstral_lifter
+    << ", \"preemphasis\": " << preemphasis
+    << ", \"remove_dc_offset\": " << (remove_dc_offset ? "true" : "false")
+    << ", \"input_scale\": " << input_scale << ", \"energy_floor\": " << energy_floor
+    << ", \"dither\": " << dither << ", \"dither_kind\": \"splitmix64 table, triangular\""
+    << ", \"delta_window\": " << delta_window
+    << ", \"edges\": \"mirrored\", \"frame_centre\": \"t / frame_rate\""
+    << ", \"order\": \"logE, c1..c13, dlogE, dc1..dc13\"}";
+  return s.str();
+}
+
+Mfcc::Mfcc(const MfccOptions& options) : options_(options) {
+  options_.check();
+  const MfccOptions& o = options_;
+  window_length_ = static_cast<int>(std::floor(o.sample_rate * o.window_seconds));
+  const int n = window_length_;
+
+  window_.resize(n);
+  for (int i = 0; i < n; ++i)
+    window_[i] = static_cast<float>(0.54 - 0.46 * std::cos(2 * M_PI * i / (n - 1)));
+
+  // Kaldi's triangular filters, on FFT bins 0 .. fft_size/2 - 1 (the Nyquist
+  // bin gets no weight), edges equally spaced in mel.
+  const int fft_bins = o.fft_size / 2;
+  const double bin_hz = o.sample_rate / o.fft_size;
+  const double mel_low = mel(o.low_freq), mel_high = mel(o.high_freq);
+  const double delta = (mel_high - mel_low) / (o.num_mel_bins + 1);
+  mel_first_bin_.resize(o.num_mel_bins);
+  mel_weights_.resize(o.num_mel_bins);
+  for (int b = 0; b < o.num_mel_bins; ++b) {
+    const double left = mel_low + b * delta, centre = left + delta, right = centre + delta;
+    int first = -1;
+    std::vector<float>& w = mel_weights_[b];
+    for (int k = 0; k < fft_bins; ++k) {
+      const double m = mel(bin_hz * k);
+      const double weight = std::max(0.0, std::min((m - left) / (centre - left), (right - m) / (right - centre)));
+      if (weight > 0) {
+        if (first < 0) first = k;
+        w.resize(k - first + 1, 0.f);
+        w[k - first] = static_cast<float>(weight);
+      }
+    }
+    mel_first_bin_[b] = std::max(first, 0);
+  }
+
+  if (o.dither > 0) {
+    dither_ = dither_table(o.fft_size);
+    for (float& v : dither_) v *= static_cast<float>(o.dither);
+  }
+
+  // Orthonormal DCT-II rows, each scaled by its lifter coefficient.
+  const int nb = o.num_mel_bins;
+  dct_.resize(static_cast<size_t>(o.num_ceps) * nb);
+  for (int i = 0; i < o.num_ceps; ++i) {
+    const double scale = i == 0 ? std::sqrt(1.0 / nb) : std::sqrt(2.0 / nb);
+    const double lifter = o.cepstral_lifter > 0 ? 1.0 + 0.5 * o.cepstral_lifter * std::sin(M_PI * i / o.cepstral_lifter) : 1.0;
+    for (int j = 0; j < nb; ++j)
+      dct_[i * nb + j] = static_cast<float>(lifter * scale * std::cos(M_PI / nb * (j + 0.5) * i));
+  }
+}
+
+std::vector<float> dither_table(int fft_size) {
+  std::vector<float> table(kDitherPeriod + fft_size);
+  for (size_t k = 0; k < table.size(); ++k) {
+    uint64_t z = k + 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    const double u1 = double(z >> 40) / 16777216.0, u2 = double((z >> 16) & 0xFFFFFF) / 16777216.0;
+    table[k] = static_cast<float>(u1 + u2 - 1.0);
+  }
+  return table;
+}
+
+int64_t Mfcc::num_frames(int64_t num_samples) const {
+  // Smallest T with T · hop >= num_samples; exact for the rational hops in use.
+  const double frames = std::ceil(num_samples * options_.frame_rate / options_.sample_rate - 1e-9);
+  return std::max<int64_t>(static_cast<int64_t>(frames), 0);
+}
+
+int64_t Mfcc::window_start(int64_t t) const {
+  const double centre = static_cast<double>(t) * hop();
+  return static_cast<int64_t>(std::floor(centre - 0.5 * (window_length_ - 1) + 0.5));
+}
+
+void Mfcc::compute_static(const float* samples, int64_t num_samples, int64_t begin, int64_t end,
+                          float* ceps) const {
+  const MfccOptions& o = options_;
+  const int n = window_length_;
+  const int nb = o.num_mel_bins;
+  PowerSpectrum spectrum(o.fft_size);
+  std::vector<float> raw(n), frame(o.fft_size, 0.f), power(spectrum.num_bins()), log_mel(nb);
+  const float scale = static_cast<float>(o.input_scale);
+  const float log_energy_floor = o.energy_floor > 0 ? std::log(static_cast<float>(o.energy_floor))
+                                                    : -std::numeric_limits<float>::infinity();
+  for (int64_t t = begin; t < end; ++t) {
+    const int64_t start = window_start(t);
+    if (start >= 0 && start + n <= num_samples) {
+      for (int i = 0; i < n; ++i) raw[i] = samples[start + i] * scale;
+    } else {  // mirror at the ends: x[-1-i] = x[i], x[N+i] = x[N-1-i]
+      for (int i = 0; i < n; ++i) {
+        int64_t s = start + i;
+        if (s < 0) s = -s - 1;
+        if (s >= num_samples) s = 2 * num_samples - 1 - s;
+        raw[i] = samples[s] * scale;
+      }
+    }
+    if (!dither_.empty()) {
+      const float* noise = dither_.data() + (t * kDitherStride) % kDitherPeriod;
+#pragma omp simd
+      for (int i = 0; i < n; ++i) raw[i] += noise[i];
+    }
+    const float log_energy = std::max(prepare_frame(raw.data(), window_.data(), n,
+                                                    o.remove_dc_offset, static_cast<float>(o.preemphasis),
+                                                    frame.data()),
+                                      log_energy_floor);
+    std::fill(frame.begin() + n, frame.end(), 0.f);
+    spectrum.compute(frame.data(), power.data());
+    for (int b = 0; b < nb; ++b) {
+      const std::vector<float>& w = mel_weights_[b];
+      log_mel[b] = std::log(std::max(dot(w.data(), power.data() + mel_first_bin_[b], static_cast<int>(w.size())), kEpsilon));
+    }
+    float* out = ceps + (t - begin) * o.num_ceps;
+    out[0] = log_energy;
+    for (int i = 1; i < o.num_ceps; ++i) {
+      const float* row = dct_.data() + i * nb;
+      out[i] = dot(row, log_mel.data(), nb);
+    }
+  }
+}
+
+void append_deltas(const float* ceps, int64_t frames, int num_ceps, int window, float* features) {
+  float denominator = 0;
+  for (int k = 1; k <= window; ++k) denominator += 2.0f * k * k;
+  const int dim = 2 * num_ceps;
+  for (int64_t t = 0; t < frames; ++t) {
+    float* row = features + t * dim;
+    for (int i = 0; i < num_ceps; ++i) {
+      float sum = 0;
+      for (int k = 1; k <= window; ++k) {
+        const int64_t ahead = std::min(t + k, frames - 1), behind = std::max<int64_t>(t - k, 0);
+        sum += k * (ceps[ahead * num_ceps + i] - ceps[behind * num_ceps + i]);
+      }
+      row[i] = ceps[t * num_ceps + i];
+      row[num_ceps + i] = sum / denominator;
+    }
+  }
+}
+
+std::vector<float> Mfcc::compute(const float* samples, int64_t num_samples, int threads) const {
+  if (num_samples < window_length_) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg,
+                  "audio is %.1f ms long, shorter than one analysis window (%d samples, %.1f ms)",
+                  1000.0 * num_samples / options_.sample_rate, window_length_,
+                  1000.0 * window_length_ / options_.sample_rate);
+    throw InvalidInput(msg);
+  }
+  const int64_t frames = num_frames(num_samples);
+  const int nc = options_.num_ceps;
+  std::vector<float> ceps(static_cast<size_t>(frames) * nc);
+  threads = static_cast<int>(std::clamp<int64_t>(threads, 1, std::max<int64_t>(1, frames / 256)));
+  if (threads == 1) {
+    compute_static(samples, num_samples, 0, frames, ceps.data());
+  } else {
+    std::vector<std::thread> pool;
+    for (int w = 0; w < threads; ++w) {
+      const int64_t begin = frames * w / threads, end = frames * (w + 1) / threads;
+      pool.emplace_back([=, &ceps] { compute_static(samples, num_samples, begin, end, ceps.data() + begin * nc); });
+    }
+    for (auto& th : pool) th.join();
+  }
+  std::vector<float> features(static_cast<size_t>(frames) * dim());
+  append_deltas(ceps.data(), frames, nc, options_.delta_window, features.data());
+  return features;
+}
+
+}  // namespace a2b

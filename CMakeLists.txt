@@ -30,7 +30,8 @@ configure_file(native/common/version.h.in ${CMAKE_BINARY_DIR}/generated/common/v
 
 # The core: one library, one folder per pipeline stage (DESIGN.md).
 file(GLOB A2B_CORE_SOURCES CONFIGURE_DEPENDS
-  native/common/*.cpp native/audio/*.cpp native/features/*.cpp)
+  native/common/*.cpp native/audio/*.cpp native/features/*.cpp native/model/*.cpp native/train/*.cpp
+  native/motion/*.cpp native/ik/*.cpp native/export/*.cpp native/synth/*.cpp)
 add_library(a2b_core STATIC ${A2B_CORE_SOURCES})
 target_include_directories(a2b_core PUBLIC native ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(a2b_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
@@ -49,7 +50,8 @@ if(A2B_PYTHON)
   set(PYBIND11_FINDPYTHON ON)
   find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 2.10 REQUIRED CONFIG)
-  pybind11_add_module(_a2b native/python/module.cpp)
+  file(GLOB A2B_PYTHON_SOURCES CONFIGURE_DEPENDS native/python/*.cpp)
+  pybind11_add_module(_a2b ${A2B_PYTHON_SOURCES})
   target_link_libraries(_a2b PRIVATE a2b_core)
 
   # Stage the add-on: its Python files plus the compiled module (DESIGN.md,

@@ -1,107 +1,56 @@
 // The a2b command-line program: parses options, calls the core, reports
-// errors in one sentence with a non-zero exit. No computation lives here.
-#include <chrono>
+// errors in one sentence with a non-zero exit. No computation lives here;
+// each command is a file of its own in this folder (see command.h).
+#include <algorithm>
 #include <cstdio>
-#include <iostream>
 #include <string>
 #include <vector>
 
-#include "audio/audio.h"
-#include "cli/args.h"
-#include "common/atomic_file.h"
+#include "cli/command.h"
 #include "common/error.h"
-#include "common/npy.h"
 #include "common/version.h"
-#include "features/mfcc.h"
 
 namespace a2b::cli {
+
+namespace {
+std::vector<const Command*>& registry() {
+  static std::vector<const Command*> table;
+  return table;
+}
+}  // namespace
+
+Command::Command(const char* name_, const char* synopsis_, const char* summary_, CommandFunction run_)
+    : name(name_), synopsis(synopsis_), summary(summary_), run(run_) {
+  registry().push_back(this);
+}
+
+const std::vector<const Command*>& commands() { return registry(); }
+
 namespace {
 
-const char* kUsage =
-    "usage: a2b <command> [options]\n"
-    "\n"
-    "commands:\n"
-    "  features IN -o OUT.npy [--threads N]   MFCC-28 at 96 Hz as float32 [T, 28];\n"
-    "                                         the parameters go to OUT.npy.json\n"
-    "  info IN                                format, sample rate, channels, duration\n"
-    "  --version                              print the version\n"
-    "\n"
-    "Audio: WAV, FLAC, Ogg Vorbis/Opus, MP3, AIFF; any rate 4-768 kHz, up to 32 channels, 4 hours.\n";
-
-void print_warnings(const Audio& audio) {
-  for (const std::string& w : audio.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
-}
-
-std::string one_input(const Args& args, const std::string& command) {
-  if (args.positional().size() != 1)
-    throw InvalidInput("a2b " + command + " takes one input file, got " +
-                       std::to_string(args.positional().size()));
-  return args.positional()[0];
-}
-
-int cmd_info(const std::vector<std::string>& argv) {
-  Args args(argv, {}, {});
-  const std::string path = one_input(args, "info");
-  const AudioInfo info = probe_audio(path);
-  std::printf("file      %s\n", path.c_str());
-  std::printf("format    %s, %s\n", info.format.c_str(), info.subtype.c_str());
-  std::printf("rate      %d Hz\n", info.sample_rate);
-  std::printf("channels  %d\n", info.channels);
-  std::printf("duration  %.3f s (%lld frames)\n", info.seconds(), static_cast<long long>(info.frames));
-  return 0;
-}
-
-int cmd_features(const std::vector<std::string>& argv) {
-  Args args(argv, {}, {"-o", "--output", "--threads"});
-  const std::string in = one_input(args, "features");
-  const std::string out = args.get("-o", args.get("--output"));
-  if (out.empty()) throw InvalidInput("a2b features needs an output file: -o OUT.npy");
-  const int threads = static_cast<int>(args.number("--threads", 1, 1, 256));
-
-  AudioOptions audio_options;
-  const Audio audio = load_audio(in, audio_options);
-  print_warnings(audio);
-  const Mfcc mfcc;
-  std::vector<float> features;
-  try {
-    features = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), threads);
-  } catch (const InvalidInput& e) {
-    throw InvalidInput(in + ": " + e.what());
-  }
-  const size_t frames = features.size() / mfcc.dim();
-
-  char loudness[256];
-  std::snprintf(loudness, sizeof loudness,
-                "{\"target_rms\": %.17g, \"source_rms\": %.17g, \"gain\": %.17g, \"resampler\": \"%s\"}",
-                audio_options.target_rms, audio.source_rms, audio.gain, resampler_name());
-  const std::string sidecar = std::string("{\n  \"a2b_version\": \"") + A2B_VERSION +
-                              "\",\n  \"source\": \"" + in + "\",\n  \"frames\": " +
-                              std::to_string(frames) + ",\n  \"mfcc\": " + mfcc.options().to_json() +
-                              ",\n  \"loudness\": " + loudness + "\n}\n";
-  // Both outputs are complete before either is renamed into place.
-  AtomicFile meta(out + ".json");
-  meta.write(sidecar);
-  write_npy(out, features.data(), {frames, static_cast<size_t>(mfcc.dim())});
-  meta.commit();
-  std::fprintf(stderr, "a2b: %s: %zu frames × %d features -> %s\n", in.c_str(), frames, mfcc.dim(), out.c_str());
-  return 0;
+void print_usage(std::FILE* out) {
+  std::vector<const Command*> sorted = commands();
+  std::sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return std::string(a->name) < b->name; });
+  std::fprintf(out, "usage: a2b <command> [options]\n\ncommands:\n");
+  for (const Command* c : sorted) std::fprintf(out, "  %s %s\n      %s\n", c->name, c->synopsis, c->summary);
+  std::fprintf(out, "  --version\n      print the version\n");
 }
 
 int run(int argc, char** argv) {
   std::vector<std::string> rest(argv + 1, argv + argc);
   if (rest.empty() || rest[0] == "-h" || rest[0] == "--help" || rest[0] == "help") {
-    std::fputs(kUsage, rest.empty() ? stderr : stdout);
+    print_usage(rest.empty() ? stderr : stdout);
     return rest.empty() ? 2 : 0;
   }
-  const std::string command = rest[0];
+  const std::string name = rest[0];
   rest.erase(rest.begin());
-  if (command == "--version" || command == "version") {
+  if (name == "--version" || name == "version") {
     std::printf("a2b %s\n", A2B_VERSION);
     return 0;
   }
-  if (command == "info") return cmd_info(rest);
-  if (command == "features") return cmd_features(rest);
-  throw InvalidInput("unknown command '" + command + "' (a2b --help lists them)");
+  for (const Command* c : commands())
+    if (name == c->name) return c->run(rest);
+  throw InvalidInput("unknown command '" + name + "' (a2b --help lists them)");
 }
 
 }  // namespace

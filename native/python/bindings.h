@@ -23,5 +23,6 @@ inline py::array_t<float> to_numpy(std::vector<float>&& values, std::vector<py::
 }
 
 void bind_audio(py::module_& m);
+void bind_model(py::module_& m);
 
 }  // namespace a2b::python

@@ -27,4 +27,5 @@ PYBIND11_MODULE(_a2b, m) {
   });
 
   a2b::python::bind_audio(m);
+  a2b::python::bind_model(m);
 }

@@ -1,0 +1,117 @@
+// a2b predict and a2b model info: the model stage from the shell.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "audio/audio.h"
+#include "cli/args.h"
+#include "cli/command.h"
+#include "common/atomic_file.h"
+#include "common/error.h"
+#include "common/npy.h"
+#include "features/mfcc.h"
+#include "model/model.h"
+
+namespace a2b::cli {
+namespace {
+
+// One OpenPose JSON per 24 fps frame: frame k is 96 Hz step 4k. a2b's
+// keypoints 0–7 are BODY_25 0–7, 8–28 the right hand, 29–49 the left hand;
+// the BODY_25 points a2b does not predict get (0, 0, 0).
+void write_openpose(const std::string& dir, const std::string& stem, const std::vector<float>& k, int64_t T) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir)) throw InvalidInput("-o " + dir + ": cannot create the output folder");
+  auto point = [&](std::string& s, const float* p, bool present) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s%.3f,%.3f,%d", s.empty() || s.back() == '[' ? "" : ",", present ? p[0] : 0.0f,
+                  present ? p[1] : 0.0f, present ? 1 : 0);
+    s += buf;
+  };
+  // Render everything first, so that nothing is written unless all is ready.
+  std::vector<std::pair<std::string, std::string>> files;
+  for (int64_t f = 0; 4 * f < T; ++f) {
+    const float* pose = k.data() + 4 * f * kKeypointDim;
+    std::string body = "[", right = "[", left = "[";
+    for (int i = 0; i < 25; ++i) point(body, pose + 2 * (i < 8 ? i : 0), i < 8);
+    for (int i = 8; i <= 28; ++i) point(right, pose + 2 * i, true);
+    for (int i = 29; i <= 49; ++i) point(left, pose + 2 * i, true);
+    char name[64];
+    std::snprintf(name, sizeof name, "_%012lld_keypoints.json", static_cast<long long>(f));
+    files.emplace_back((fs::path(dir) / (stem + name)).string(),
+                       "{\"version\":1.3,\"people\":[{\"person_id\":[-1],\"pose_keypoints_2d\":" + body +
+                           "],\"face_keypoints_2d\":[],\"hand_left_keypoints_2d\":" + left +
+                           "],\"hand_right_keypoints_2d\":" + right + "]}]}\n");
+  }
+  for (const auto& [path, text] : files) {
+    AtomicFile out(path);
+    out.write(text);
+    out.commit();
+  }
+}
+
+int run_predict(const std::vector<std::string>& argv) {
+  Args args(argv, {}, {"--model", "-o", "--output", "--format", "--threads"});
+  if (args.positional().size() != 1)
+    throw InvalidInput("a2b predict takes one audio file, got " + std::to_string(args.positional().size()));
+  const std::string in = args.positional()[0];
+  const std::string model_path = args.get("--model");
+  if (model_path.empty()) throw InvalidInput("a2b predict needs a model: --model FILE.safetensors");
+  const std::string out = args.get("-o", args.get("--output"));
+  const std::string format = args.get("--format", "npy");
+  if (format != "npy" && format != "openpose")
+    throw InvalidInput("option --format: '" + format + "' is not one of npy, openpose");
+  if (out.empty())
+    throw InvalidInput(format == "npy" ? "a2b predict needs an output file: -o OUT.npy"
+                                       : "a2b predict --format openpose needs an output folder: -o DIR");
+  InferenceOptions options;
+  options.threads = static_cast<int>(args.number("--threads", 1, 1, 256));
+
+  const Model model = load_model(model_path);  // a bad model fails before the audio is decoded
+  const Audio audio = load_audio(in);
+  for (const std::string& w : audio.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
+  const Mfcc mfcc;
+  std::vector<float> features;
+  try {
+    features = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), options.threads);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(in + ": " + e.what());
+  }
+  const int64_t T = static_cast<int64_t>(features.size()) / mfcc.dim();
+  const std::vector<float> keypoints = model.predict(features.data(), T, options);
+  if (format == "npy") {
+    write_npy(out, keypoints.data(), {static_cast<size_t>(T), kNumKeypoints, 2});
+    std::fprintf(stderr, "a2b: %s: %lld steps at 96 Hz -> %s [%lld, 50, 2]\n", in.c_str(), static_cast<long long>(T),
+                 out.c_str(), static_cast<long long>(T));
+  } else {
+    const std::string stem = std::filesystem::path(in).stem().string();
+    write_openpose(out, stem, keypoints, T);
+    std::fprintf(stderr, "a2b: %s: %lld frames at 24 fps -> %s/\n", in.c_str(), static_cast<long long>((T + 3) / 4),
+                 out.c_str());
+  }
+  return 0;
+}
+
+int run_model(const std::vector<std::string>& argv) {
+  Args args(argv, {}, {});
+  const auto& p = args.positional();
+  if (p.size() != 2 || p[0] != "info") throw InvalidInput("usage: a2b model info FILE.safetensors");
+  const Model m = load_model(p[1]);
+  std::printf("file              %s\n", m.path.c_str());
+  std::printf("network           LSTM %d -> %d -> Linear %d (PCA coefficients)\n", m.net.input, m.net.hidden, m.k());
+  std::printf("delay             %d steps (%.1f ms at 96 Hz)\n", m.delay_steps, m.delay_steps * 1000.0 / 96);
+  std::printf("output scale      %s\n", m.shared_output_std ? "one shared std [1]" : "per coefficient [k]");
+  for (const auto& [key, value] : m.metadata) std::printf("%-17s %s\n", key.c_str(), value.c_str());
+  return 0;
+}
+
+const Command predict_command{
+    "predict", "AUDIO --model FILE -o OUT.npy | --format openpose -o DIR [--threads N]",
+    "keypoints [T, 50, 2] at 96 Hz in pixels (1920x1080), or one OpenPose JSON per 24 fps frame", &run_predict};
+const Command model_command{"model", "info FILE", "the network size and metadata of a model file", &run_model};
+
+}  // namespace
+}  // namespace a2b::cli

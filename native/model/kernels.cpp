@@ -1,0 +1,169 @@
+#include "model/kernels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace a2b::kernels {
+
+#pragma GCC diagnostic ignored "-Wpsabi"  // v16 helpers are inlined into the clones
+#define A2B_KERNEL __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+
+namespace {
+
+// 16 floats; compiles to one zmm register on AVX-512, two ymm on AVX2.
+typedef float v16 __attribute__((vector_size(64)));
+
+inline v16 load16(const float* p) {
+  v16 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store16(float* p, v16 v) { std::memcpy(p, &v, sizeof v); }
+
+// out[r][0..32) = Σ_k a[r][k] · panel[k][0..32) for kRows rows: 12
+// accumulators stay in registers, each k costs two loads of the panel and six
+// broadcasts.
+A2B_KERNEL void micro_kernel(int K, const float* a0, const float* a1, const float* a2, const float* a3,
+                             const float* a4, const float* a5, const float* __restrict panel,
+                             float* __restrict out) {
+  v16 c00 = {}, c01 = {}, c10 = {}, c11 = {}, c20 = {}, c21 = {}, c30 = {}, c31 = {}, c40 = {}, c41 = {},
+      c50 = {}, c51 = {};
+  for (int k = 0; k < K; ++k) {
+    const v16 b0 = load16(panel + k * kPanel), b1 = load16(panel + k * kPanel + 16);
+    const float x0 = a0[k], x1 = a1[k], x2 = a2[k], x3 = a3[k], x4 = a4[k], x5 = a5[k];
+    c00 += x0 * b0, c01 += x0 * b1;
+    c10 += x1 * b0, c11 += x1 * b1;
+    c20 += x2 * b0, c21 += x2 * b1;
+    c30 += x3 * b0, c31 += x3 * b1;
+    c40 += x4 * b0, c41 += x4 * b1;
+    c50 += x5 * b0, c51 += x5 * b1;
+  }
+  store16(out + 0, c00), store16(out + 16, c01);
+  store16(out + 32, c10), store16(out + 48, c11);
+  store16(out + 64, c20), store16(out + 80, c21);
+  store16(out + 96, c30), store16(out + 112, c31);
+  store16(out + 128, c40), store16(out + 144, c41);
+  store16(out + 160, c50), store16(out + 176, c51);
+}
+
+// Cephes' expf: x = n ln2 + r, |r| ≤ ln2/2, e^r by a degree-6 polynomial,
+// 2^n by building the exponent bits. Relative error ~1e-7 on [-87, 88].
+inline float exp_approx(float x) {
+  x = std::min(88.0f, std::max(-87.0f, x));
+  const float n = std::nearbyint(x * 1.44269504088896341f);
+  const float r = x - n * 0.693359375f + n * 2.12194440e-4f;
+  float p = 1.9875691500e-4f;
+  p = p * r + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  const float e = p * r * r + r + 1.0f;
+  const int32_t bits = (static_cast<int32_t>(n) + 127) << 23;
+  float scale;
+  std::memcpy(&scale, &bits, 4);
+  return e * scale;
+}
+inline float sigmoid_approx(float x) { return 1.0f / (1.0f + exp_approx(-x)); }
+// tanh(x) = 1 − 2 / (e^{2x} + 1); absolute error ~1e-7.
+inline float tanh_approx(float x) { return 1.0f - 2.0f / (exp_approx(2.0f * x) + 1.0f); }
+
+A2B_KERNEL void pointwise_rows(int64_t batch, int H, float* gates, float* c, float* h, int64_t ldh, bool keep,
+                               float* tanh_c) {
+  for (int64_t b = 0; b < batch; ++b) {
+    float* __restrict gi = gates + b * 4 * H;
+    float* __restrict gf = gi + H;
+    float* __restrict gg = gf + H;
+    float* __restrict go = gg + H;
+    float* __restrict cb = c + b * H;
+    float* __restrict hb = h + b * ldh;
+    float* __restrict tb = keep ? tanh_c + b * H : nullptr;
+#pragma omp simd
+    for (int j = 0; j < H; ++j) {
+      const float i = sigmoid_approx(gi[j]), f = sigmoid_approx(gf[j]), g = tanh_approx(gg[j]),
+                  o = sigmoid_approx(go[j]);
+      const float cn = f * cb[j] + i * g;
+      const float tc = tanh_approx(cn);
+      cb[j] = cn;
+      hb[j] = o * tc;
+      if (keep) {
+        gi[j] = i, gf[j] = f, gg[j] = g, go[j] = o;
+        tb[j] = tc;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+float sigmoid(float x) { return sigmoid_approx(x); }
+float tanh(float x) { return tanh_approx(x); }
+
+PackedB pack(const float* src, int K, int N, int ldb, bool transposed) {
+  PackedB p;
+  p.K = K;
+  p.N = N;
+  const int panels = (N + kPanel - 1) / kPanel;
+  p.data.assign(static_cast<size_t>(panels) * K * kPanel, 0.0f);
+  for (int q = 0; q < panels; ++q)
+    for (int k = 0; k < K; ++k)
+      for (int j = 0; j < kPanel && q * kPanel + j < N; ++j) {
+        const int n = q * kPanel + j;
+        p.data[(static_cast<size_t>(q) * K + k) * kPanel + j] =
+            transposed ? src[static_cast<int64_t>(n) * ldb + k] : src[static_cast<int64_t>(k) * ldb + n];
+      }
+  return p;
+}
+
+void gemm(int64_t M, const float* A, int64_t lda, const PackedB& B, float* C, int64_t ldc, bool accumulate) {
+  // GotoBLAS order: a block of kc values of K, then a group of kMc rows of A
+  // (kMc·kc floats, in L2), then each packed panel (kc·32 floats, in L1)
+  // against every kRows rows of the group.
+  constexpr int kKc = 256;
+  constexpr int64_t kMc = 120;
+  const int K = B.K, N = B.N;
+  const int panels = (N + kPanel - 1) / kPanel;
+  alignas(64) float out[kRows * kPanel];
+  static const float zeros[kKc] = {};
+  for (int k0 = 0; k0 < K; k0 += kKc) {
+    const int kc = std::min(kKc, K - k0);
+    const bool add = accumulate || k0 > 0;
+    for (int64_t m0 = 0; m0 < M; m0 += kMc) {
+      const int64_t m1 = std::min(M, m0 + kMc);
+      for (int q = 0; q < panels; ++q) {
+        const float* panel = B.data.data() + (static_cast<size_t>(q) * K + k0) * kPanel;
+        const int cols = std::min(kPanel, N - q * kPanel);
+        for (int64_t i = m0; i < m1; i += kRows) {
+          const int rows = static_cast<int>(std::min<int64_t>(kRows, m1 - i));
+          const float* a[kRows];
+          for (int r = 0; r < kRows; ++r) a[r] = r < rows ? A + (i + r) * lda + k0 : zeros;
+          micro_kernel(kc, a[0], a[1], a[2], a[3], a[4], a[5], panel, out);
+          for (int r = 0; r < rows; ++r) {
+            float* c = C + (i + r) * ldc + q * kPanel;
+            const float* o = out + r * kPanel;
+            if (add)
+              for (int j = 0; j < cols; ++j) c[j] += o[j];
+            else
+              for (int j = 0; j < cols; ++j) c[j] = o[j];
+          }
+        }
+      }
+    }
+  }
+}
+
+void transpose(const float* src, int64_t rows, int64_t cols, float* dst) {
+  constexpr int64_t kBlock = 32;
+  for (int64_t i0 = 0; i0 < rows; i0 += kBlock)
+    for (int64_t j0 = 0; j0 < cols; j0 += kBlock)
+      for (int64_t i = i0; i < std::min(rows, i0 + kBlock); ++i)
+        for (int64_t j = j0; j < std::min(cols, j0 + kBlock); ++j) dst[j * rows + i] = src[i * cols + j];
+}
+
+void lstm_pointwise(int64_t batch, int H, float* gates, float* c, float* h, int64_t ldh, bool keep,
+                    float* tanh_c) {
+  pointwise_rows(batch, H, gates, c, h, ldh, keep, tanh_c);
+}
+
+}  // namespace a2b::kernels

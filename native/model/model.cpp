@@ -1,0 +1,339 @@
+#include "model/model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/error.h"
+#include "common/version.h"
+#include "features/mfcc.h"
+#include "model/safetensors.h"
+
+namespace a2b {
+
+namespace {
+
+uint64_t splitmix64(uint64_t& state) {
+  uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+float uniform(uint64_t& state, float lo, float hi) {
+  return lo + (hi - lo) * static_cast<float>((splitmix64(state) >> 40) * (1.0 / 16777216.0));
+}
+
+}  // namespace
+
+Network Network::random(int input, int hidden, int output, uint64_t seed) {
+  Network n;
+  n.input = input, n.hidden = hidden, n.output = output;
+  uint64_t s = seed;
+  const float a = 1.0f / std::sqrt(static_cast<float>(hidden));
+  auto fill = [&](std::vector<float>& v, size_t count) {
+    v.resize(count);
+    for (float& x : v) x = uniform(s, -a, a);
+  };
+  fill(n.w_ih, 4 * size_t(hidden) * input);
+  fill(n.w_hh, 4 * size_t(hidden) * hidden);
+  fill(n.b_ih, 4 * size_t(hidden));
+  fill(n.b_hh, 4 * size_t(hidden));
+  fill(n.fc_w, size_t(output) * hidden);
+  fill(n.fc_b, size_t(output));
+  return n;
+}
+
+PackedNetwork::PackedNetwork(const Network& n)
+    : w_ih_t(kernels::pack(n.w_ih.data(), n.input, 4 * n.hidden, n.input, true)),
+      w_hh_t(kernels::pack(n.w_hh.data(), n.hidden, 4 * n.hidden, n.hidden, true)),
+      fc_w_t(kernels::pack(n.fc_w.data(), n.hidden, n.output, n.hidden, true)),
+      bias(4 * n.hidden) {
+  for (int j = 0; j < 4 * n.hidden; ++j) bias[j] = n.b_ih[j] + n.b_hh[j];
+}
+
+namespace {
+
+// A run of the network from a zero state: steps [start, start + length) of
+// the input, of which the first `skip` are warm-up and are not reported.
+struct Chunk {
+  int64_t start, length, skip;
+};
+
+// Runs a group of chunks in lock step: at local step τ the rows of all chunks
+// form one [chunks × H] · [H × 4H] product. Steps are taken in blocks of
+// kBlock so that the input projection and the output layer are large GEMMs
+// too, and memory stays bounded for any recording length.
+void run_chunks(const Network& net, const PackedNetwork& p, const float* x, const std::vector<Chunk>& chunks,
+                float* y) {
+  constexpr int64_t kBlock = 32;
+  const int64_t B = static_cast<int64_t>(chunks.size());
+  const int I = net.input, H = net.hidden, G = 4 * H, K = net.output;
+  int64_t steps = 0;
+  for (const Chunk& c : chunks) steps = std::max(steps, c.length);
+  std::vector<float> xb(kBlock * B * I), gates(kBlock * B * G), hb(kBlock * B * H), yb(kBlock * B * K);
+  std::vector<float> h(B * H, 0.0f), c(B * H, 0.0f);
+  for (int64_t t0 = 0; t0 < steps; t0 += kBlock) {
+    const int64_t nb = std::min(kBlock, steps - t0);
+    for (int64_t s = 0; s < nb; ++s)
+      for (int64_t b = 0; b < B; ++b) {
+        float* row = xb.data() + (s * B + b) * I;
+        const int64_t tau = t0 + s;
+        if (tau < chunks[b].length)
+          std::copy(x + (chunks[b].start + tau) * I, x + (chunks[b].start + tau + 1) * I, row);
+        else
+          std::fill(row, row + I, 0.0f);  // a shorter chunk idles; its rows are discarded
+      }
+    // Input projection of the whole block: [nb·B × I] · [I × 4H] + bias.
+    for (int64_t r = 0; r < nb * B; ++r) std::copy(p.bias.begin(), p.bias.end(), gates.begin() + r * G);
+    kernels::gemm(nb * B, xb.data(), I, p.w_ih_t, gates.data(), G, true);
+    for (int64_t s = 0; s < nb; ++s) {
+      float* g = gates.data() + s * B * G;
+      const float* h_prev = s == 0 ? h.data() : hb.data() + (s - 1) * B * H;
+      kernels::gemm(B, h_prev, H, p.w_hh_t, g, G, true);  // the recurrent step
+      kernels::lstm_pointwise(B, H, g, c.data(), hb.data() + s * B * H, H, false, nullptr);
+    }
+    std::copy(hb.begin() + (nb - 1) * B * H, hb.begin() + nb * B * H, h.begin());
+    // Output layer of the block: [nb·B × H] · [H × k] + bias.
+    kernels::gemm(nb * B, hb.data(), H, p.fc_w_t, yb.data(), K, false);
+    for (int64_t s = 0; s < nb; ++s)
+      for (int64_t b = 0; b < B; ++b) {
+        const int64_t tau = t0 + s;
+        if (tau < chunks[b].skip || tau >= chunks[b].length) continue;
+        const float* src = yb.data() + (s * B + b) * K;
+        float* dst = y + (chunks[b].start + tau) * K;
+        for (int j = 0; j < K; ++j) dst[j] = src[j] + net.fc_b[j];
+      }
+  }
+}
+
+}  // namespace
+
+std::vector<float> run_network(const Network& net, const PackedNetwork& packed, const float* x, int64_t T,
+                               const InferenceOptions& o) {
+  std::vector<float> y(static_cast<size_t>(T) * net.output, 0.0f);
+  if (T <= 0) return y;
+  const int threads = std::max(1, o.threads);
+  const int64_t warmup = std::max(0, o.warmup_steps);
+  int64_t n = 1;
+  if (!o.sequential) {
+    n = std::min<int64_t>(T / std::max<int64_t>(1, o.min_chunk_steps), int64_t(threads) * std::max(1, o.chunks_per_thread));
+    n = std::max<int64_t>(n, 1);
+  }
+  const int64_t length = (T + n - 1) / n;
+  std::vector<Chunk> all;
+  for (int64_t i = 0; i * length < T; ++i) {
+    const int64_t begin = i * length, end = std::min(T, begin + length);
+    const int64_t start = std::max<int64_t>(0, begin - warmup);
+    all.push_back({start, end - start, begin - start});
+  }
+  const int groups = static_cast<int>(std::min<int64_t>(threads, static_cast<int64_t>(all.size())));
+  if (groups <= 1) {
+    run_chunks(net, packed, x, all, y.data());
+    return y;
+  }
+  std::vector<std::vector<Chunk>> split(groups);
+  for (size_t i = 0; i < all.size(); ++i) split[i * groups / all.size()].push_back(all[i]);
+  std::vector<std::thread> pool;
+  for (int g = 1; g < groups; ++g)
+    pool.emplace_back([&, g] { run_chunks(net, packed, x, split[g], y.data()); });
+  run_chunks(net, packed, x, split[0], y.data());
+  for (auto& t : pool) t.join();
+  return y;
+}
+
+void Model::prepare() { packed = std::make_shared<PackedNetwork>(net); }
+
+std::vector<float> Model::forward(const float* features, int64_t T, const InferenceOptions& options) const {
+  const int I = net.input;
+  std::vector<float> x(static_cast<size_t>(T) * I);
+  for (int64_t t = 0; t < T; ++t)
+    for (int j = 0; j < I; ++j) x[t * I + j] = (features[t * I + j] - input_mean[j]) / input_std[j];
+  return run_network(net, *packed, x.data(), T, options);
+}
+
+std::vector<float> Model::decode(const std::vector<float>& y, int64_t T) const {
+  const int K = k();
+  std::vector<float> out(static_cast<size_t>(T) * kKeypointDim);
+  std::vector<float> coeffs(K);
+  for (int64_t s = 0; s < T; ++s) {
+    const int64_t src = std::min(s + delay_steps, T - 1);
+    for (int j = 0; j < K; ++j) coeffs[j] = y[src * K + j] * output_std[j] + output_mean[j];
+    float* o = out.data() + s * kKeypointDim;
+    for (int d = 0; d < kKeypointDim; ++d) {
+      double v = pca_mean[d];
+      for (int j = 0; j < K; ++j) v += double(coeffs[j]) * pca_components[size_t(j) * kKeypointDim + d];
+      o[d] = static_cast<float>(v);
+    }
+  }
+  return out;
+}
+
+std::vector<float> Model::predict(const float* features, int64_t T, const InferenceOptions& options) const {
+  for (int64_t i = 0; i < T * net.input; ++i)
+    if (!std::isfinite(features[i]))
+      throw InvalidInput("features are not finite at step " + std::to_string(i / net.input) + ", column " +
+                         std::to_string(i % net.input));
+  std::vector<float> out = decode(forward(features, T, options), T);
+  for (size_t i = 0; i < out.size(); ++i)
+    if (!std::isfinite(out[i]))
+      throw Error(path + ": the prediction is not finite at step " + std::to_string(i / kKeypointDim) +
+                  " (keypoint " + std::to_string(i % kKeypointDim / 2) + "); nothing was written");
+  return out;
+}
+
+std::string current_feature_json() { return MfccOptions{}.to_json(); }
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) { throw ModelFormatError(path + ": " + what); }
+
+const Tensor& need(const SafeTensors& f, const std::string& path, const std::string& name,
+                   const std::vector<int64_t>& shape) {
+  auto it = f.tensors.find(name);
+  if (it == f.tensors.end()) fail(path, "tensor '" + name + "' is missing");
+  if (!shape.empty() && it->second.shape != shape)
+    fail(path, "tensor '" + name + "' has shape " + shape_string(it->second.shape) + ", expected " + shape_string(shape));
+  for (size_t i = 0; i < it->second.data.size(); ++i)
+    if (!std::isfinite(it->second.data[i]))
+      fail(path, "tensor '" + name + "' has a non-finite value (" + std::to_string(it->second.data[i]) +
+                     ") at index " + std::to_string(i));
+  return it->second;
+}
+
+std::string meta(const SafeTensors& f, const std::string& path, const std::string& key) {
+  auto it = f.metadata.find(key);
+  if (it == f.metadata.end()) fail(path, "metadata '" + key + "' is missing: not an a2b model file");
+  return it->second;
+}
+
+void check_features(const std::string& path, const std::string& recorded) {
+  nlohmann::json have, want = nlohmann::json::parse(current_feature_json());
+  try {
+    have = nlohmann::json::parse(recorded);
+  } catch (const std::exception&) {
+    fail(path, "metadata 'features' is not JSON");
+  }
+  if (!have.is_object()) fail(path, "metadata 'features' is not a JSON object");
+  for (auto it = want.begin(); it != want.end(); ++it) {
+    if (!have.contains(it.key()))
+      fail(path, "the model does not record the feature parameter '" + it.key() +
+                     "', so it cannot be checked against this a2b's features");
+    if (have[it.key()] != it.value())
+      fail(path, "the model was trained on features with " + it.key() + " = " + have[it.key()].dump() +
+                     " but this a2b computes " + it.key() + " = " + it.value().dump() + "; it cannot be used");
+  }
+  for (auto it = have.begin(); it != have.end(); ++it)
+    if (!want.contains(it.key()))
+      fail(path, "the model's features have the parameter '" + it.key() + "', which this a2b does not support");
+}
+
+}  // namespace
+
+Model load_model(const std::string& path) {
+  SafeTensors f = read_safetensors(path);
+  Model m;
+  m.path = path;
+  m.metadata = f.metadata;
+  const std::string version = meta(f, path, "format_version");
+  if (version != std::to_string(kModelFormatVersion))
+    fail(path, "has model format version '" + version + "', but this a2b reads version " +
+                   std::to_string(kModelFormatVersion));
+  check_features(path, meta(f, path, "features"));
+
+  const auto whh = f.tensors.find("lstm.weight_hh_l0");
+  if (whh == f.tensors.end()) fail(path, "tensor 'lstm.weight_hh_l0' is missing");
+  const auto& s = whh->second.shape;
+  if (s.size() != 2 || s[1] < 1 || s[0] != 4 * s[1] || s[1] > 4096)
+    fail(path, "tensor 'lstm.weight_hh_l0' has shape " + shape_string(s) + ", expected [4H, H]");
+  const int64_t H = s[1], I = Mfcc().dim();
+  const auto fcw = f.tensors.find("fc.weight");
+  if (fcw == f.tensors.end()) fail(path, "tensor 'fc.weight' is missing");
+  if (fcw->second.shape.size() != 2 || fcw->second.shape[0] < 1 || fcw->second.shape[0] > kKeypointDim)
+    fail(path, "tensor 'fc.weight' has shape " + shape_string(fcw->second.shape) + ", expected [k, " +
+                   std::to_string(H) + "] with 1 ≤ k ≤ 100");
+  const int64_t K = fcw->second.shape[0];
+
+  m.net.input = static_cast<int>(I), m.net.hidden = static_cast<int>(H), m.net.output = static_cast<int>(K);
+  m.net.w_ih = need(f, path, "lstm.weight_ih_l0", {4 * H, I}).data;
+  m.net.w_hh = need(f, path, "lstm.weight_hh_l0", {4 * H, H}).data;
+  m.net.b_ih = need(f, path, "lstm.bias_ih_l0", {4 * H}).data;
+  m.net.b_hh = need(f, path, "lstm.bias_hh_l0", {4 * H}).data;
+  m.net.fc_w = need(f, path, "fc.weight", {K, H}).data;
+  m.net.fc_b = need(f, path, "fc.bias", {K}).data;
+  m.pca_mean = need(f, path, "pca.mean", {kKeypointDim}).data;
+  m.pca_components = need(f, path, "pca.components", {K, kKeypointDim}).data;
+  m.input_mean = need(f, path, "norm.input_mean", {I}).data;
+  m.input_std = need(f, path, "norm.input_std", {I}).data;
+  for (const char* name : {"norm.output_mean", "norm.output_std"}) {
+    const Tensor& t = need(f, path, name, {});
+    if (!(t.shape == std::vector<int64_t>{K} || t.shape == std::vector<int64_t>{1}))
+      fail(path, std::string("tensor '") + name + "' has shape " + shape_string(t.shape) + ", expected [" +
+                     std::to_string(K) + "] or [1]");
+    std::vector<float> v = t.data;
+    if (v.size() == 1) v.assign(K, v[0]);
+    (std::string(name) == "norm.output_mean" ? m.output_mean : m.output_std) = v;
+    (std::string(name) == "norm.output_mean" ? m.shared_output_mean : m.shared_output_std) = t.shape[0] == 1 && K > 1;
+  }
+  for (const auto* v : {&m.input_std, &m.output_std})
+    for (float x : *v)
+      if (!(x > 0))
+        fail(path, std::string("tensor '") + (v == &m.input_std ? "norm.input_std" : "norm.output_std") +
+                       "' has a scale that is not positive (" + std::to_string(x) + ")");
+  const std::string delay = meta(f, path, "delay_steps");
+  size_t used = 0;
+  int d = -1;
+  try {
+    d = std::stoi(delay, &used);
+  } catch (...) {
+  }
+  if (used != delay.size() || d < 0 || d > 960)
+    fail(path, "metadata 'delay_steps' is '" + delay + "', expected a whole number of 96 Hz steps in [0, 960]");
+  m.delay_steps = d;
+  m.prepare();
+  return m;
+}
+
+void save_model(const std::string& path, const Model& m) {
+  const int64_t H = m.net.hidden, I = m.net.input, K = m.net.output;
+  SafeTensors f;
+  auto put = [&](const std::string& name, std::vector<int64_t> shape, const std::vector<float>& v) {
+    f.tensors[name] = Tensor{std::move(shape), v};
+  };
+  put("lstm.weight_ih_l0", {4 * H, I}, m.net.w_ih);
+  put("lstm.weight_hh_l0", {4 * H, H}, m.net.w_hh);
+  put("lstm.bias_ih_l0", {4 * H}, m.net.b_ih);
+  put("lstm.bias_hh_l0", {4 * H}, m.net.b_hh);
+  put("fc.weight", {K, H}, m.net.fc_w);
+  put("fc.bias", {K}, m.net.fc_b);
+  put("pca.mean", {kKeypointDim}, m.pca_mean);
+  put("pca.components", {K, kKeypointDim}, m.pca_components);
+  put("norm.input_mean", {I}, m.input_mean);
+  put("norm.input_std", {I}, m.input_std);
+  if (m.shared_output_mean) put("norm.output_mean", {1}, {m.output_mean[0]});
+  else put("norm.output_mean", {K}, m.output_mean);
+  if (m.shared_output_std) put("norm.output_std", {1}, {m.output_std[0]});
+  else put("norm.output_std", {K}, m.output_std);
+  f.metadata = m.metadata;
+  f.metadata["format"] = "a2b-model";
+  f.metadata["format_version"] = std::to_string(kModelFormatVersion);
+  f.metadata["a2b_version"] = A2B_VERSION;
+  f.metadata["features"] = current_feature_json();
+  f.metadata["frame_rate"] = "96";
+  f.metadata["keypoint_layout"] =
+      "openpose-50: 0-7 = BODY_25 0-7 (nose, neck, right shoulder, right elbow, right wrist, left shoulder, "
+      "left elbow, left wrist), 8-28 = right hand, 29-49 = left hand (OpenPose hand order); pixels of a "
+      "1920x1080 frame, x right, y down; 100 values per pose as x0, y0, x1, y1, ...";
+  f.metadata["delay_steps"] = std::to_string(m.delay_steps);
+  f.metadata["delay_seconds"] = std::to_string(m.delay_steps / 96.0);
+  f.metadata["pca_k"] = std::to_string(K);
+  f.metadata["hidden"] = std::to_string(H);
+  f.metadata["normalisation"] =
+      "network input = (features - norm.input_mean) / norm.input_std; coeffs = output * norm.output_std + "
+      "norm.output_mean; keypoints = coeffs @ pca.components + pca.mean";
+  write_safetensors(path, f);
+}
+
+}  // namespace a2b

@@ -1,0 +1,111 @@
+// The paper's network (§3.3) and its model file: z-normalised MFCC-28 → one
+// LSTM layer → (dropout, training only) → fully connected → k normalised PCA
+// coefficients; then de-normalisation, the delay shift and the PCA inverse
+// give 50 keypoints in pixels of the 1920 × 1080 reference frame
+// (DESIGN.md, "Model file" and "Keypoints").
+//
+// Inference of a long recording runs as chunks with a warm-up overlap (see
+// InferenceOptions): each chunk starts from a zero state `warmup_steps` before
+// the first step it reports, so that the recurrent step of all chunks becomes
+// one matrix-matrix product, and chunks split over threads.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/kernels.h"
+
+namespace a2b {
+
+constexpr int kModelFormatVersion = 1;
+constexpr int kNumKeypoints = 50;
+constexpr int kKeypointDim = 2 * kNumKeypoints;  // x0, y0, x1, y1, …
+constexpr double kReferenceWidth = 1920, kReferenceHeight = 1080;
+
+// The weights, in PyTorch's layout (torch.nn.LSTM, torch.nn.Linear).
+struct Network {
+  int input = 28, hidden = 0, output = 0;
+  std::vector<float> w_ih;  // [4H × input], gate order i, f, g, o
+  std::vector<float> w_hh;  // [4H × H]
+  std::vector<float> b_ih;  // [4H]
+  std::vector<float> b_hh;  // [4H]
+  std::vector<float> fc_w;  // [output × H]
+  std::vector<float> fc_b;  // [output]
+
+  // Random initialisation as PyTorch does it: U(−1/√H, 1/√H) for the LSTM,
+  // U(−1/√H, 1/√H) for the linear layer (fan-in H), from a seeded generator.
+  static Network random(int input, int hidden, int output, uint64_t seed);
+};
+
+// The network with its operands packed for kernels::gemm.
+struct PackedNetwork {
+  kernels::PackedB w_ih_t, w_hh_t, fc_w_t;
+  std::vector<float> bias;  // b_ih + b_hh, [4H]
+  explicit PackedNetwork(const Network& net);
+};
+
+// Warm-up of a chunk, in 96 Hz steps. Measured (bench/model_forgetting.cpp,
+// tests/native/test_model.cpp): the largest keypoint difference between a
+// zero-state start and the true state falls below 1e-3 px after ~100 steps for
+// a trained model and ~60 for PyTorch-initialised random weights; 384 steps
+// (4 s) keeps a margin of > 3× for networks that remember longer.
+constexpr int kDefaultWarmupSteps = 384;
+
+struct InferenceOptions {
+  int threads = 1;                       // chunks are split over this many threads
+  int warmup_steps = kDefaultWarmupSteps;
+  int64_t min_chunk_steps = 4 * kDefaultWarmupSteps;  // shortest chunk (keeps the warm-up overhead ≤ 25 %)
+  int chunks_per_thread = 48;            // rows of the recurrent GEMM per thread
+  bool sequential = false;               // one chunk from step 0: the reference
+};
+
+// Runs the network on z-normalised inputs x [T × input]; returns the
+// normalised outputs y [T × output] (no delay, no de-normalisation).
+std::vector<float> run_network(const Network& net, const PackedNetwork& packed, const float* x, int64_t T,
+                               const InferenceOptions& options = {});
+
+struct Model {
+  std::string path;  // where it was read from (for messages)
+  Network net;
+  std::vector<float> input_mean, input_std;    // [input]
+  std::vector<float> output_mean, output_std;  // [k] each ([1] in the file is broadcast)
+  bool shared_output_std = false;              // the file stores norm.output_std as [1]
+  bool shared_output_mean = false;
+  std::vector<float> pca_mean;        // [100]
+  std::vector<float> pca_components;  // [k × 100]
+  int delay_steps = 0;                // target at step t is the pose at t − d
+  std::map<std::string, std::string> metadata;
+  std::shared_ptr<const PackedNetwork> packed;  // built by load_model / prepare()
+
+  int k() const { return net.output; }
+  void prepare();  // (re)builds `packed` after the weights changed
+
+  // Features [T × 28] → normalised network outputs [T × k].
+  std::vector<float> forward(const float* features, int64_t T, const InferenceOptions& options = {}) const;
+  // Features [T × 28] → keypoints [T × 100] (pixels). The pose at step s is
+  // decoded from output min(s + d, T − 1): the last d poses hold the last
+  // output, for which no future audio exists. Throws Error naming the model
+  // and the step when a prediction is not finite.
+  std::vector<float> predict(const float* features, int64_t T, const InferenceOptions& options = {}) const;
+  // Normalised outputs [T × k] → keypoints [T × 100] with the delay applied.
+  std::vector<float> decode(const std::vector<float>& y, int64_t T) const;
+};
+
+// Reads and validates a model file: the container (read_safetensors), every
+// required tensor and its shape against the others, finite values, positive
+// scales, the format version and the feature parameters, which must equal
+// those this a2b computes (MfccOptions{}.to_json()). Throws ModelFormatError
+// with one sentence that starts with the path.
+Model load_model(const std::string& path);
+
+// Writes the model atomically with its metadata; sets format_version,
+// a2b_version, features, keypoint_layout, delay_steps, pca_k and hidden.
+void save_model(const std::string& path, const Model& model);
+
+// The feature parameters a model must have been trained with.
+std::string current_feature_json();
+
+}  // namespace a2b

@@ -1,0 +1,73 @@
+// The training pass of the paper's network (§3.3): LSTM → dropout → Linear on
+// a batch of equal-length sequences, a masked mean squared error, and its
+// gradients by backpropagation through time. Time-major buffers make every
+// product but the recurrent one a single large GEMM; the recurrent products
+// are [B × H]·[H × 4H] forward and [B × 4H]·[4H × H] backward.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "model/kernels.h"
+#include "model/model.h"
+
+namespace a2b::train {
+
+// A batch of `size` sequences of `steps` steps, batch-major (PyTorch's
+// batch_first): x [B × T × I] normalised inputs, target [B × T × k]
+// normalised outputs, mask [B × T] (1 = the step counts in the loss).
+struct Batch {
+  int size = 0, steps = 0;
+  std::vector<float> x, target, mask;
+};
+
+class LstmTrainer {
+ public:
+  LstmTrainer(int input, int hidden, int output);
+
+  // loss = Σ mask·(y − target)² / (Σ mask · k); fills `grad` (same shapes as
+  // `net`) with d loss / d weights. Dropout p on the LSTM output (inverted:
+  // kept values scaled by 1/(1 − p)), drawn from `seed`; p = 0 turns it off.
+  float loss_and_gradients(const Network& net, const Batch& batch, float dropout, uint64_t seed, Network* grad);
+
+  // Forward only, no dropout: the loss and the outputs y [B × T × k].
+  float loss(const Network& net, const Batch& batch, std::vector<float>* y = nullptr);
+
+ private:
+  float forward(const Network& net, const Batch& batch, float dropout, uint64_t seed);
+  int I_, H_, K_;
+  int B_ = 0, T_ = 0;
+  std::vector<float> x_;      // [T × B × I]
+  std::vector<float> gates_;  // [T × B × 4H], activations after forward
+  std::vector<float> c_;      // [(T+1) × B × H], slot 0 = zero state
+  std::vector<float> h_;      // [(T+1) × B × H]
+  std::vector<float> tanh_c_; // [T × B × H]
+  std::vector<float> drop_;   // [T × B × H] dropout scale (0 or 1/(1−p))
+  std::vector<float> hd_;     // [T × B × H] after dropout
+  std::vector<float> y_;      // [T × B × k]
+  std::vector<float> target_, mask_;  // time-major
+  double mask_count_ = 0;
+};
+
+// Adam (Kingma & Ba) with PyTorch's defaults β = (0.9, 0.999), ε = 1e-8.
+class Adam {
+ public:
+  Adam(const Network& shape, double lr);
+  void step(Network& net, const Network& grad);
+  double lr;
+
+ private:
+  Network m_, v_;
+  int64_t t_ = 0;
+};
+
+// √(Σ g²) over all parameter tensors, and scaling by a factor.
+double gradient_norm(const Network& g);
+void scale(Network& g, float factor);
+// Applies f(param_vector_of_net, param_vector_of_other) to each tensor pair.
+template <class F>
+void for_each_tensor(Network& a, const Network& b, F f) {
+  f(a.w_ih, b.w_ih), f(a.w_hh, b.w_hh), f(a.b_ih, b.b_ih), f(a.b_hh, b.b_hh), f(a.fc_w, b.fc_w), f(a.fc_b, b.fc_b);
+}
+
+}  // namespace a2b::train

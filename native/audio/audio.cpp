@@ -14,7 +14,6 @@
 namespace a2b {
 namespace {
 
-constexpr int kSrcQuality = SRC_SINC_BEST_QUALITY;
 constexpr int64_t kBlockFrames = 1 << 16;
 
 std::string format_name(int format) {
@@ -80,10 +79,11 @@ void check_not_truncated(SNDFILE* file, const std::string& path) {
 // Streams mono blocks through libsamplerate into `out`.
 class MonoResampler {
  public:
-  MonoResampler(double from, double to, std::vector<float>& out) : ratio_(to / from), out_(out) {
+  MonoResampler(double from, double to, double passband_hz, std::vector<float>& out)
+      : ratio_(to / from), out_(out) {
     if (from == to) return;
     int err = 0;
-    state_ = src_new(kSrcQuality, 1, &err);
+    state_ = src_new(resampler_for(from, to, passband_hz), 1, &err);
     if (!state_) throw Error(std::string("libsamplerate: ") + src_strerror(err));
   }
   ~MonoResampler() {
@@ -131,24 +131,26 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) int64_t first_non_fi
   return -1;
 }
 
-// mono[i] = mean of the channels of frame i; accumulates each channel's and
-// the mix's energy (for the phase-opposition warning).
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void downmix(const float* __restrict in, int64_t frames,
-                                                               int channels, float* __restrict mono,
-                                                               double* channel_energy, double* mix_energy) {
+// mono[i] = scale · (mean of the channels of frame i); accumulates each
+// channel's and the mix's energy (for the phase-opposition warning and the
+// loudness). Inlined into a vectorised kernel per sample type below.
+template <typename Sample>
+__attribute__((always_inline)) inline void downmix_body(const Sample* __restrict in, int64_t frames, int channels,
+                                                        float scale, float* __restrict mono,
+                                                        double* channel_energy, double* mix_energy) {
   float mix = 0;
   if (channels == 1) {
 #pragma omp simd reduction(+ : mix)
     for (int64_t i = 0; i < frames; ++i) {
-      mono[i] = in[i];
-      mix += in[i] * in[i];
+      mono[i] = scale * static_cast<float>(in[i]);
+      mix += mono[i] * mono[i];
     }
     channel_energy[0] += mix;
   } else if (channels == 2) {
     float left = 0, right = 0;
 #pragma omp simd reduction(+ : mix, left, right)
     for (int64_t i = 0; i < frames; ++i) {
-      const float l = in[2 * i], r = in[2 * i + 1];
+      const float l = scale * static_cast<float>(in[2 * i]), r = scale * static_cast<float>(in[2 * i + 1]);
       mono[i] = 0.5f * (l + r);
       left += l * l;
       right += r * r;
@@ -157,13 +159,13 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void downmix(const f
     channel_energy[0] += left;
     channel_energy[1] += right;
   } else {
-    const float inv = 1.0f / channels;
+    const float inv = scale / channels;
     for (int64_t i = 0; i < frames; ++i) {
       float sum = 0;
       for (int c = 0; c < channels; ++c) {
-        const float v = in[i * channels + c];
+        const float v = static_cast<float>(in[i * channels + c]);
         sum += v;
-        channel_energy[c] += double(v) * v;
+        channel_energy[c] += double(scale * v) * (scale * v);
       }
       mono[i] = sum * inv;
       mix += mono[i] * mono[i];
@@ -172,9 +174,31 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void downmix(const f
   *mix_energy += mix;
 }
 
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void downmix(const float* in, int64_t frames, int channels,
+                                                                          float* mono, double* channel_energy,
+                                                                          double* mix_energy) {
+  downmix_body(in, frames, channels, 1.0f, mono, channel_energy, mix_energy);
+}
+
+// 16-bit PCM is read as integers (cheaper than libsndfile's conversion) and
+// scaled by 1/32768, exactly as libsndfile's float read does.
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void downmix(const int16_t* in, int64_t frames,
+                                                                          int channels, float* mono,
+                                                                          double* channel_energy,
+                                                                          double* mix_energy) {
+  downmix_body(in, frames, channels, 1.0f / 32768.0f, mono, channel_energy, mix_energy);
+}
+
 }  // namespace
 
-const char* resampler_name() { return "libsamplerate SRC_SINC_MEDIUM_QUALITY"; }
+int resampler_for(double from_rate, double to_rate, double passband_hz) {
+  const double lower_nyquist = 0.5 * std::min(from_rate, to_rate);
+  if (passband_hz <= 0.80 * lower_nyquist) return SRC_SINC_FASTEST;
+  if (passband_hz <= 0.90 * lower_nyquist) return SRC_SINC_MEDIUM_QUALITY;
+  return SRC_SINC_BEST_QUALITY;
+}
+
+const char* resampler_name(int converter) { return src_get_name(converter); }
 
 AudioInfo probe_audio(const std::string& path, const AudioLimits& limits) {
   SF_INFO sfinfo;
@@ -201,21 +225,28 @@ Audio load_audio(const std::string& path, const AudioOptions& options) {
   const double ratio = options.sample_rate / sfinfo.samplerate;
   audio.samples.reserve(static_cast<size_t>(sfinfo.frames * ratio) + 1024);
 
-  MonoResampler resampler(sfinfo.samplerate, options.sample_rate, audio.samples);
-  std::vector<float> block(kBlockFrames * channels), mono(kBlockFrames);
+  MonoResampler resampler(sfinfo.samplerate, options.sample_rate, options.passband_hz, audio.samples);
+  const bool pcm16 = (sfinfo.format & SF_FORMAT_SUBMASK) == SF_FORMAT_PCM_16;
+  std::vector<float> block(pcm16 ? 0 : kBlockFrames * channels), mono(kBlockFrames);
+  std::vector<int16_t> block16(pcm16 ? kBlockFrames * channels : 0);
   std::vector<double> channel_energy(channels, 0.0);
   double mix_energy = 0.0;
   int64_t frames_read = 0;
   for (;;) {
-    const int64_t got = sf_readf_float(file.get(), block.data(), kBlockFrames);
+    const int64_t got = pcm16 ? sf_readf_short(file.get(), block16.data(), kBlockFrames)
+                              : sf_readf_float(file.get(), block.data(), kBlockFrames);
     if (got < 0) throw InvalidInput(path + ": read error (" + sf_strerror(file.get()) + ")");
-    const int64_t bad = first_non_finite(block.data(), got * channels);
-    if (bad >= 0) {
-      char at[64];
-      std::snprintf(at, sizeof at, "%.3f s", double(frames_read + bad / channels) / sfinfo.samplerate);
-      throw InvalidInput(path + ": contains a non-finite sample (NaN or Inf) at " + at);
+    if (pcm16) {
+      downmix(block16.data(), got, channels, mono.data(), channel_energy.data(), &mix_energy);
+    } else {
+      const int64_t bad = first_non_finite(block.data(), got * channels);
+      if (bad >= 0) {
+        char at[64];
+        std::snprintf(at, sizeof at, "%.3f s", double(frames_read + bad / channels) / sfinfo.samplerate);
+        throw InvalidInput(path + ": contains a non-finite sample (NaN or Inf) at " + at);
+      }
+      downmix(block.data(), got, channels, mono.data(), channel_energy.data(), &mix_energy);
     }
-    downmix(block.data(), got, channels, mono.data(), channel_energy.data(), &mix_energy);
     frames_read += got;
     const bool last = got < kBlockFrames;
     resampler.push(mono.data(), got, last);
@@ -241,13 +272,14 @@ Audio load_audio(const std::string& path, const AudioOptions& options) {
   return audio;
 }
 
-std::vector<float> resample(const float* samples, int64_t count, double from_rate, double to_rate) {
+std::vector<float> resample(const float* samples, int64_t count, double from_rate, double to_rate,
+                            double passband_hz) {
   if (!(from_rate > 0) || !(to_rate > 0) || to_rate / from_rate > 256 || from_rate / to_rate > 256)
     throw InvalidInput("cannot resample from " + std::to_string(from_rate) + " Hz to " +
                        std::to_string(to_rate) + " Hz");
   std::vector<float> out;
   out.reserve(static_cast<size_t>(count * to_rate / from_rate) + 1024);
-  MonoResampler resampler(from_rate, to_rate, out);
+  MonoResampler resampler(from_rate, to_rate, passband_hz, out);
   resampler.push(samples, count, true);
   return out;
 }
@@ -263,6 +295,8 @@ double normalize_loudness(std::vector<float>& samples, double target_rms, double
   if (rms_out) *rms_out = rms;
   if (rms < silence_rms) return 1.0;
   const double gain = target_rms / rms;
+  // Normalising normalised audio changes nothing, not even the last bit.
+  if (std::abs(gain - 1.0) < 1e-6) return 1.0;
   const float g = static_cast<float>(gain);
   float* y = samples.data();
 #pragma omp simd

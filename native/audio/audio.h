@@ -26,6 +26,12 @@ struct AudioOptions {
   // Below this RMS a recording counts as silent and is left unscaled (with a
   // warning), so noise is never blown up into "music". -100 dBFS.
   double silence_rms = 1e-5;
+  // Hz that the resampler must pass untouched: the MFCC's top filter edge.
+  // The cheapest libsamplerate converter whose passband covers it is used
+  // (see resampler_for), since the best one runs at 1.3 M samples/s here and
+  // would spend minutes on an hour of 48 kHz audio for bands the features
+  // never look at.
+  double passband_hz = 7600;
   AudioLimits limits;
 };
 
@@ -57,15 +63,23 @@ AudioInfo probe_audio(const std::string& path, const AudioLimits& limits = {});
 // samples.
 Audio load_audio(const std::string& path, const AudioOptions& options = {});
 
-// Band-limited resampling of a mono signal (libsamplerate, SRC_SINC_MEDIUM_QUALITY).
-std::vector<float> resample(const float* samples, int64_t count, double from_rate, double to_rate);
+// Band-limited resampling of a mono signal with libsamplerate, flat up to
+// passband_hz.
+std::vector<float> resample(const float* samples, int64_t count, double from_rate, double to_rate,
+                            double passband_hz = 7600);
+
+// The libsamplerate converter used between two rates: SRC_SINC_FASTEST when
+// its passband (80 % of the lower Nyquist) covers passband_hz, else
+// SRC_SINC_MEDIUM_QUALITY (90 %), else SRC_SINC_BEST_QUALITY (97 %).
+int resampler_for(double from_rate, double to_rate, double passband_hz);
 
 // Scales `samples` in place so that their RMS is `target_rms`, unless their
-// RMS is below `silence_rms`. Returns the gain applied (1 when silent).
+// RMS is below `silence_rms` or already within 1e-6 of the target. Returns
+// the gain applied (1 when silent or already normalised).
 double normalize_loudness(std::vector<float>& samples, double target_rms, double silence_rms,
                           double* rms_out = nullptr);
 
-// The name of the resampler, recorded with the features.
-const char* resampler_name();
+// The name of a libsamplerate converter, recorded with the features.
+const char* resampler_name(int converter);
 
 }  // namespace a2b

@@ -56,7 +56,11 @@ int run_features(const std::vector<std::string>& argv) {
   char loudness[256];
   std::snprintf(loudness, sizeof loudness,
                 "{\"target_rms\": %.17g, \"source_rms\": %.17g, \"gain\": %.17g, \"resampler\": \"%s\"}",
-                audio_options.target_rms, audio.source_rms, audio.gain, resampler_name());
+                audio_options.target_rms, audio.source_rms, audio.gain,
+                audio.info.sample_rate == audio_options.sample_rate
+                    ? "none"
+                    : resampler_name(resampler_for(audio.info.sample_rate, audio_options.sample_rate,
+                                                   audio_options.passband_hz)));
   std::string source;
   for (char c : in) {  // JSON string escaping of the path
     if (c == '"' || c == '\\') source += '\\';

@@ -116,7 +116,7 @@ A2B_KERNEL void unpack_power(const float* __restrict re, const float* __restrict
 
 }  // namespace
 
-void PowerSpectrum::compute(float* frame, float* power) {
+void PowerSpectrum::compute(const float* frame, float* power) {
   float* re = re_.data();
   float* im = im_.data();
   const int m = m_;

@@ -15,8 +15,8 @@ class PowerSpectrum {
   int size() const { return n_; }
   int num_bins() const { return n_ / 2 + 1; }
   // |X[k]|^2 for k = 0 .. n/2 of the real frame `frame[0..n)`.
-  // `frame` is clobbered. Not thread-safe: use one object per thread.
-  void compute(float* frame, float* power);
+  // Not thread-safe (work arrays): use one object per thread.
+  void compute(const float* frame, float* power);
 
  private:
   int n_, m_, log2m_;

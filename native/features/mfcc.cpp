@@ -28,28 +28,41 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) float dot(const floa
   return sum;
 }
 
-// Kaldi's per-frame processing of `raw` (n samples, clobbered): remove the DC
-// offset, take the raw log energy, then pre-emphasise and window into `frame`:
-//   d[i] = x[i] − mean,  E = Σ d[i]²,  y[i] = (d[i] − p·d[i−1]) · w[i],  d[−1] = d[0].
+// raw[i] = src[i] · scale + noise[i] (noise may be null); returns Σ raw[i].
+__attribute__((target_clones("arch=x86-64-v3", "default"))) float load_frame(
+    const float* __restrict src, const float* __restrict noise, float scale, int n, float* __restrict raw) {
+  float sum = 0;
+  if (noise) {
+#pragma omp simd reduction(+ : sum)
+    for (int i = 0; i < n; ++i) {
+      raw[i] = src[i] * scale + noise[i];
+      sum += raw[i];
+    }
+  } else {
+#pragma omp simd reduction(+ : sum)
+    for (int i = 0; i < n; ++i) {
+      raw[i] = src[i] * scale;
+      sum += raw[i];
+    }
+  }
+  return sum;
+}
+
+// Kaldi's per-frame processing of the n samples x = raw: remove the DC
+// offset m, take the raw log energy, then pre-emphasise and window into
+// `frame`, with d = x − m:
+//   E = Σ d[i]²,  y[i] = (d[i] − p·d[i−1]) · w[i] = (x[i] − p·x[i−1] − (1−p)·m) · w[i],  d[−1] = d[0].
 // Returns log(max(E, ε)).
 __attribute__((target_clones("arch=x86-64-v3", "default"))) float prepare_frame(
-    float* __restrict raw, const float* __restrict window, int n, bool remove_dc, float p,
+    const float* __restrict raw, float mean, const float* __restrict window, int n, float p,
     float* __restrict frame) {
-  float mean = 0;
-  if (remove_dc) {
-#pragma omp simd reduction(+ : mean)
-    for (int i = 0; i < n; ++i) mean += raw[i];
-    mean /= n;
-  }
   float energy = 0;
 #pragma omp simd reduction(+ : energy)
-  for (int i = 0; i < n; ++i) {
-    raw[i] -= mean;
-    energy += raw[i] * raw[i];
-  }
-  frame[0] = (raw[0] - p * raw[0]) * window[0];
+  for (int i = 0; i < n; ++i) energy += (raw[i] - mean) * (raw[i] - mean);
+  const float offset = (1 - p) * mean;
+  frame[0] = (1 - p) * (raw[0] - mean) * window[0];
 #pragma omp simd
-  for (int i = 1; i < n; ++i) frame[i] = (raw[i] - p * raw[i - 1]) * window[i];
+  for (int i = 1; i < n; ++i) frame[i] = (raw[i] - p * raw[i - 1] - offset) * window[i];
   return std::log(std::max(energy, kEpsilon));
 }
 
@@ -174,32 +187,30 @@ void Mfcc::compute_static(const float* samples, int64_t num_samples, int64_t beg
   const int n = window_length_;
   const int nb = o.num_mel_bins;
   PowerSpectrum spectrum(o.fft_size);
+  // frame[n..fft_size) stays zero: the padding. PowerSpectrum reads frame only.
   std::vector<float> raw(n), frame(o.fft_size, 0.f), power(spectrum.num_bins()), log_mel(nb);
   const float scale = static_cast<float>(o.input_scale);
   const float log_energy_floor = o.energy_floor > 0 ? std::log(static_cast<float>(o.energy_floor))
                                                     : -std::numeric_limits<float>::infinity();
+  std::vector<float> mirrored(n);
   for (int64_t t = begin; t < end; ++t) {
     const int64_t start = window_start(t);
-    if (start >= 0 && start + n <= num_samples) {
-      for (int i = 0; i < n; ++i) raw[i] = samples[start + i] * scale;
-    } else {  // mirror at the ends: x[-1-i] = x[i], x[N+i] = x[N-1-i]
+    const float* src = samples + start;
+    if (start < 0 || start + n > num_samples) {  // mirror: x[-1-i] = x[i], x[N+i] = x[N-1-i]
       for (int i = 0; i < n; ++i) {
         int64_t s = start + i;
         if (s < 0) s = -s - 1;
         if (s >= num_samples) s = 2 * num_samples - 1 - s;
-        raw[i] = samples[s] * scale;
+        mirrored[i] = samples[s];
       }
+      src = mirrored.data();
     }
-    if (!dither_.empty()) {
-      const float* noise = dither_.data() + (t * kDitherStride) % kDitherPeriod;
-#pragma omp simd
-      for (int i = 0; i < n; ++i) raw[i] += noise[i];
-    }
-    const float log_energy = std::max(prepare_frame(raw.data(), window_.data(), n,
-                                                    o.remove_dc_offset, static_cast<float>(o.preemphasis),
-                                                    frame.data()),
-                                      log_energy_floor);
-    std::fill(frame.begin() + n, frame.end(), 0.f);
+    const float* noise = dither_.empty() ? nullptr : dither_.data() + (t * kDitherStride) % kDitherPeriod;
+    const float sum = load_frame(src, noise, scale, n, raw.data());
+    const float mean = o.remove_dc_offset ? sum / n : 0.0f;
+    const float log_energy = std::max(
+        prepare_frame(raw.data(), mean, window_.data(), n, static_cast<float>(o.preemphasis), frame.data()),
+        log_energy_floor);
     spectrum.compute(frame.data(), power.data());
     for (int b = 0; b < nb; ++b) {
       const std::vector<float>& w = mel_weights_[b];

@@ -23,8 +23,10 @@ struct MfccOptions {
   int fft_size = 2048;              // zero-padded window, a power of two ≥ the window
   int num_mel_bins = 40;            // triangular filters, equally spaced on Kaldi's mel scale
   double low_freq = 20;             // Hz, lowest filter edge
-  // Hz, highest filter edge. 11025 rather than Nyquist so that a 22.05 kHz
-  // recording or a band-limited MP3 gives the same features as a 44.1 kHz one.
+  // Hz, highest filter edge: under the 8 kHz Nyquist of a 16 kHz recording,
+  // so that a phone recording, a 22.05 kHz file or a band-limited MP3 gives
+  // the same features as a 44.1 kHz one (piano and violin fundamentals end
+  // at 4.2 and 2.6 kHz; the band keeps their first harmonics and the attacks).
   double high_freq = 7600;
   int num_ceps = 14;                // c0..c13; c0 is replaced by log energy
   double cepstral_lifter = 22;      // c_i *= 1 + L/2 sin(pi i / L)

@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Decode + MFCC throughput on a 10-minute 44.1 kHz stereo WAV, as × real
+time, for a2b and its references in one run:
+
+  a2b CLI           `a2b features IN -o OUT.npy` end to end (decode, downmix,
+                    loudness, MFCC-28 with deltas, .npy write), one thread
+  a2b _a2b          load_audio + mfcc in process, one thread (and two)
+  torchaudio MFCC   torchaudio.load + mean downmix + transforms.MFCC
+                    (n_fft 2048, window 1837, hop 459, 40 mels, 20-7600 Hz)
+  Kaldi MFCC        torchaudio.load + torchaudio.compliance.kaldi.mfcc with
+                    a2b's options (Kaldi's recipe, which a2b reproduces)
+
+Torch runs with torch.set_num_threads(1). Each figure is the best of 3.
+Run:  /usr/bin/python3 bench/features_bench.py [--minutes 10]
+"""
+import argparse
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+import time
+import wave
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+BUILD = pathlib.Path(os.environ.get("A2B_BUILD", ROOT / "build"))
+sys.path.insert(0, str(BUILD / "addon" / "a2b_blender"))
+
+
+def write_test_wav(path, minutes, rate=44100):
+    rng = np.random.default_rng(0)
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(2)
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        t = np.arange(rate * 60) / rate
+        for minute in range(minutes):
+            notes = 0.2 * np.sin(2 * np.pi * (220 * 2 ** (minute % 12 / 12)) * t) * (1 + np.sin(2 * np.pi * 2 * t))
+            stereo = np.stack([notes, 0.8 * notes], 1) + 0.01 * rng.standard_normal((len(t), 2))
+            w.writeframes((np.clip(stereo, -1, 1) * 32767).astype("<i2").tobytes())
+
+
+def best_of(fn, repeats=3):
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--minutes", type=int, default=10)
+    args = parser.parse_args()
+    import _a2b
+    import torch
+    import torchaudio
+
+    torch.set_num_threads(1)
+    duration = 60.0 * args.minutes
+    options = _a2b.feature_options()
+    with tempfile.TemporaryDirectory() as tmp:
+        wav = pathlib.Path(tmp) / "bench.wav"
+        write_test_wav(wav, args.minutes)
+        out = pathlib.Path(tmp) / "f.npy"
+        rows = []
+
+        cli = [str(BUILD / "a2b"), "features", str(wav), "-o", str(out)]
+        rows.append(("a2b CLI, 1 thread", best_of(lambda: subprocess.run(cli, check=True, capture_output=True))))
+
+        def a2b_in_process(threads):
+            samples, rate = _a2b.load_audio(str(wav))
+            return _a2b.mfcc(samples, rate, threads=threads)
+
+        rows.append(("a2b _a2b, 1 thread", best_of(lambda: a2b_in_process(1))))
+        rows.append(("a2b _a2b, 2 threads", best_of(lambda: a2b_in_process(2))))
+
+        mfcc = torchaudio.transforms.MFCC(
+            sample_rate=44100, n_mfcc=14,
+            melkwargs=dict(n_fft=2048, win_length=1837, hop_length=459, n_mels=40, f_min=20.0, f_max=7600.0,
+                           window_fn=torch.hamming_window))
+
+        def torchaudio_mfcc():
+            waveform, _ = torchaudio.load(str(wav))
+            with torch.no_grad():
+                return mfcc(waveform.mean(0, keepdim=True))
+
+        rows.append(("torchaudio MFCC, 1 thread", best_of(torchaudio_mfcc)))
+
+        def kaldi_mfcc():
+            waveform, rate = torchaudio.load(str(wav))
+            window_ms = 1000.0 * (1837 + 0.5) / rate
+            return torchaudio.compliance.kaldi.mfcc(
+                waveform.mean(0, keepdim=True) * 32768, sample_frequency=rate, frame_length=window_ms,
+                frame_shift=1000.0 * 459.375 / rate, num_ceps=14, num_mel_bins=40, low_freq=20,
+                high_freq=options["high_freq"], use_energy=True, window_type="hamming", snip_edges=False,
+                dither=0.0, energy_floor=1.0)
+
+        rows.append(("Kaldi MFCC (torchaudio), 1 thread", best_of(kaldi_mfcc)))
+
+    torch_time = dict(rows)["torchaudio MFCC, 1 thread"]
+    print(f"\ndecode + MFCC of {args.minutes} min of 44.1 kHz stereo 16-bit WAV (best of 3)\n")
+    print(f"{'':36s} {'seconds':>8s} {'x real time':>12s} {'vs torchaudio':>14s}")
+    for name, seconds in rows:
+        print(f"{name:36s} {seconds:8.3f} {duration / seconds:12.0f} {torch_time / seconds:13.1f}x")
+    one = dict(rows)["a2b CLI, 1 thread"]
+    print(f"\ntargets: >= 2000x real time on one thread (a2b CLI: {duration / one:.0f}x), "
+          f">= 8x torchaudio (a2b CLI: {torch_time / one:.1f}x)")
+
+
+if __name__ == "__main__":
+    main()

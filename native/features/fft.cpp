@@ -7,93 +7,98 @@ namespace a2b {
 
 PowerSpectrum::PowerSpectrum(int n) : n_(n), m_(n / 2) {
   assert(n >= 16 && (n & (n - 1)) == 0);
-  log2m_ = 0;
-  while ((1 << log2m_) < m_) ++log2m_;
-  bit_reverse_.resize(m_);
-  for (int i = 0; i < m_; ++i) {
-    int r = 0;
-    for (int b = 0; b < log2m_; ++b) r |= ((i >> b) & 1) << (log2m_ - 1 - b);
-    bit_reverse_[i] = r;
-  }
-  twiddle_re_.assign(m_, 0.f);
-  twiddle_im_.assign(m_, 0.f);
-  for (int h = 1; h < m_; h *= 2)
-    for (int j = 0; j < h; ++j) {
-      twiddle_re_[h + j] = static_cast<float>(std::cos(M_PI * j / h));
-      twiddle_im_[h + j] = static_cast<float>(-std::sin(M_PI * j / h));
+  // Stockham passes: the sub-transform length shrinks by 4 (or 2 once) while
+  // the stride grows by the same factor.
+  int stride = 1;
+  for (int length = m_; length > 1;) {
+    const int radix = length >= 4 ? 4 : 2;
+    passes_.push_back({length, stride, static_cast<int>(twiddle_re_.size())});
+    if (radix == 4) {
+      const int quarter = length / 4;
+      for (int power = 1; power <= 3; ++power)
+        for (int p = 0; p < quarter; ++p) {
+          twiddle_re_.push_back(static_cast<float>(std::cos(2 * M_PI * power * p / length)));
+          twiddle_im_.push_back(static_cast<float>(-std::sin(2 * M_PI * power * p / length)));
+        }
     }
+    length /= radix;
+    stride *= radix;
+  }
   unpack_re_.resize(m_);
   unpack_im_.resize(m_);
   for (int k = 0; k < m_; ++k) {
     unpack_re_[k] = static_cast<float>(std::cos(2 * M_PI * k / n_));
     unpack_im_[k] = static_cast<float>(-std::sin(2 * M_PI * k / n_));
   }
-  re_.resize(m_);
-  im_.resize(m_);
+  for (int b = 0; b < 2; ++b) {
+    re_[b].resize(m_);
+    im_[b].resize(m_);
+  }
 }
 
 namespace {
 
 #define A2B_KERNEL __attribute__((target_clones("arch=x86-64-v3", "default")))
 
-// Two decimation-in-time stages in one pass, spans h then 2h, over blocks of
-// 4h on split arrays. With w(s, j) = exp(-i pi j / s) and t = w(h, j):
-//   b0 = a0 + t a1,  b1 = a0 - t a1,  b2 = a2 + t a3,  b3 = a2 - t a3,
-//   a0' = b0 + u b2, a2' = b0 - u b2,  a1' = b1 + v b3, a3' = b1 - v b3,
-// where u = w(2h, j) and v = w(2h, j + h) = -i u.
-A2B_KERNEL void dit_radix4_pass(float* __restrict re, float* __restrict im, const float* __restrict wr1,
-                                const float* __restrict wi1, const float* __restrict wr2,
-                                const float* __restrict wi2, int m, int h) {
-  for (int block = 0; block < m; block += 4 * h) {
-    float *r0 = re + block, *r1 = r0 + h, *r2 = r1 + h, *r3 = r2 + h;
-    float *i0 = im + block, *i1 = i0 + h, *i2 = i1 + h, *i3 = i2 + h;
-    // The four quarters of a block are disjoint, so the lanes are independent.
+// One radix-4 Stockham pass, decimation in frequency. For sub-transform
+// length L = 4q, stride s, p < q, j < s, with a, b, c, d the elements at
+// j + s(p + {0, q, 2q, 3q}) and w = exp(-2 pi i / L):
+//   y[j + s(4p)]     =        (a + c) + (b + d)
+//   y[j + s(4p + 1)] = w^p  ((a − c) − i(b − d))
+//   y[j + s(4p + 2)] = w^2p ((a + c) − (b + d))
+//   y[j + s(4p + 3)] = w^3p ((a − c) + i(b − d))
+// `in_stride` is 2 when the input is the real frame read as interleaved
+// complex pairs (first pass), 1 for split arrays.
+__attribute__((always_inline)) inline void radix4_body(const float* __restrict xr, const float* __restrict xi,
+                                                       int in_stride, float* __restrict yr, float* __restrict yi,
+                                                       const float* __restrict wr, const float* __restrict wi,
+                                                       int length, int s, int p, int j) {
+  const int q = length / 4;
+  const int ia = in_stride * (j + s * p), step = in_stride * s * q;
+  const float ar = xr[ia], ai = xi[ia], br = xr[ia + step], bi = xi[ia + step];
+  const float cr = xr[ia + 2 * step], ci = xi[ia + 2 * step], dr = xr[ia + 3 * step], di = xi[ia + 3 * step];
+  const float apcr = ar + cr, apci = ai + ci, amcr = ar - cr, amci = ai - ci;
+  const float bpdr = br + dr, bpdi = bi + di, bmdr = br - dr, bmdi = bi - di;
+  // −i(b − d) = (bmdi, −bmdr)
+  const float x1r = amcr + bmdi, x1i = amci - bmdr;
+  const float x2r = apcr - bpdr, x2i = apci - bpdi;
+  const float x3r = amcr - bmdi, x3i = amci + bmdr;
+  const float w1r = wr[p], w1i = wi[p], w2r = wr[q + p], w2i = wi[q + p], w3r = wr[2 * q + p], w3i = wi[2 * q + p];
+  const int o = j + s * 4 * p;
+  yr[o] = apcr + bpdr;
+  yi[o] = apci + bpdi;
+  yr[o + s] = x1r * w1r - x1i * w1i;
+  yi[o + s] = x1r * w1i + x1i * w1r;
+  yr[o + 2 * s] = x2r * w2r - x2i * w2i;
+  yi[o + 2 * s] = x2r * w2i + x2i * w2r;
+  yr[o + 3 * s] = x3r * w3r - x3i * w3i;
+  yi[o + 3 * s] = x3r * w3i + x3i * w3r;
+}
+
+A2B_KERNEL void radix4_pass(const float* __restrict xr, const float* __restrict xi, int in_stride,
+                            float* __restrict yr, float* __restrict yi, const float* __restrict wr,
+                            const float* __restrict wi, int length, int s) {
+  const int q = length / 4;
+  if (s == 1) {  // first pass: vectorise over p
 #pragma omp simd
-    for (int j = 0; j < h; ++j) {
-      const float t1r = r1[j] * wr1[j] - i1[j] * wi1[j], t1i = r1[j] * wi1[j] + i1[j] * wr1[j];
-      const float t3r = r3[j] * wr1[j] - i3[j] * wi1[j], t3i = r3[j] * wi1[j] + i3[j] * wr1[j];
-      const float b0r = r0[j] + t1r, b0i = i0[j] + t1i, b1r = r0[j] - t1r, b1i = i0[j] - t1i;
-      const float b2r = r2[j] + t3r, b2i = i2[j] + t3i, b3r = r2[j] - t3r, b3i = i2[j] - t3i;
-      const float ur = b2r * wr2[j] - b2i * wi2[j], ui = b2r * wi2[j] + b2i * wr2[j];
-      // v b3 = -i (u' b3) with u' = w(2h, j):  (x + iy)(-i) = y - ix
-      const float sr = b3r * wr2[j] - b3i * wi2[j], si = b3r * wi2[j] + b3i * wr2[j];
-      const float vr = si, vi = -sr;
-      r0[j] = b0r + ur;
-      i0[j] = b0i + ui;
-      r2[j] = b0r - ur;
-      i2[j] = b0i - ui;
-      r1[j] = b1r + vr;
-      i1[j] = b1i + vi;
-      r3[j] = b1r - vr;
-      i3[j] = b1i - vi;
+    for (int p = 0; p < q; ++p) radix4_body(xr, xi, in_stride, yr, yi, wr, wi, length, 1, p, 0);
+  } else {  // later passes: vectorise over the contiguous j
+    for (int p = 0; p < q; ++p) {
+#pragma omp simd
+      for (int j = 0; j < s; ++j) radix4_body(xr, xi, in_stride, yr, yi, wr, wi, length, s, p, j);
     }
   }
 }
 
-// One decimation-in-time stage of span h (the last one when log2 m is odd).
-A2B_KERNEL void dit_radix2_pass(float* __restrict re, float* __restrict im, const float* __restrict wr,
-                                const float* __restrict wi, int m, int h) {
-  for (int block = 0; block < m; block += 2 * h) {
-    float *ar = re + block, *br = ar + h, *ai = im + block, *bi = ai + h;
+// The last pass when log2 m is odd: length 2, stride s = m / 2, twiddle 1.
+A2B_KERNEL void radix2_pass(const float* __restrict xr, const float* __restrict xi, float* __restrict yr,
+                            float* __restrict yi, int s) {
 #pragma omp simd
-    for (int j = 0; j < h; ++j) {
-      const float tr = br[j] * wr[j] - bi[j] * wi[j], ti = br[j] * wi[j] + bi[j] * wr[j];
-      br[j] = ar[j] - tr;
-      bi[j] = ai[j] - ti;
-      ar[j] += tr;
-      ai[j] += ti;
-    }
-  }
-}
-
-// z[j] = x[2r] + i x[2r+1] with r = rev[j]: packs the real frame as complex
-// values in the bit-reversed order that decimation in time wants.
-A2B_KERNEL void pack_bit_reversed(const float* __restrict frame, const int* __restrict rev,
-                                  float* __restrict re, float* __restrict im, int m) {
-#pragma omp simd
-  for (int j = 0; j < m; ++j) {
-    re[j] = frame[2 * rev[j]];
-    im[j] = frame[2 * rev[j] + 1];
+  for (int j = 0; j < s; ++j) {
+    yr[j] = xr[j] + xr[j + s];
+    yi[j] = xi[j] + xi[j + s];
+    yr[j + s] = xr[j] - xr[j + s];
+    yi[j + s] = xi[j] - xi[j + s];
   }
 }
 
@@ -117,31 +122,29 @@ A2B_KERNEL void unpack_power(const float* __restrict re, const float* __restrict
 }  // namespace
 
 void PowerSpectrum::compute(const float* frame, float* power) {
-  float* re = re_.data();
-  float* im = im_.data();
   const int m = m_;
-  const float* wr = twiddle_re_.data();
-  const float* wi = twiddle_im_.data();
-  pack_bit_reversed(frame, bit_reverse_.data(), re, im, m);
-  // Spans 1 and 2 in one scalar pass: their twiddles are 1 and -i only.
-  for (int b = 0; b < m; b += 4) {
-    const float r0 = re[b] + re[b + 1], i0 = im[b] + im[b + 1];
-    const float r1 = re[b] - re[b + 1], i1 = im[b] - im[b + 1];
-    const float r2 = re[b + 2] + re[b + 3], i2 = im[b + 2] + im[b + 3];
-    const float r3 = re[b + 2] - re[b + 3], i3 = im[b + 2] - im[b + 3];
-    re[b] = r0 + r2;
-    im[b] = i0 + i2;
-    re[b + 2] = r0 - r2;
-    im[b + 2] = i0 - i2;
-    re[b + 1] = r1 + i3;  // r1 + (-i)(r3 + i i3)
-    im[b + 1] = i1 - r3;
-    re[b + 3] = r1 - i3;
-    im[b + 3] = i1 + r3;
+  // The first pass reads the frame itself: z[j] = frame[2j] + i frame[2j+1].
+  const float* xr = frame;
+  const float* xi = frame + 1;
+  int in_stride = 2, out = 0;
+  for (const Pass& pass : passes_) {
+    float* yr = re_[out].data();
+    float* yi = im_[out].data();
+    if (pass.length >= 4) {
+      radix4_pass(xr, xi, in_stride, yr, yi, twiddle_re_.data() + pass.twiddle, twiddle_im_.data() + pass.twiddle,
+                  pass.length, pass.stride);
+    } else if (in_stride == 1) {
+      radix2_pass(xr, xi, yr, yi, pass.stride);
+    } else {
+      assert(false && "a radix-2 first pass needs m = 2, below the minimum size");
+    }
+    xr = yr;
+    xi = yi;
+    in_stride = 1;
+    out ^= 1;
   }
-  int h = 4;
-  for (; 4 * h <= m; h *= 4) dit_radix4_pass(re, im, wr + h, wi + h, wr + 2 * h, wi + 2 * h, m, h);
-  if (h < m) dit_radix2_pass(re, im, wr + h, wi + h, m, h);
-
+  const float* re = xr;
+  const float* im = xi;
   power[0] = (re[0] + im[0]) * (re[0] + im[0]);  // X[0] = Re Z[0] + Im Z[0]
   power[m] = (re[0] - im[0]) * (re[0] - im[0]);  // X[m] = Re Z[0] - Im Z[0]
   unpack_power(re, im, unpack_re_.data(), unpack_im_.data(), power, m);

@@ -33,6 +33,9 @@ class LstmTrainer {
   // Forward only, no dropout: the loss and the outputs y [B × T × k].
   float loss(const Network& net, const Batch& batch, std::vector<float>* y = nullptr);
 
+  // The last pass's output for sequence b at step t ([k] values).
+  const float* output_row(int b, int t) const { return y_.data() + (size_t(t) * B_ + b) * K_; }
+
  private:
   float forward(const Network& net, const Batch& batch, float dropout, uint64_t seed);
   int I_, H_, K_;

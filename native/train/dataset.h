@@ -1,0 +1,47 @@
+// The training-data container that `a2b train` reads (and that the training-
+// data issue fills from OpenPose JSON): a folder with an index.json
+//
+//   {"format": "a2b-dataset", "version": 1, "frame_rate": 96,
+//    "instrument": "piano",                  // optional
+//    "features": {…MfccOptions::to_json()…},  // optional; must match this a2b
+//    "sequences": [{"name": "take1", "features": "take1.features.npy",
+//                   "keypoints": "take1.keypoints.npy", "split": "train"}, …]}
+//
+// Each sequence is one continuous recording at 96 Hz: features float32
+// [T, 28] (a2b features) and keypoints float32 [T, 50, 2] in pixels of the
+// 1920 × 1080 reference frame (DESIGN.md "Keypoints"), the same T. Paths are
+// relative to the folder. "split" is "train" (default: used for training and
+// validation, split 80/20 by chunks) or "test" (held out; its error goes to
+// the model's metadata).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace a2b::train {
+
+struct Sequence {
+  std::string name;
+  int64_t steps = 0;
+  std::vector<float> features;   // [steps × 28]
+  std::vector<float> keypoints;  // [steps × 100]
+  bool test = false;
+};
+
+struct Dataset {
+  std::string path;
+  std::string instrument;  // from index.json, may be empty
+  std::vector<Sequence> sequences;
+  std::string hash;  // "fnv1a64:…" over index.json and every array file
+};
+
+// Reads and checks the whole container; throws InvalidInput naming the file
+// and the problem.
+Dataset read_dataset(const std::string& folder);
+
+// Writes a container (arrays and index.json, each atomically); for tests and
+// the training-data stage.
+void write_dataset(const std::string& folder, const Dataset& data);
+
+}  // namespace a2b::train

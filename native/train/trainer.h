@@ -1,0 +1,62 @@
+// `a2b train`, paper §3.3–3.4: PCA of the keypoints (90 % of the variance or
+// k components), z-normalised features, chunks of 60 steps split 80/20 with a
+// fixed seed, targets delayed by d steps (the first d steps of each chunk
+// masked out of the loss, as in the original code), Adam on mini-batches of
+// 100, dropout on the LSTM output, gradient-norm clipping, early stopping on
+// the validation loss, and the best-on-validation model written atomically.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "model/model.h"
+#include "train/dataset.h"
+
+namespace a2b::train {
+
+struct TrainOptions {
+  std::string instrument = "piano";  // piano | violin: picks the paper's lr and dropout
+  int hidden = 200;                  // LSTM units
+  int seq_len = 60;                  // steps per training chunk (truncated BPTT length)
+  int batch = 100;                   // chunks per mini-batch
+  double lr = 0;                     // 0: 1e-3 piano, 2e-3 violin (Adam)
+  double dropout = -1;               // < 0: 0.1 piano, 0.15 violin
+  double delay_ms = 24;              // rounded to the nearest 96 Hz step: 24 ms → 2 steps
+  int pca_k = 0;                     // > 0: this many components, else by pca_variance
+  double pca_variance = 0.9;         // smallest k explaining this fraction of the variance
+  double val_fraction = 0.2;         // of the chunks, chosen by a seeded shuffle
+  uint64_t seed = 1;                 // split, initialisation, batch order and dropout
+  double clip = 5;                   // gradient-norm clipping (L2 over all tensors); 0 = off
+  int patience = 10;                 // stop after this many epochs without a better validation loss
+  int max_epochs = 200;
+  std::string output;                // model file (best-on-validation checkpoint); empty = none
+  std::string curve;                 // prefix for <curve>.csv and <curve>.png; empty = none
+  std::string command;               // recorded in the metadata
+  bool verbose = true;               // one line per epoch on stderr
+};
+
+struct EpochReport {
+  int epoch = 0;
+  double train_loss = 0, val_loss = 0;  // mean squared error of the normalised PCA coefficients
+  double train_px = 0, val_px = 0;      // paper's error: per-frame RMS over keypoint coords, px
+  double seconds = 0;
+};
+
+struct TrainResult {
+  Model model;  // the best-on-validation weights
+  std::vector<EpochReport> curve;
+  int best_epoch = 0;
+  double best_val_loss = 0, best_val_px = 0;
+  double constant_val_loss = 0;  // the constant-mean predictor's validation loss
+  double test_px = -1;           // < 0: no test sequences
+  int train_chunks = 0, val_chunks = 0;
+};
+
+// Steps of delay for a delay in milliseconds: round(ms · 96 / 1000).
+int delay_steps(double delay_ms);
+
+TrainResult train(const Dataset& data, TrainOptions options);
+
+}  // namespace a2b::train

@@ -149,13 +149,8 @@ TrainResult train(const Dataset& data, TrainOptions o) {
         csum[j] += v, csq += v * v;
       }
   m.output_mean.resize(K), m.output_std.assign(K, 0.f);
-  double var = 0;
-  for (int j = 0; j < K; ++j) {
-    m.output_mean[j] = static_cast<float>(csum[j] / frames);
-    var += csq / frames / K;
-  }
-  var = csq / (frames * K);
-  for (int j = 0; j < K; ++j) var -= 0;  // (the means are ~0 for PCA coefficients)
+  double var = csq / (frames * K);  // about the PCA mean, around which coefficients are centred
+  for (int j = 0; j < K; ++j) m.output_mean[j] = static_cast<float>(csum[j] / frames);
   const float ostd = static_cast<float>(std::sqrt(std::max(var, 1e-12)));
   m.output_std.assign(K, ostd);
   m.shared_output_std = true;

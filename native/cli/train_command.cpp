@@ -1,0 +1,66 @@
+// a2b train: the training stage from the shell (native/train/trainer.h).
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli/args.h"
+#include "cli/command.h"
+#include "common/error.h"
+#include "train/dataset.h"
+#include "train/trainer.h"
+
+namespace a2b::cli {
+namespace {
+
+int run_train(const std::vector<std::string>& argv) {
+  Args args(argv, {"--quiet"},
+            {"-o", "--output", "--instrument", "--hidden", "--seq-len", "--batch", "--lr", "--dropout", "--delay-ms",
+             "--pca-k", "--pca-variance", "--seed", "--clip", "--patience", "--epochs", "--curve", "--val-fraction"});
+  if (args.positional().size() != 1)
+    throw InvalidInput("a2b train takes one dataset folder, got " + std::to_string(args.positional().size()));
+  train::TrainOptions o;
+  o.output = args.get("-o", args.get("--output"));
+  if (o.output.empty()) throw InvalidInput("a2b train needs an output model: -o MODEL.safetensors");
+  o.instrument = args.get("--instrument", "piano");
+  if (o.instrument != "piano" && o.instrument != "violin")
+    throw InvalidInput("option --instrument: '" + o.instrument + "' is not one of piano, violin");
+  o.hidden = static_cast<int>(args.number("--hidden", 200, 1, 2048));
+  o.seq_len = static_cast<int>(args.number("--seq-len", 60, 2, 10000));
+  o.batch = static_cast<int>(args.number("--batch", 100, 1, 100000));
+  o.lr = args.number("--lr", 0, 1e-7, 1);
+  o.dropout = args.number("--dropout", -1, 0, 0.95);
+  o.delay_ms = args.number("--delay-ms", 24, 0, 5000);
+  o.pca_k = static_cast<int>(args.number("--pca-k", 0, 1, 100));
+  o.pca_variance = args.number("--pca-variance", 0.9, 0.01, 1);
+  if (args.has("--pca-k") && args.has("--pca-variance"))
+    throw InvalidInput("options --pca-k and --pca-variance exclude each other");
+  o.seed = static_cast<uint64_t>(args.number("--seed", 1, 0, 1e15));
+  o.clip = args.number("--clip", 5, 0, 1e9);
+  o.patience = static_cast<int>(args.number("--patience", 10, 1, 1e6));
+  o.max_epochs = static_cast<int>(args.number("--epochs", 200, 1, 1e6));
+  o.val_fraction = args.number("--val-fraction", 0.2, 0.01, 0.9);
+  std::string stem = o.output;
+  if (stem.size() > 12 && stem.substr(stem.size() - 12) == ".safetensors") stem.resize(stem.size() - 12);
+  o.curve = args.get("--curve", stem + ".curve");
+  o.verbose = !args.has("--quiet");
+  o.command = "a2b train";
+  for (const std::string& a : argv) o.command += " " + a;
+
+  const train::Dataset data = train::read_dataset(args.positional()[0]);
+  const train::TrainResult r = train::train(data, o);
+  std::fprintf(stderr, "a2b: train: best epoch %d, validation %.5f (%.2f px; constant-mean %.5f) -> %s, %s.csv, %s.png\n",
+               r.best_epoch, r.best_val_loss, r.best_val_px, r.constant_val_loss, o.output.c_str(), o.curve.c_str(),
+               o.curve.c_str());
+  return 0;
+}
+
+const Command train_command{
+    "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--epochs N] [--patience N] [--pca-k K | "
+             "--pca-variance F] [--hidden N] [--seq-len N] [--batch N] [--lr X] [--dropout X] [--delay-ms X] "
+             "[--seed N] [--clip X] [--curve PREFIX] [--quiet]",
+    "trains the LSTM on a dataset folder (index.json + .npy pairs); writes the best-on-validation model and the "
+    "loss curve (CSV, PNG)",
+    &run_train};
+
+}  // namespace
+}  // namespace a2b::cli

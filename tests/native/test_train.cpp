@@ -1,0 +1,129 @@
+// Training: the backward pass against finite differences, and "it learns" on a
+// synthetic task with a known answer (DESIGN.md, issue 3 "Must show").
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "model/model.h"
+#include "train/lstm_train.h"
+#include "train/plot.h"
+#include "train/trainer.h"
+
+namespace a2b::train {
+namespace {
+
+Batch random_batch(int B, int T, int I, int K, int delay, uint64_t seed) {
+  std::mt19937 rng(static_cast<unsigned>(seed));
+  std::normal_distribution<float> n(0, 1);
+  Batch b;
+  b.size = B, b.steps = T;
+  b.x.resize(size_t(B) * T * I), b.target.resize(size_t(B) * T * K), b.mask.assign(size_t(B) * T, 1.f);
+  for (float& v : b.x) v = n(rng);
+  for (float& v : b.target) v = n(rng);
+  for (int s = 0; s < B; ++s)
+    for (int t = 0; t < delay; ++t) b.mask[size_t(s) * T + t] = 0;
+  return b;
+}
+
+// Directional derivative per tensor: (L(w + εv) − L(w − εv)) / 2ε against g·v
+// for a random direction v, in double-checked float (ε = 1e-2, 1 % tolerance).
+TEST(TrainBackward, MatchesFiniteDifferences) {
+  const int I = 5, H = 7, K = 3;
+  Network net = Network::random(I, H, K, 3);
+  for (float& v : net.w_hh) v *= 3;  // a livelier recurrence than the initialisation
+  const Batch b = random_batch(4, 9, I, K, 2, 4);
+  LstmTrainer tr(I, H, K);
+  Network grad;
+  tr.loss_and_gradients(net, b, 0.0f, 0, &grad);
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0, 1);
+  const char* names[] = {"w_ih", "w_hh", "b_ih", "b_hh", "fc_w", "fc_b"};
+  for (int which = 0; which < 6; ++which) {
+    auto tensor = [which](Network& x) -> std::vector<float>& {
+      std::vector<float>* t[] = {&x.w_ih, &x.w_hh, &x.b_ih, &x.b_hh, &x.fc_w, &x.fc_b};
+      return *t[which];
+    };
+    std::vector<float> v(tensor(net).size());
+    for (float& x : v) x = n(rng);
+    double analytic = 0;
+    for (size_t i = 0; i < v.size(); ++i) analytic += double(tensor(grad)[i]) * v[i];
+    const float eps = 1e-2f;
+    Network plus = net, minus = net;
+    for (size_t i = 0; i < v.size(); ++i) tensor(plus)[i] += eps * v[i], tensor(minus)[i] -= eps * v[i];
+    const double numeric = (double(tr.loss(plus, b)) - double(tr.loss(minus, b))) / (2 * eps);
+    EXPECT_NEAR(numeric, analytic, 1e-2 * std::abs(analytic) + 1e-5) << names[which];
+  }
+}
+
+// The task: features are AR(1) noise; the pose at step s is a fixed linear map
+// of an exponential moving average (a low-pass filter, time constant 8 steps)
+// of the features at step s + d, so the network, having heard d steps ahead,
+// can name it exactly.
+Dataset synthetic_task(uint64_t seed) {
+  std::mt19937 rng(static_cast<unsigned>(seed));
+  std::normal_distribution<float> n(0, 1);
+  const int d = delay_steps(24);  // 2
+  std::vector<float> mix(100 * 4);
+  for (float& v : mix) v = 30 * n(rng);
+  Dataset data;
+  data.path = "synthetic";
+  for (int s = 0; s < 4; ++s) {
+    Sequence q;
+    q.name = "seq" + std::to_string(s);
+    q.steps = 2400;
+    q.features.resize(size_t(q.steps) * 28);
+    std::vector<float> prev(28, 0.f);
+    for (int64_t t = 0; t < q.steps; ++t)
+      for (int j = 0; j < 28; ++j) prev[j] = q.features[t * 28 + j] = 0.8f * prev[j] + n(rng);
+    std::vector<double> ema(4, 0.0), lp(size_t(q.steps) * 4);
+    for (int64_t t = 0; t < q.steps; ++t)
+      for (int c = 0; c < 4; ++c) {
+        ema[c] += (q.features[t * 28 + c] - ema[c]) / 8.0;
+        lp[t * 4 + c] = ema[c];
+      }
+    q.keypoints.resize(size_t(q.steps) * 100);
+    for (int64_t t = 0; t < q.steps; ++t) {
+      const int64_t src = std::min<int64_t>(t + d, q.steps - 1);
+      for (int j = 0; j < 100; ++j) {
+        double v = (j % 2 ? 540 : 960);
+        for (int c = 0; c < 4; ++c) v += mix[j * 4 + c] * lp[src * 4 + c];
+        q.keypoints[t * 100 + j] = static_cast<float>(v);
+      }
+    }
+    data.sequences.push_back(std::move(q));
+  }
+  return data;
+}
+
+TEST(Train, LearnsADelayedLowPassTaskReproducibly) {
+  const Dataset data = synthetic_task(7);
+  TrainOptions o;
+  o.hidden = 32, o.batch = 16, o.lr = 1e-2, o.dropout = 0, o.pca_k = 4, o.max_epochs = 25, o.patience = 25;
+  o.verbose = false;
+  const TrainResult a = train(data, o);
+  EXPECT_EQ(a.model.delay_steps, 2);
+  EXPECT_EQ(a.model.k(), 4);
+  EXPECT_LT(a.best_val_loss * 10, a.constant_val_loss)
+      << "validation " << a.best_val_loss << " vs constant-mean " << a.constant_val_loss;
+  const TrainResult b = train(data, o);
+  EXPECT_EQ(a.best_val_loss, b.best_val_loss);  // same seed, same figure, bit for bit
+  EXPECT_EQ(a.model.net.w_hh, b.model.net.w_hh);
+}
+
+TEST(Train, DelayRoundsToNearestStep) {
+  EXPECT_EQ(delay_steps(24), 2);  // 2.304 steps
+  EXPECT_EQ(delay_steps(0), 0);
+  EXPECT_EQ(delay_steps(100), 10);  // 9.6 steps
+}
+
+TEST(Plot, PngHasSignatureAndChunks) {
+  std::vector<uint8_t> rgb(3 * 4 * 2, 200);
+  const std::string png = encode_png(rgb, 4, 2);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(png.substr(12, 4), "IHDR");
+  EXPECT_EQ(png.substr(png.size() - 8, 4), "IEND");
+}
+
+}  // namespace
+}  // namespace a2b::train

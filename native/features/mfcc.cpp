@@ -28,42 +28,44 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) float dot(const floa
   return sum;
 }
 
-// raw[i] = src[i] · scale + noise[i] (noise may be null); returns Σ raw[i].
-__attribute__((target_clones("arch=x86-64-v3", "default"))) float load_frame(
+// raw[i] = src[i] · scale + noise[i] (noise may be null), with the sums
+// Σ raw[i] and Σ raw[i]² in double, so that the energy after DC removal,
+// Σ (x − m)² = Σ x² − n m², keeps its precision under any offset a 16-bit
+// signal can have.
+struct Sums {
+  double sum, sum_squares;
+};
+
+__attribute__((target_clones("arch=x86-64-v3", "default"))) Sums load_frame(
     const float* __restrict src, const float* __restrict noise, float scale, int n, float* __restrict raw) {
-  float sum = 0;
+  double sum = 0, sum_squares = 0;
   if (noise) {
-#pragma omp simd reduction(+ : sum)
+#pragma omp simd reduction(+ : sum, sum_squares)
     for (int i = 0; i < n; ++i) {
       raw[i] = src[i] * scale + noise[i];
       sum += raw[i];
+      sum_squares += double(raw[i]) * raw[i];
     }
   } else {
-#pragma omp simd reduction(+ : sum)
+#pragma omp simd reduction(+ : sum, sum_squares)
     for (int i = 0; i < n; ++i) {
       raw[i] = src[i] * scale;
       sum += raw[i];
+      sum_squares += double(raw[i]) * raw[i];
     }
   }
-  return sum;
+  return {sum, sum_squares};
 }
 
-// Kaldi's per-frame processing of the n samples x = raw: remove the DC
-// offset m, take the raw log energy, then pre-emphasise and window into
-// `frame`, with d = x − m:
-//   E = Σ d[i]²,  y[i] = (d[i] − p·d[i−1]) · w[i] = (x[i] − p·x[i−1] − (1−p)·m) · w[i],  d[−1] = d[0].
-// Returns log(max(E, ε)).
-__attribute__((target_clones("arch=x86-64-v3", "default"))) float prepare_frame(
+// Kaldi's pre-emphasis and window of the DC-removed frame d = x − m, into
+// `frame`:  y[i] = (d[i] − p·d[i−1]) · w[i],  d[−1] = d[0]. (Subtracting m
+// before the difference keeps the float rounding of Kaldi's own order.)
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void emphasise_and_window(
     const float* __restrict raw, float mean, const float* __restrict window, int n, float p,
     float* __restrict frame) {
-  float energy = 0;
-#pragma omp simd reduction(+ : energy)
-  for (int i = 0; i < n; ++i) energy += (raw[i] - mean) * (raw[i] - mean);
-  const float offset = (1 - p) * mean;
   frame[0] = (1 - p) * (raw[0] - mean) * window[0];
 #pragma omp simd
-  for (int i = 1; i < n; ++i) frame[i] = (raw[i] - p * raw[i - 1] - offset) * window[i];
-  return std::log(std::max(energy, kEpsilon));
+  for (int i = 1; i < n; ++i) frame[i] = ((raw[i] - mean) - p * (raw[i - 1] - mean)) * window[i];
 }
 
 }  // namespace
@@ -206,11 +208,13 @@ void Mfcc::compute_static(const float* samples, int64_t num_samples, int64_t beg
       src = mirrored.data();
     }
     const float* noise = dither_.empty() ? nullptr : dither_.data() + (t * kDitherStride) % kDitherPeriod;
-    const float sum = load_frame(src, noise, scale, n, raw.data());
-    const float mean = o.remove_dc_offset ? sum / n : 0.0f;
-    const float log_energy = std::max(
-        prepare_frame(raw.data(), mean, window_.data(), n, static_cast<float>(o.preemphasis), frame.data()),
-        log_energy_floor);
+    const Sums sums = load_frame(src, noise, scale, n, raw.data());
+    const double mean = o.remove_dc_offset ? sums.sum / n : 0.0;
+    // Raw energy: after DC removal, before pre-emphasis and window.
+    const double energy = std::max(sums.sum_squares - 2 * mean * sums.sum + n * mean * mean, 0.0);
+    const float log_energy = std::max(std::log(std::max(static_cast<float>(energy), kEpsilon)), log_energy_floor);
+    emphasise_and_window(raw.data(), static_cast<float>(mean), window_.data(), n, static_cast<float>(o.preemphasis),
+                         frame.data());
     spectrum.compute(frame.data(), power.data());
     for (int b = 0; b < nb; ++b) {
       const std::vector<float>& w = mel_weights_[b];

@@ -81,8 +81,16 @@ A2B_KERNEL void pointwise_rows(int64_t batch, int H, float* gates, float* c, flo
     float* __restrict tb = keep ? tanh_c + b * H : nullptr;
 #pragma omp simd
     for (int j = 0; j < H; ++j) {
-      const float i = sigmoid_approx(gi[j]), f = sigmoid_approx(gf[j]), g = tanh_approx(gg[j]),
-                  o = sigmoid_approx(go[j]);
+      // σ(a) = 1 / (1 + e^−a) and tanh(a) = 1 − 2 / (1 + e^2a) share one
+      // division: with the four denominators clamped to [1, e^20], 1/(p q r s)
+      // times the other three gives each reciprocal (σ(±20) and tanh(±10) are
+      // 0 or 1 in float anyway, so the clamp changes nothing).
+      const float p = 1.0f + exp_approx(std::min(20.0f, -gi[j]));
+      const float q = 1.0f + exp_approx(std::min(20.0f, -gf[j]));
+      const float r = 1.0f + exp_approx(std::min(20.0f, 2.0f * gg[j]));
+      const float u = 1.0f + exp_approx(std::min(20.0f, -go[j]));
+      const float pq = p * q, ru = r * u, inv = 1.0f / (pq * ru);
+      const float i = q * ru * inv, f = p * ru * inv, g = 1.0f - 2.0f * (pq * u * inv), o = pq * r * inv;
       const float cn = f * cb[j] + i * g;
       const float tc = tanh_approx(cn);
       cb[j] = cn;

@@ -47,18 +47,20 @@ struct PackedNetwork {
   explicit PackedNetwork(const Network& net);
 };
 
-// Warm-up of a chunk, in 96 Hz steps. Measured (bench/model_forgetting.cpp,
-// tests/native/test_model.cpp): the largest keypoint difference between a
-// zero-state start and the true state falls below 1e-3 px after ~100 steps for
-// a trained model and ~60 for PyTorch-initialised random weights; 384 steps
-// (4 s) keeps a margin of > 3× for networks that remember longer.
+// Warm-up of a chunk, in 96 Hz steps, chosen by measuring how fast the state
+// forgets (bench/model_forgetting.py): the largest keypoint difference between
+// a run started from a zero state W steps early and the sequential run falls
+// below 1e-3 px at W = 96 for PyTorch-initialised weights (LSTM 200) and at
+// W = 256 (4.9e-4 px; 1.1e-2 px at 192) for an LSTM 200 trained by a2b train
+// on a task with a 16-step memory; from W = 384 both sit at the float
+// rounding floor of 1.2e-4 px. 384 steps = 4 s of audio.
 constexpr int kDefaultWarmupSteps = 384;
 
 struct InferenceOptions {
   int threads = 1;                       // chunks are split over this many threads
   int warmup_steps = kDefaultWarmupSteps;
   int64_t min_chunk_steps = 4 * kDefaultWarmupSteps;  // shortest chunk (keeps the warm-up overhead ≤ 25 %)
-  int chunks_per_thread = 48;            // rows of the recurrent GEMM per thread
+  int chunks_per_thread = 96;            // rows of the recurrent GEMM per thread (96 measured fastest)
   bool sequential = false;               // one chunk from step 0: the reference
 };
 

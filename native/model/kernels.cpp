@@ -26,7 +26,7 @@ inline void store16(float* p, v16 v) { std::memcpy(p, &v, sizeof v); }
 // broadcasts.
 A2B_KERNEL void micro_kernel(int K, const float* a0, const float* a1, const float* a2, const float* a3,
                              const float* a4, const float* a5, const float* __restrict panel,
-                             float* __restrict out) {
+                             float* __restrict out, float* __restrict C, int64_t ldc, bool add) {
   v16 c00 = {}, c01 = {}, c10 = {}, c11 = {}, c20 = {}, c21 = {}, c30 = {}, c31 = {}, c40 = {}, c41 = {},
       c50 = {}, c51 = {};
   for (int k = 0; k < K; ++k) {
@@ -38,6 +38,15 @@ A2B_KERNEL void micro_kernel(int K, const float* a0, const float* a1, const floa
     c30 += x3 * b0, c31 += x3 * b1;
     c40 += x4 * b0, c41 += x4 * b1;
     c50 += x5 * b0, c51 += x5 * b1;
+  }
+  if (C) {  // a full 6 × 32 tile: straight into C
+    const v16 acc[12] = {c00, c01, c10, c11, c20, c21, c30, c31, c40, c41, c50, c51};
+    for (int r = 0; r < kRows; ++r)
+      for (int h = 0; h < 2; ++h) {
+        float* c = C + r * ldc + 16 * h;
+        store16(c, add ? load16(c) + acc[2 * r + h] : acc[2 * r + h]);
+      }
+    return;
   }
   store16(out + 0, c00), store16(out + 16, c01);
   store16(out + 32, c10), store16(out + 48, c11);
@@ -81,16 +90,8 @@ A2B_KERNEL void pointwise_rows(int64_t batch, int H, float* gates, float* c, flo
     float* __restrict tb = keep ? tanh_c + b * H : nullptr;
 #pragma omp simd
     for (int j = 0; j < H; ++j) {
-      // σ(a) = 1 / (1 + e^−a) and tanh(a) = 1 − 2 / (1 + e^2a) share one
-      // division: with the four denominators clamped to [1, e^20], 1/(p q r s)
-      // times the other three gives each reciprocal (σ(±20) and tanh(±10) are
-      // 0 or 1 in float anyway, so the clamp changes nothing).
-      const float p = 1.0f + exp_approx(std::min(20.0f, -gi[j]));
-      const float q = 1.0f + exp_approx(std::min(20.0f, -gf[j]));
-      const float r = 1.0f + exp_approx(std::min(20.0f, 2.0f * gg[j]));
-      const float u = 1.0f + exp_approx(std::min(20.0f, -go[j]));
-      const float pq = p * q, ru = r * u, inv = 1.0f / (pq * ru);
-      const float i = q * ru * inv, f = p * ru * inv, g = 1.0f - 2.0f * (pq * u * inv), o = pq * r * inv;
+      const float i = sigmoid_approx(gi[j]), f = sigmoid_approx(gf[j]), g = tanh_approx(gg[j]),
+                  o = sigmoid_approx(go[j]);
       const float cn = f * cb[j] + i * g;
       const float tc = tanh_approx(cn);
       cb[j] = cn;
@@ -146,7 +147,11 @@ void gemm(int64_t M, const float* A, int64_t lda, const PackedB& B, float* C, in
           const int rows = static_cast<int>(std::min<int64_t>(kRows, m1 - i));
           const float* a[kRows];
           for (int r = 0; r < kRows; ++r) a[r] = r < rows ? A + (i + r) * lda + k0 : zeros;
-          micro_kernel(kc, a[0], a[1], a[2], a[3], a[4], a[5], panel, out);
+          if (rows == kRows && cols == kPanel) {
+            micro_kernel(kc, a[0], a[1], a[2], a[3], a[4], a[5], panel, out, C + i * ldc + q * kPanel, ldc, add);
+            continue;
+          }
+          micro_kernel(kc, a[0], a[1], a[2], a[3], a[4], a[5], panel, out, nullptr, 0, false);
           for (int r = 0; r < rows; ++r) {
             float* c = C + (i + r) * ldc + q * kPanel;
             const float* o = out + r * kPanel;

@@ -60,7 +60,7 @@ struct InferenceOptions {
   int threads = 1;                       // chunks are split over this many threads
   int warmup_steps = kDefaultWarmupSteps;
   int64_t min_chunk_steps = 4 * kDefaultWarmupSteps;  // shortest chunk (keeps the warm-up overhead ≤ 25 %)
-  int chunks_per_thread = 96;            // rows of the recurrent GEMM per thread (96 measured fastest)
+  int chunks_per_thread = 48;            // rows of the recurrent GEMM per thread
   bool sequential = false;               // one chunk from step 0: the reference
 };
 

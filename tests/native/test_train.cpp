@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "model/model.h"
@@ -106,6 +107,8 @@ TEST(Train, LearnsADelayedLowPassTaskReproducibly) {
   EXPECT_EQ(a.model.k(), 4);
   EXPECT_LT(a.best_val_loss * 10, a.constant_val_loss)
       << "validation " << a.best_val_loss << " vs constant-mean " << a.constant_val_loss;
+  std::printf("validation loss %.6g, constant-mean %.6g (%.0fx lower), %.2f px\n", a.best_val_loss,
+              a.constant_val_loss, a.constant_val_loss / a.best_val_loss, a.best_val_px);
   const TrainResult b = train(data, o);
   EXPECT_EQ(a.best_val_loss, b.best_val_loss);  // same seed, same figure, bit for bit
   EXPECT_EQ(a.model.net.w_hh, b.model.net.w_hh);

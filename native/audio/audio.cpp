@@ -227,17 +227,25 @@ Audio load_audio(const std::string& path, const AudioOptions& options) {
 
   MonoResampler resampler(sfinfo.samplerate, options.sample_rate, options.passband_hz, audio.samples);
   const bool pcm16 = (sfinfo.format & SF_FORMAT_SUBMASK) == SF_FORMAT_PCM_16;
+  const bool resampling = sfinfo.samplerate != options.sample_rate;
+  // Room for every frame the header declares (a file never yields more: the
+  // read asks for at most what is left), or the resampler's output.
+  if (!resampling) audio.samples.resize(static_cast<size_t>(sfinfo.frames));
   std::vector<float> block(pcm16 ? 0 : kBlockFrames * channels), mono(kBlockFrames);
   std::vector<int16_t> block16(pcm16 ? kBlockFrames * channels : 0);
   std::vector<double> channel_energy(channels, 0.0);
   double mix_energy = 0.0;
   int64_t frames_read = 0;
   for (;;) {
-    const int64_t got = pcm16 ? sf_readf_short(file.get(), block16.data(), kBlockFrames)
-                              : sf_readf_float(file.get(), block.data(), kBlockFrames);
+    const int64_t want = resampling ? kBlockFrames : std::min<int64_t>(kBlockFrames, sfinfo.frames - frames_read);
+    const int64_t got = want == 0 ? 0
+                        : pcm16   ? sf_readf_short(file.get(), block16.data(), want)
+                                  : sf_readf_float(file.get(), block.data(), want);
     if (got < 0) throw InvalidInput(path + ": read error (" + sf_strerror(file.get()) + ")");
+    // Without resampling the mix goes straight into the result.
+    float* mix = resampling ? mono.data() : audio.samples.data() + frames_read;
     if (pcm16) {
-      downmix(block16.data(), got, channels, mono.data(), channel_energy.data(), &mix_energy);
+      downmix(block16.data(), got, channels, mix, channel_energy.data(), &mix_energy);
     } else {
       const int64_t bad = first_non_finite(block.data(), got * channels);
       if (bad >= 0) {
@@ -245,11 +253,11 @@ Audio load_audio(const std::string& path, const AudioOptions& options) {
         std::snprintf(at, sizeof at, "%.3f s", double(frames_read + bad / channels) / sfinfo.samplerate);
         throw InvalidInput(path + ": contains a non-finite sample (NaN or Inf) at " + at);
       }
-      downmix(block.data(), got, channels, mono.data(), channel_energy.data(), &mix_energy);
+      downmix(block.data(), got, channels, mix, channel_energy.data(), &mix_energy);
     }
     frames_read += got;
-    const bool last = got < kBlockFrames;
-    resampler.push(mono.data(), got, last);
+    const bool last = got < want || want == 0;
+    if (resampling) resampler.push(mono.data(), got, last);
     if (last) break;
   }
   if (frames_read < sfinfo.frames)
@@ -266,7 +274,10 @@ Audio load_audio(const std::string& path, const AudioOptions& options) {
                              ": the channels cancel when mixed to mono (phase opposition?); "
                              "the features see near silence");
 
-  audio.gain = normalize_loudness(audio.samples, options.target_rms, options.silence_rms, &audio.source_rms);
+  // Without resampling the downmix has already summed the energy of exactly
+  // these samples; after resampling it is measured again at 44.1 kHz.
+  audio.source_rms = resampling ? rms_of(audio.samples) : std::sqrt(mix_energy / double(frames_read));
+  audio.gain = apply_loudness_gain(audio.samples, options.target_rms, options.silence_rms, audio.source_rms);
   if (audio.source_rms < options.silence_rms)
     audio.warnings.push_back(path + ": is silent (RMS below -100 dBFS); features are computed unscaled");
   return audio;
@@ -284,24 +295,32 @@ std::vector<float> resample(const float* samples, int64_t count, double from_rat
   return out;
 }
 
-double normalize_loudness(std::vector<float>& samples, double target_rms, double silence_rms,
-                          double* rms_out) {
+double rms_of(const std::vector<float>& samples) {
   double energy = 0;
   const float* x = samples.data();
   const size_t n = samples.size();
 #pragma omp simd reduction(+ : energy)
   for (size_t i = 0; i < n; ++i) energy += double(x[i]) * x[i];
-  const double rms = samples.empty() ? 0.0 : std::sqrt(energy / samples.size());
-  if (rms_out) *rms_out = rms;
+  return n == 0 ? 0.0 : std::sqrt(energy / n);
+}
+
+double apply_loudness_gain(std::vector<float>& samples, double target_rms, double silence_rms, double rms) {
   if (rms < silence_rms) return 1.0;
   const double gain = target_rms / rms;
   // Normalising normalised audio changes nothing, not even the last bit.
   if (std::abs(gain - 1.0) < 1e-6) return 1.0;
   const float g = static_cast<float>(gain);
   float* y = samples.data();
+  const size_t n = samples.size();
 #pragma omp simd
   for (size_t i = 0; i < n; ++i) y[i] *= g;
   return gain;
+}
+
+double normalize_loudness(std::vector<float>& samples, double target_rms, double silence_rms, double* rms_out) {
+  const double rms = rms_of(samples);
+  if (rms_out) *rms_out = rms;
+  return apply_loudness_gain(samples, target_rms, silence_rms, rms);
 }
 
 }  // namespace a2b

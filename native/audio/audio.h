@@ -79,6 +79,12 @@ int resampler_for(double from_rate, double to_rate, double passband_hz);
 double normalize_loudness(std::vector<float>& samples, double target_rms, double silence_rms,
                           double* rms_out = nullptr);
 
+// Root mean square of the samples (0 for none).
+double rms_of(const std::vector<float>& samples);
+
+// The second half of normalize_loudness, for a caller that knows the RMS.
+double apply_loudness_gain(std::vector<float>& samples, double target_rms, double silence_rms, double rms);
+
 // The name of a libsamplerate converter, recorded with the features.
 const char* resampler_name(int converter);
 

@@ -1,5 +1,6 @@
 #include "features/fft.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -107,9 +108,9 @@ A2B_KERNEL void radix2_pass(const float* __restrict xr, const float* __restrict 
 //   E = (Z[k] + conj Z[m-k]) / 2,  O = (Z[k] - conj Z[m-k]) / 2i,
 //   X[k] = E + exp(-2 pi i k / n) O.
 A2B_KERNEL void unpack_power(const float* __restrict re, const float* __restrict im, const float* __restrict ur,
-                             const float* __restrict ui, float* __restrict power, int m) {
+                             const float* __restrict ui, float* __restrict power, int m, int end) {
 #pragma omp simd
-  for (int k = 1; k < m; ++k) {
+  for (int k = 1; k < end; ++k) {
     const float zr = re[k], zi = im[k], cr = re[m - k], ci = -im[m - k];
     const float er = 0.5f * (zr + cr), ei = 0.5f * (zi + ci);
     const float or_ = 0.5f * (zi - ci), oi = -0.5f * (zr - cr);
@@ -121,7 +122,7 @@ A2B_KERNEL void unpack_power(const float* __restrict re, const float* __restrict
 
 }  // namespace
 
-void PowerSpectrum::compute(const float* frame, float* power) {
+void PowerSpectrum::compute(const float* frame, float* power, int last_bin) {
   const int m = m_;
   // The first pass reads the frame itself: z[j] = frame[2j] + i frame[2j+1].
   const float* xr = frame;
@@ -146,8 +147,139 @@ void PowerSpectrum::compute(const float* frame, float* power) {
   const float* re = xr;
   const float* im = xi;
   power[0] = (re[0] + im[0]) * (re[0] + im[0]);  // X[0] = Re Z[0] + Im Z[0]
-  power[m] = (re[0] - im[0]) * (re[0] - im[0]);  // X[m] = Re Z[0] - Im Z[0]
-  unpack_power(re, im, unpack_re_.data(), unpack_im_.data(), power, m);
+  if (last_bin >= m) power[m] = (re[0] - im[0]) * (re[0] - im[0]);  // X[m] = Re Z[0] - Im Z[0]
+  unpack_power(re, im, unpack_re_.data(), unpack_im_.data(), power, m, std::min(last_bin + 1, m));
+}
+
+// ---------------------------------------------------------------------------
+// Eight frames at once. The passes are PowerSpectrum's, with each scalar
+// replaced by the 8 lanes at [index][lane].
+
+PowerSpectrum8::PowerSpectrum8(int n) : n_(n), m_(n / 2) {
+  assert(n >= 16 && (n & (n - 1)) == 0);
+  int stride = 1;
+  for (int length = m_; length > 1;) {
+    const int radix = length >= 4 ? 4 : 2;
+    passes_.push_back({length, stride, static_cast<int>(twiddle_re_.size())});
+    if (radix == 4) {
+      const int quarter = length / 4;
+      for (int power = 1; power <= 3; ++power)
+        for (int p = 0; p < quarter; ++p) {
+          twiddle_re_.push_back(static_cast<float>(std::cos(2 * M_PI * power * p / length)));
+          twiddle_im_.push_back(static_cast<float>(-std::sin(2 * M_PI * power * p / length)));
+        }
+    }
+    length /= radix;
+    stride *= radix;
+  }
+  unpack_re_.resize(m_);
+  unpack_im_.resize(m_);
+  for (int k = 0; k < m_; ++k) {
+    unpack_re_[k] = static_cast<float>(std::cos(2 * M_PI * k / n_));
+    unpack_im_[k] = static_cast<float>(-std::sin(2 * M_PI * k / n_));
+  }
+  for (int b = 0; b < 2; ++b) {
+    re_[b].resize(static_cast<size_t>(m_) * kLanes);
+    im_[b].resize(static_cast<size_t>(m_) * kLanes);
+  }
+}
+
+namespace {
+
+constexpr int L = PowerSpectrum8::kLanes;
+
+// radix4_body for 8 lanes; element e of a split array is at [e * L + lane],
+// of the interleaved first-pass input at [(2e) * L + lane] and [(2e + 1) * L + lane].
+A2B_KERNEL void radix4_pass8(const float* __restrict xr, const float* __restrict xi, int in_stride,
+                             float* __restrict yr, float* __restrict yi, const float* __restrict wr,
+                             const float* __restrict wi, int length, int s) {
+  const int q = length / 4;
+  for (int p = 0; p < q; ++p) {
+    const float w1r = wr[p], w1i = wi[p], w2r = wr[q + p], w2i = wi[q + p], w3r = wr[2 * q + p], w3i = wi[2 * q + p];
+    for (int j = 0; j < s; ++j) {
+      const int ia = in_stride * (j + s * p) * L, step = in_stride * s * q * L;
+      const int o = (j + s * 4 * p) * L, os = s * L;
+#pragma omp simd
+      for (int l = 0; l < L; ++l) {
+        const float ar = xr[ia + l], ai = xi[ia + l], br = xr[ia + step + l], bi = xi[ia + step + l];
+        const float cr = xr[ia + 2 * step + l], ci = xi[ia + 2 * step + l];
+        const float dr = xr[ia + 3 * step + l], di = xi[ia + 3 * step + l];
+        const float apcr = ar + cr, apci = ai + ci, amcr = ar - cr, amci = ai - ci;
+        const float bpdr = br + dr, bpdi = bi + di, bmdr = br - dr, bmdi = bi - di;
+        const float x1r = amcr + bmdi, x1i = amci - bmdr;
+        const float x2r = apcr - bpdr, x2i = apci - bpdi;
+        const float x3r = amcr - bmdi, x3i = amci + bmdr;
+        yr[o + l] = apcr + bpdr;
+        yi[o + l] = apci + bpdi;
+        yr[o + os + l] = x1r * w1r - x1i * w1i;
+        yi[o + os + l] = x1r * w1i + x1i * w1r;
+        yr[o + 2 * os + l] = x2r * w2r - x2i * w2i;
+        yi[o + 2 * os + l] = x2r * w2i + x2i * w2r;
+        yr[o + 3 * os + l] = x3r * w3r - x3i * w3i;
+        yi[o + 3 * os + l] = x3r * w3i + x3i * w3r;
+      }
+    }
+  }
+}
+
+A2B_KERNEL void radix2_pass8(const float* __restrict xr, const float* __restrict xi, float* __restrict yr,
+                             float* __restrict yi, int s) {
+  for (int j = 0; j < s; ++j) {
+    const int a = j * L, b = (j + s) * L;
+#pragma omp simd
+    for (int l = 0; l < L; ++l) {
+      yr[a + l] = xr[a + l] + xr[b + l];
+      yi[a + l] = xi[a + l] + xi[b + l];
+      yr[b + l] = xr[a + l] - xr[b + l];
+      yi[b + l] = xi[a + l] - xi[b + l];
+    }
+  }
+}
+
+A2B_KERNEL void unpack_power8(const float* __restrict re, const float* __restrict im, const float* __restrict ur,
+                              const float* __restrict ui, float* __restrict power, int m, int end) {
+  for (int k = 1; k < end; ++k) {
+    const float wr = ur[k], wi = ui[k];
+    const int a = k * L, b = (m - k) * L;
+#pragma omp simd
+    for (int l = 0; l < L; ++l) {
+      const float zr = re[a + l], zi = im[a + l], cr = re[b + l], ci = -im[b + l];
+      const float er = 0.5f * (zr + cr), ei = 0.5f * (zi + ci);
+      const float or_ = 0.5f * (zi - ci), oi = -0.5f * (zr - cr);
+      const float xr = er + wr * or_ - wi * oi;
+      const float xi = ei + wr * oi + wi * or_;
+      power[a + l] = xr * xr + xi * xi;
+    }
+  }
+}
+
+}  // namespace
+
+void PowerSpectrum8::compute(const float* frames, float* power, int last_bin) {
+  const int m = m_;
+  const float* xr = frames;
+  const float* xi = frames + L;
+  int in_stride = 2, out = 0;
+  for (const Pass& pass : passes_) {
+    float* yr = re_[out].data();
+    float* yi = im_[out].data();
+    if (pass.length >= 4) {
+      radix4_pass8(xr, xi, in_stride, yr, yi, twiddle_re_.data() + pass.twiddle, twiddle_im_.data() + pass.twiddle,
+                   pass.length, pass.stride);
+    } else {
+      assert(in_stride == 1);
+      radix2_pass8(xr, xi, yr, yi, pass.stride);
+    }
+    xr = yr;
+    xi = yi;
+    in_stride = 1;
+    out ^= 1;
+  }
+  for (int l = 0; l < L; ++l) {
+    power[l] = (xr[l] + xi[l]) * (xr[l] + xi[l]);
+    if (last_bin >= m) power[m * L + l] = (xr[l] - xi[l]) * (xr[l] - xi[l]);
+  }
+  unpack_power8(xr, xi, unpack_re_.data(), unpack_im_.data(), power, m, std::min(last_bin + 1, m));
 }
 
 }  // namespace a2b

@@ -15,9 +15,11 @@ class PowerSpectrum {
   explicit PowerSpectrum(int n);  // n: a power of two, 16 or more
   int size() const { return n_; }
   int num_bins() const { return n_ / 2 + 1; }
-  // power[k] = |X[k]|^2 for k = 0 .. n/2 of the real frame frame[0..n).
-  // Not thread-safe (work arrays): use one object per thread.
-  void compute(const float* frame, float* power);
+  // power[k] = |X[k]|^2 for k = 0 .. min(last_bin, n/2) of the real frame
+  // frame[0..n) (the mel filters of the MFCC stop well below Nyquist, so
+  // the bins above them are not unpacked). Not thread-safe (work arrays):
+  // use one object per thread.
+  void compute(const float* frame, float* power, int last_bin = 1 << 30);
 
  private:
   struct Pass {
@@ -30,6 +32,34 @@ class PowerSpectrum {
   std::vector<float> twiddle_re_, twiddle_im_;  // per pass: [w^p | w^2p | w^3p], p < length/4
   std::vector<float> unpack_re_, unpack_im_;    // exp(-2 pi i k / n), k < m
   std::vector<float> re_[2], im_[2];            // ping-pong work arrays, m entries
+};
+
+}  // namespace a2b
+
+namespace a2b {
+
+// The same power spectrum for 8 frames at once, one per SIMD lane: arrays are
+// [index][lane], so every pass of the FFT is a loop over 8 contiguous floats
+// whatever its stride. This is what makes the MFCC run at thousands of times
+// real time on one thread; PowerSpectrum serves the odd frames at the ends.
+class PowerSpectrum8 {
+ public:
+  static constexpr int kLanes = 8;
+  explicit PowerSpectrum8(int n);
+  int size() const { return n_; }
+  // frames: [n][8] (sample i of lane l at frames[8 i + l]);
+  // power: [last_bin + 1][8], power[8 k + l] = |X_l[k]|^2 for k ≤ min(last_bin, n/2).
+  void compute(const float* frames, float* power, int last_bin);
+
+ private:
+  struct Pass {
+    int length, stride, twiddle;
+  };
+  int n_, m_;
+  std::vector<Pass> passes_;
+  std::vector<float> twiddle_re_, twiddle_im_;
+  std::vector<float> unpack_re_, unpack_im_;
+  std::vector<float> re_[2], im_[2];  // [m][8] each
 };
 
 }  // namespace a2b

@@ -1,7 +1,11 @@
 #include "features/mfcc.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <thread>
@@ -17,6 +21,43 @@ double mel(double hz) { return 1127.0 * std::log(1.0 + hz / 700.0); }
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw InvalidInput("MFCC option " + what);
+}
+
+// out[i] = ln(max(in[i], ε)) for positive normal floats, vectorised: Cephes'
+// logf (mantissa in [√½, √2), a degree-9 polynomial), within 2 ulp of
+// std::log over [ε, FLT_MAX] (tests/native/test_mfcc.cpp checks it).
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void log_floored(const float* __restrict in,
+                                                                             float* __restrict out, int n) {
+#pragma omp simd
+  for (int i = 0; i < n; ++i) {
+    const float v = in[i] > kEpsilon ? in[i] : kEpsilon;
+    int32_t bits;
+    std::memcpy(&bits, &v, 4);
+    float e = static_cast<float>(((bits >> 23) & 0xff) - 126);
+    bits = (bits & 0x007fffff) | 0x3f000000;  // mantissa in [0.5, 1)
+    float x;
+    std::memcpy(&x, &bits, 4);
+    if (x < 0.707106781186547524f) {
+      e -= 1.0f;
+      x = x + x - 1.0f;
+    } else {
+      x = x - 1.0f;
+    }
+    const float z = x * x;
+    float y = 7.0376836292e-2f;
+    y = y * x - 1.1514610310e-1f;
+    y = y * x + 1.1676998740e-1f;
+    y = y * x - 1.2420140846e-1f;
+    y = y * x + 1.4249322787e-1f;
+    y = y * x - 1.6668057665e-1f;
+    y = y * x + 2.0000714765e-1f;
+    y = y * x - 2.4999993993e-1f;
+    y = y * x + 3.3333331174e-1f;
+    y = y * x * z;
+    y += -2.12194440e-4f * e;
+    y += -0.5f * z;
+    out[i] = x + y + 0.693359375f * e;
+  }
 }
 
 // Σ a[i] b[i], vectorised (the pragma allows reassociating the sum).
@@ -141,8 +182,11 @@ Mfcc::Mfcc(const MfccOptions& options) : options_(options) {
       }
     }
     mel_first_bin_[b] = std::max(first, 0);
+    last_bin_ = std::max(last_bin_, mel_first_bin_[b] + static_cast<int>(w.size()) - 1);
   }
 
+  log_energy_floor_ = o.energy_floor > 0 ? std::log(static_cast<float>(o.energy_floor))
+                                        : -std::numeric_limits<float>::infinity();
   if (o.dither > 0) {
     dither_ = dither_table(o.fft_size);
     for (float& v : dither_) v *= static_cast<float>(o.dither);
@@ -183,51 +227,233 @@ int64_t Mfcc::window_start(int64_t t) const {
   return static_cast<int64_t>(std::floor(centre - 0.5 * (window_length_ - 1) + 0.5));
 }
 
-void Mfcc::compute_static(const float* samples, int64_t num_samples, int64_t begin, int64_t end,
-                          float* ceps) const {
+// Scratch arrays of one thread.
+struct Mfcc::Work {
+  explicit Work(const Mfcc& mfcc)
+      : spectrum(mfcc.options_.fft_size), spectrum8(mfcc.options_.fft_size) {
+    const int n = mfcc.window_length_, nb = mfcc.options_.num_mel_bins, fft = mfcc.options_.fft_size;
+    raw.resize(n);
+    mirrored.resize(n);
+    frame.assign(fft, 0.f);  // frame[n..fft) stays zero: the padding
+    power.resize(spectrum.num_bins());
+    mel.resize(nb);
+    log_mel.resize(nb);
+    raw8.resize(static_cast<size_t>(n) * 8);
+    frame8.assign(static_cast<size_t>(fft) * 8, 0.f);
+    power8.resize(static_cast<size_t>(mfcc.last_bin_ + 1) * 8);
+    mel8.resize(static_cast<size_t>(nb) * 8);
+    log_mel8.resize(static_cast<size_t>(nb) * 8);
+  }
+  PowerSpectrum spectrum;
+  PowerSpectrum8 spectrum8;
+  std::vector<float> raw, mirrored, frame, power, mel, log_mel;
+  std::vector<float> raw8, frame8, power8, mel8, log_mel8;  // [index][lane]
+};
+
+namespace {
+
+constexpr int kLanes = PowerSpectrum8::kLanes;
+
+// The 8-lane forms of load_frame and emphasise_and_window: x[i][l] =
+// src_l[i] · scale + noise_l[i], with per-lane Σ x and Σ x² in double; then
+// y[i][l] = ((x[i][l] − m_l) − p (x[i−1][l] − m_l)) · w[i].
+void load_frames8_generic(const float* samples, const int64_t* start, const float* noise, const int64_t* noise_start,
+                          float scale, int n, float* raw, double* sum, double* sum_squares) {
+  for (int l = 0; l < kLanes; ++l) {
+    double s1 = 0, s2 = 0;
+    for (int i = 0; i < n; ++i) {
+      const float x = samples[start[l] + i] * scale + (noise ? noise[noise_start[l] + i] : 0.0f);
+      raw[i * kLanes + l] = x;
+      s1 += x;
+      s2 += double(x) * x;
+    }
+    sum[l] = s1;
+    sum_squares[l] = s2;
+  }
+}
+
+// AVX2: each lane's 8 consecutive samples are one load; an 8 × 8 transpose
+// turns them into 8 rows of [lane] — no gathers.
+__attribute__((target("avx2,fma"))) void transpose8(__m256 r[8]) {
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+  const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+  const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+  const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+  const __m256 u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+  const __m256 u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+  r[0] = _mm256_permute2f128_ps(u0, u4, 0x20);
+  r[1] = _mm256_permute2f128_ps(u1, u5, 0x20);
+  r[2] = _mm256_permute2f128_ps(u2, u6, 0x20);
+  r[3] = _mm256_permute2f128_ps(u3, u7, 0x20);
+  r[4] = _mm256_permute2f128_ps(u0, u4, 0x31);
+  r[5] = _mm256_permute2f128_ps(u1, u5, 0x31);
+  r[6] = _mm256_permute2f128_ps(u2, u6, 0x31);
+  r[7] = _mm256_permute2f128_ps(u3, u7, 0x31);
+}
+
+__attribute__((target("avx2,fma"))) void load_frames8_avx2(const float* samples, const int64_t* start,
+                                                           const float* noise, const int64_t* noise_start,
+                                                           float scale, int n, float* raw, double* sum,
+                                                           double* sum_squares) {
+  const __m256 k = _mm256_set1_ps(scale);
+  __m256d s1lo = _mm256_setzero_pd(), s1hi = s1lo, s2lo = s1lo, s2hi = s1lo;
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    __m256 r[8];
+    for (int l = 0; l < kLanes; ++l) {
+      const __m256 x = _mm256_loadu_ps(samples + start[l] + i);
+      r[l] = noise ? _mm256_add_ps(_mm256_mul_ps(x, k), _mm256_loadu_ps(noise + noise_start[l] + i))
+                   : _mm256_mul_ps(x, k);
+    }
+    transpose8(r);
+    for (int row = 0; row < 8; ++row) {
+      _mm256_storeu_ps(raw + (i + row) * kLanes, r[row]);
+      const __m256d lo = _mm256_cvtps_pd(_mm256_castps256_ps128(r[row]));
+      const __m256d hi = _mm256_cvtps_pd(_mm256_extractf128_ps(r[row], 1));
+      s1lo = _mm256_add_pd(s1lo, lo);
+      s1hi = _mm256_add_pd(s1hi, hi);
+      s2lo = _mm256_fmadd_pd(lo, lo, s2lo);
+      s2hi = _mm256_fmadd_pd(hi, hi, s2hi);
+    }
+  }
+  _mm256_storeu_pd(sum, s1lo);
+  _mm256_storeu_pd(sum + 4, s1hi);
+  _mm256_storeu_pd(sum_squares, s2lo);
+  _mm256_storeu_pd(sum_squares + 4, s2hi);
+  for (; i < n; ++i)
+    for (int l = 0; l < kLanes; ++l) {
+      const float x = samples[start[l] + i] * scale + (noise ? noise[noise_start[l] + i] : 0.0f);
+      raw[i * kLanes + l] = x;
+      sum[l] += x;
+      sum_squares[l] += double(x) * x;
+    }
+}
+
+void load_frames8(const float* samples, const int64_t* start, const float* noise, const int64_t* noise_start,
+                  float scale, int n, float* raw, double* sum, double* sum_squares) {
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  (avx2 ? load_frames8_avx2 : load_frames8_generic)(samples, start, noise, noise_start, scale, n, raw, sum,
+                                                     sum_squares);
+}
+
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void emphasise_and_window8(
+    const float* __restrict raw, const float* __restrict mean, const float* __restrict window, int n, float p,
+    float* __restrict frame) {
+#pragma omp simd
+  for (int l = 0; l < kLanes; ++l) frame[l] = (1 - p) * (raw[l] - mean[l]) * window[0];
+  for (int i = 1; i < n; ++i) {
+    const float w = window[i];
+#pragma omp simd
+    for (int l = 0; l < kLanes; ++l)
+      frame[i * kLanes + l] = ((raw[i * kLanes + l] - mean[l]) - p * (raw[(i - 1) * kLanes + l] - mean[l])) * w;
+  }
+}
+
+// out[b][l] = Σ_k weights[k] · power[(first + k)][l]
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void weighted_sum8(
+    const float* __restrict weights, int count, const float* __restrict power, float* __restrict out) {
+  float acc[kLanes] = {0};
+  for (int k = 0; k < count; ++k) {
+    const float w = weights[k];
+#pragma omp simd
+    for (int l = 0; l < kLanes; ++l) acc[l] += w * power[k * kLanes + l];
+  }
+  for (int l = 0; l < kLanes; ++l) out[l] = acc[l];
+}
+
+}  // namespace
+
+void Mfcc::compute_single(const float* samples, int64_t num_samples, int64_t t, Work& w, float* out) const {
   const MfccOptions& o = options_;
   const int n = window_length_;
   const int nb = o.num_mel_bins;
-  PowerSpectrum spectrum(o.fft_size);
-  // frame[n..fft_size) stays zero: the padding. PowerSpectrum reads frame only.
-  std::vector<float> raw(n), frame(o.fft_size, 0.f), power(spectrum.num_bins()), log_mel(nb);
-  const float scale = static_cast<float>(o.input_scale);
-  const float log_energy_floor = o.energy_floor > 0 ? std::log(static_cast<float>(o.energy_floor))
-                                                    : -std::numeric_limits<float>::infinity();
-  std::vector<float> mirrored(n);
-  for (int64_t t = begin; t < end; ++t) {
-    const int64_t start = window_start(t);
-    const float* src = samples + start;
-    if (start < 0 || start + n > num_samples) {  // mirror: x[-1-i] = x[i], x[N+i] = x[N-1-i]
-      for (int i = 0; i < n; ++i) {
-        int64_t s = start + i;
-        if (s < 0) s = -s - 1;
-        if (s >= num_samples) s = 2 * num_samples - 1 - s;
-        mirrored[i] = samples[s];
-      }
-      src = mirrored.data();
+  const int64_t start = window_start(t);
+  const float* src = samples + start;
+  if (start < 0 || start + n > num_samples) {  // mirror: x[-1-i] = x[i], x[N+i] = x[N-1-i]
+    for (int i = 0; i < n; ++i) {
+      int64_t s = start + i;
+      if (s < 0) s = -s - 1;
+      if (s >= num_samples) s = 2 * num_samples - 1 - s;
+      w.mirrored[i] = samples[s];
     }
-    const float* noise = dither_.empty() ? nullptr : dither_.data() + (t * kDitherStride) % kDitherPeriod;
-    const Sums sums = load_frame(src, noise, scale, n, raw.data());
-    const double mean = o.remove_dc_offset ? sums.sum / n : 0.0;
-    // Raw energy: after DC removal, before pre-emphasis and window.
-    const double energy = std::max(sums.sum_squares - 2 * mean * sums.sum + n * mean * mean, 0.0);
-    const float log_energy = std::max(std::log(std::max(static_cast<float>(energy), kEpsilon)), log_energy_floor);
-    emphasise_and_window(raw.data(), static_cast<float>(mean), window_.data(), n, static_cast<float>(o.preemphasis),
-                         frame.data());
-    spectrum.compute(frame.data(), power.data());
-    for (int b = 0; b < nb; ++b) {
-      const std::vector<float>& w = mel_weights_[b];
-      log_mel[b] = std::log(std::max(dot(w.data(), power.data() + mel_first_bin_[b], static_cast<int>(w.size())), kEpsilon));
-    }
-    float* out = ceps + (t - begin) * o.num_ceps;
-    out[0] = log_energy;
-    for (int i = 1; i < o.num_ceps; ++i) {
-      const float* row = dct_.data() + i * nb;
-      out[i] = dot(row, log_mel.data(), nb);
+    src = w.mirrored.data();
+  }
+  const float* noise = dither_.empty() ? nullptr : dither_.data() + (t * kDitherStride) % kDitherPeriod;
+  const Sums sums = load_frame(src, noise, static_cast<float>(o.input_scale), n, w.raw.data());
+  const double mean = o.remove_dc_offset ? sums.sum / n : 0.0;
+  // Raw energy: after DC removal, before pre-emphasis and window.
+  const double energy = std::max(sums.sum_squares - 2 * mean * sums.sum + n * mean * mean, 0.0);
+  emphasise_and_window(w.raw.data(), static_cast<float>(mean), window_.data(), n, static_cast<float>(o.preemphasis),
+                       w.frame.data());
+  w.spectrum.compute(w.frame.data(), w.power.data(), last_bin_);
+  for (int b = 0; b < nb; ++b) {
+    const std::vector<float>& weights = mel_weights_[b];
+    w.mel[b] = dot(weights.data(), w.power.data() + mel_first_bin_[b], static_cast<int>(weights.size()));
+  }
+  log_floored(w.mel.data(), w.log_mel.data(), nb);
+  float energy_f = static_cast<float>(energy), log_energy;
+  log_floored(&energy_f, &log_energy, 1);
+  out[0] = std::max(log_energy, log_energy_floor_);
+  for (int i = 1; i < o.num_ceps; ++i) out[i] = dot(dct_.data() + i * nb, w.log_mel.data(), nb);
+}
+
+void Mfcc::compute_block8(const float* samples, int64_t t0, Work& w, float* out) const {
+  const MfccOptions& o = options_;
+  const int n = window_length_;
+  const int nb = o.num_mel_bins;
+  int64_t start[kLanes], noise_start[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    start[l] = window_start(t0 + l);
+    noise_start[l] = ((t0 + l) * kDitherStride) % kDitherPeriod;
+  }
+  double sum[kLanes], sum_squares[kLanes];
+  load_frames8(samples, start, dither_.empty() ? nullptr : dither_.data(), noise_start,
+               static_cast<float>(o.input_scale), n, w.raw8.data(), sum, sum_squares);
+  float mean[kLanes], energy[kLanes], log_energy[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    const double m = o.remove_dc_offset ? sum[l] / n : 0.0;
+    mean[l] = static_cast<float>(m);
+    energy[l] = static_cast<float>(std::max(sum_squares[l] - 2 * m * sum[l] + n * m * m, 0.0));
+  }
+  log_floored(energy, log_energy, kLanes);
+  emphasise_and_window8(w.raw8.data(), mean, window_.data(), n, static_cast<float>(o.preemphasis), w.frame8.data());
+  w.spectrum8.compute(w.frame8.data(), w.power8.data(), last_bin_);
+  for (int b = 0; b < nb; ++b) {
+    const std::vector<float>& weights = mel_weights_[b];
+    weighted_sum8(weights.data(), static_cast<int>(weights.size()), w.power8.data() + mel_first_bin_[b] * kLanes,
+                  w.mel8.data() + b * kLanes);
+  }
+  log_floored(w.mel8.data(), w.log_mel8.data(), nb * kLanes);
+  const int nc = o.num_ceps;
+  for (int l = 0; l < kLanes; ++l) out[l * nc] = std::max(log_energy[l], log_energy_floor_);
+  for (int i = 1; i < nc; ++i) {
+    float c[kLanes];
+    weighted_sum8(dct_.data() + i * nb, nb, w.log_mel8.data(), c);
+    for (int l = 0; l < kLanes; ++l) out[l * nc + i] = c[l];
+  }
+}
+
+void Mfcc::compute_static(const float* samples, int64_t num_samples, int64_t begin, int64_t end,
+                          float* ceps) const {
+  Work work(*this);
+  const int nc = options_.num_ceps;
+  const int n = window_length_;
+  int64_t t = begin;
+  while (t < end) {
+    const bool block_fits = t + kLanes <= end && window_start(t) >= 0 && window_start(t + kLanes - 1) + n <= num_samples;
+    if (block_fits) {
+      compute_block8(samples, t, work, ceps + (t - begin) * nc);
+      t += kLanes;
+    } else {
+      compute_single(samples, num_samples, t, work, ceps + (t - begin) * nc);
+      t += 1;
     }
   }
 }
+
+void log_floored_for_tests(const float* in, float* out, int n) { log_floored(in, out, n); }
 
 void append_deltas(const float* ceps, int64_t frames, int num_ceps, int window, float* features) {
   float denominator = 0;

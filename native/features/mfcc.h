@@ -72,14 +72,23 @@ class Mfcc {
 
   // Static coefficients [logE, c1..c13] of frames [begin, end) into ceps
   // (row-major, num_ceps per frame).
+  // Frames whose windows lie inside the signal go 8 at a time, one per SIMD
+  // lane (compute_block8); the few at the ends, mirrored, one at a time
+  // (compute_single). Both give the same numbers up to float rounding.
   void compute_static(const float* samples, int64_t num_samples, int64_t begin, int64_t end,
                       float* ceps) const;
 
  private:
+  struct Work;
+  void compute_single(const float* samples, int64_t num_samples, int64_t t, Work& work, float* ceps) const;
+  void compute_block8(const float* samples, int64_t t0, Work& work, float* ceps) const;
+
   MfccOptions options_;
   int window_length_;
   std::vector<float> window_;             // Hamming, window_length_
   std::vector<int> mel_first_bin_;        // per filter: first FFT bin with weight > 0
+  int last_bin_ = 0;                      // the highest FFT bin any filter weighs
+  float log_energy_floor_ = 0;            // log(energy_floor), or -inf
   std::vector<std::vector<float>> mel_weights_;
   std::vector<float> dct_;                // [num_ceps × num_mel_bins], lifter folded in
   std::vector<float> dither_;             // dither_table(), scaled by options.dither
@@ -90,6 +99,9 @@ class Mfcc {
 std::vector<float> dither_table(int fft_size);
 constexpr int64_t kDitherPeriod = 65536;
 constexpr int64_t kDitherStride = 7919;
+
+// The vectorised ln(max(x, FLT_EPSILON)) the MFCC uses, exposed for its test.
+void log_floored_for_tests(const float* in, float* out, int n);
 
 // Δ by regression over ±w frames with the first and last frame replicated:
 //   Δc[t] = Σ_{n=1..w} n (c[t+n] − c[t−n]) / (2 Σ n²).

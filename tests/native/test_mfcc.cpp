@@ -2,7 +2,9 @@
 // against Kaldi's recipe in torchaudio by tests/python/test_mfcc_oracle.py).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -86,6 +88,23 @@ TEST(MfccDeltas, RegressionOfARampIsItsSlope) {
   }
   // Ends replicate the first/last frame: Δ[0] = (1·(c1−c0) + 2·(c2−c0)) / 10.
   EXPECT_FLOAT_EQ(out[2], (3.0f + 12.0f) / 10.0f);
+}
+
+TEST(MfccLog, WithinTwoUlpOfStdLog) {
+  // Every power of two and 4096 points between each, from ε to 2^100, plus
+  // values below ε (floored).
+  std::vector<float> x;
+  for (int e = -23; e < 100; ++e)
+    for (int i = 0; i < 4096; ++i) x.push_back(std::ldexp(1.0f + i / 4096.0f, e));
+  x.push_back(0.0f);
+  x.push_back(1e-30f);
+  std::vector<float> y(x.size());
+  a2b::log_floored_for_tests(x.data(), y.data(), static_cast<int>(x.size()));
+  for (size_t i = 0; i < x.size(); ++i) {
+    const float expected = std::log(std::max(x[i], std::numeric_limits<float>::epsilon()));
+    const float ulp = std::nextafter(std::abs(expected), INFINITY) - std::abs(expected);
+    ASSERT_LE(std::abs(y[i] - expected), 2 * ulp + 1e-7f) << "x = " << x[i];
+  }
 }
 
 TEST(MfccOptions, RefusesOutOfRangeValues) {

@@ -274,9 +274,10 @@ Audio load_audio(const std::string& path, const AudioOptions& options) {
                              ": the channels cancel when mixed to mono (phase opposition?); "
                              "the features see near silence");
 
-  // Without resampling the downmix has already summed the energy of exactly
-  // these samples; after resampling it is measured again at 44.1 kHz.
-  audio.source_rms = resampling ? rms_of(audio.samples) : std::sqrt(mix_energy / double(frames_read));
+  // Measured on the 44.1 kHz mono signal in double, so that normalising the
+  // result again (as _a2b.mfcc does by default) finds the target and leaves
+  // every bit as it is.
+  audio.source_rms = rms_of(audio.samples);
   audio.gain = apply_loudness_gain(audio.samples, options.target_rms, options.silence_rms, audio.source_rms);
   if (audio.source_rms < options.silence_rms)
     audio.warnings.push_back(path + ": is silent (RMS below -100 dBFS); features are computed unscaled");

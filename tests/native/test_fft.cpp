@@ -54,8 +54,11 @@ TEST(Fft, PureToneLandsInItsBin) {
   std::vector<float> power(spectrum.num_bins());
   spectrum.compute(frame.data(), power.data());
   EXPECT_NEAR(power[bin], (n / 2.0) * (n / 2.0), 1.0);
-  for (int k = 0; k <= n / 2; ++k)
-    if (k != bin) EXPECT_LT(power[k], 1e-3) << "bin " << k;
+  for (int k = 0; k <= n / 2; ++k) {
+    if (k != bin) {
+      EXPECT_LT(power[k], 1e-3) << "bin " << k;
+    }
+  }
 }
 
 }  // namespace

@@ -23,6 +23,7 @@ find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(TinyGLTF REQUIRED)  # Debian's libtinygltf-dev: a shared library (README.Debian)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
 
@@ -31,11 +32,13 @@ configure_file(native/common/version.h.in ${CMAKE_BINARY_DIR}/generated/common/v
 # The core: one library, one folder per pipeline stage (DESIGN.md).
 file(GLOB A2B_CORE_SOURCES CONFIGURE_DEPENDS
   native/common/*.cpp native/audio/*.cpp native/features/*.cpp native/model/*.cpp native/train/*.cpp
-  native/motion/*.cpp native/ik/*.cpp native/export/*.cpp native/synth/*.cpp)
+  native/motion/*.cpp native/ik/*.cpp native/export/*.cpp native/rig/*.cpp native/synth/*.cpp)
 add_library(a2b_core STATIC ${A2B_CORE_SOURCES})
 target_include_directories(a2b_core PUBLIC native ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(a2b_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::SNDFILE PkgConfig::SAMPLERATE)
+
+target_link_libraries(a2b_core PRIVATE TinyGLTF::TinyGLTF)  # glTF export (native/export)
 
 file(GLOB A2B_CLI_SOURCES CONFIGURE_DEPENDS native/cli/*.cpp)
 add_executable(a2b ${A2B_CLI_SOURCES})

@@ -1,0 +1,94 @@
+// 2D keypoints → a posed rig, paper §5: rig alignment from the average
+// shoulders; the spine from the fixed hips to the shoulder midpoint; arm IK to
+// the wrist with the depth of each segment from its 2D length against its full
+// length; hand rotation from the index and pinky roots (the palm rule picks
+// palm-down or palm-up); finger joints from their 2D joints; the head from the
+// nose; joint limits; the piano's keyboard fixing the hands' depth; the violin
+// on the chin aimed at the left hand and the bow in the right hand aimed at the
+// bridge. A part whose keypoints are missing keeps its rest pose.
+//
+// Camera model: orthographic (weak perspective), the performer seen from the
+// front (from −Y looking toward +Y): image u = u0 + s·(x − x0), v = v0 − s·(z − z0),
+// with (x0, z0) the rest pose's shoulder midpoint. Depth (y) is not observed:
+// a segment of length L seen with length d has depth offset ±√(L² − d²); the
+// sign is chosen per joint, closest to the unposed position (or, on the piano,
+// the keyboard's depth for the wrists), among the choices that bend no joint
+// the wrong way. All arithmetic is double; outputs are checked finite.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "rig/rig.h"
+
+namespace a2b::ik {
+
+using rig::Quat;
+using rig::Vec3;
+using Vec2 = Eigen::Vector2d;
+
+struct Camera {
+  double scale = 750;        // pixels per metre
+  double u0 = 960, v0 = 420;  // the pixel of (x0, z0)
+  double x0 = 0, z0 = 0;
+  Vec2 project(const Vec3& p) const { return {u0 + scale * (p.x() - x0), v0 - scale * (p.z() - z0)}; }
+  // The point at depth y seen at pixel (u, v).
+  Vec3 unproject(double u, double v, double y) const { return {x0 + (u - u0) / scale, y, z0 + (v0 - v) / scale}; }
+};
+
+// A camera that frames the rig's rest shoulders at (u0, v0) with `scale` px/m.
+Camera rest_camera(const rig::Rig& rig, double scale = 750, double u0 = 960, double v0 = 420);
+// Paper §5 "alignment": the scale from the clip's average shoulder width over the
+// rig's, the average shoulder midpoint onto the rig's. Falls back to rest_camera
+// when no frame shows both shoulders. `keypoints` is [frames × 100] pixels.
+Camera align_camera(const rig::Rig& rig, const float* keypoints, int64_t frames);
+
+struct PropPose {
+  Vec3 location = Vec3::Zero();
+  Quat rotation = Quat::Identity();
+};
+
+struct Pose {
+  std::vector<Quat> local;  // per bone: rotation from the rest pose, in the bone's rest frame (Blender's pose basis)
+  std::vector<Quat> rot;    // per bone: orientation in armature space
+  std::vector<Vec3> head;   // per bone: head in armature space
+  std::vector<PropPose> props;  // per rig prop, armature space
+};
+
+Pose rest_pose(const rig::Rig& rig);
+void forward_kinematics(const rig::Rig& rig, Pose& pose);  // rot, head from local
+Vec3 point(const rig::Rig& rig, const Pose& pose, const rig::BonePoint& p);
+Vec3 keypoint(const rig::Rig& rig, const Pose& pose, int k);
+Vec3 prop_point(const rig::Rig& rig, const Pose& pose, int prop, const Vec3& local);
+// Places the rig's props for `pose` (static props at rest, look-at props aimed).
+void place_props(const rig::Rig& rig, Pose& pose);
+
+// The elbow's hinge axis and the fingers' flexion axes, for checks: the axis of
+// bone b in armature space for `pose` (unit; bending toward the palm or the
+// front of the arm is a positive rotation about it).
+Vec3 hinge_axis(const rig::Rig& rig, const Pose& pose, int bone);
+
+struct SolverOptions {
+  bool keyboard_depth = true;   // piano rigs: wrists' depth from the keyboard
+  bool keyboard_clamp = true;   // piano rigs: keep the hands over the keyboard's extent
+};
+
+class Solver {
+ public:
+  Solver(const rig::Rig& rig, const Camera& camera, const SolverOptions& options = {});
+  // One frame: 100 floats (x, y pixels per keypoint; NaN or (0, 0) = missing).
+  Pose solve(const float* keypoints) const;
+  const Camera& camera() const { return camera_; }
+
+ private:
+  const rig::Rig& rig_;
+  Camera camera_;
+  SolverOptions options_;
+  std::vector<Vec3> hinge_local_;  // per bone, the flexion axis in its rest frame (zero when none)
+  int spine_[3], neck_[3], shoulder_[2], upper_[2], fore_[2], hand_[2];
+  int finger_[2][5][3];
+};
+
+}  // namespace a2b::ik

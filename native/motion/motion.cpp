@@ -1,0 +1,136 @@
+// Smoothing and resampling of the keypoint stream (see motion.h).
+#include "motion/motion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "common/error.h"
+
+namespace a2b::motion {
+
+bool missing(float x, float y) { return !std::isfinite(x) || !std::isfinite(y) || (x == 0.0f && y == 0.0f); }
+
+namespace {
+
+struct Biquad {
+  double b0, b1, b2, a1, a2;
+};
+
+// 2nd-order Butterworth low-pass by the bilinear transform with pre-warping.
+Biquad butterworth(double fc, double fs) {
+  const double k = std::tan(M_PI * fc / fs);
+  const double q = std::sqrt(0.5);  // 1/√2: Butterworth
+  const double norm = 1.0 / (1.0 + k / q + k * k);
+  Biquad c;
+  c.b0 = k * k * norm;
+  c.b1 = 2 * c.b0;
+  c.b2 = c.b0;
+  c.a1 = 2 * (k * k - 1) * norm;
+  c.a2 = (1 - k / q + k * k) * norm;
+  return c;
+}
+
+// Runs the biquad over x in place, starting from the steady state of x[0]
+// (so a constant gives no transient).
+void run(const Biquad& c, std::vector<double>& x) {
+  if (x.empty()) return;
+  // Transposed direct form II; steady state for a constant input v: y = v,
+  // z1 = v(1 − b0), z2 = v(b2 − a2).
+  const double v = x[0];
+  double z1 = v * (1 - c.b0), z2 = v * (c.b2 - c.a2);
+  for (double& s : x) {
+    const double in = s;
+    const double out = c.b0 * in + z1;
+    z1 = c.b1 * in - c.a1 * out + z2;
+    z2 = c.b2 * in - c.a2 * out;
+    s = out;
+  }
+}
+
+void filtfilt(const Biquad& c, const float* in, int64_t n, int64_t stride, float* out, int64_t pad_len) {
+  const int64_t pad = std::min<int64_t>(pad_len, n - 1);
+  std::vector<double> x(static_cast<size_t>(n + 2 * pad));
+  const double first = in[0], last = in[(n - 1) * stride];
+  for (int64_t i = 0; i < pad; ++i) x[i] = 2 * first - in[(pad - i) * stride];
+  for (int64_t i = 0; i < n; ++i) x[pad + i] = in[i * stride];
+  for (int64_t i = 0; i < pad; ++i) x[pad + n + i] = 2 * last - in[(n - 2 - i) * stride];
+  run(c, x);
+  std::reverse(x.begin(), x.end());
+  run(c, x);
+  std::reverse(x.begin(), x.end());
+  for (int64_t i = 0; i < n; ++i) out[i] = static_cast<float>(x[pad + i]);  // contiguous
+}
+
+}  // namespace
+
+void smooth(std::vector<float>& points, int64_t T, int dim, const SmoothingOptions& options) {
+  if (options.cutoff_hz <= 0 || T < 3) return;
+  if (!(options.cutoff_hz < 0.45 * options.rate))
+    throw InvalidInput("smoothing cut-off " + std::to_string(options.cutoff_hz) + " Hz must be below " +
+                       std::to_string(0.45 * options.rate) + " Hz (0.45 × the stream rate)");
+  if (static_cast<int64_t>(points.size()) != T * dim) throw InvalidInput("smooth: points must hold T × dim values");
+  const Biquad c = butterworth(options.cutoff_hz, options.rate);
+  const int64_t pad = static_cast<int64_t>(std::ceil(3 * options.rate / options.cutoff_hz));
+  std::vector<float> tmp;
+  for (int p = 0; p + 1 < dim; p += 2) {
+    int64_t t = 0;
+    while (t < T) {
+      while (t < T && missing(points[t * dim + p], points[t * dim + p + 1])) ++t;
+      const int64_t start = t;
+      while (t < T && !missing(points[t * dim + p], points[t * dim + p + 1])) ++t;
+      const int64_t n = t - start;
+      if (n < 3) continue;
+      for (int q = p; q <= p + 1; ++q) {
+        tmp.resize(static_cast<size_t>(n));
+        filtfilt(c, points.data() + start * dim + q, n, dim, tmp.data(), pad);
+        for (int64_t i = 0; i < n; ++i) points[(start + i) * dim + q] = tmp[i];
+      }
+    }
+  }
+}
+
+FrameRate frame_rate(double fps) {
+  if (!(fps >= 23.975 && fps <= 120.0))
+    throw InvalidInput("--fps " + std::to_string(fps) + " is outside [23.976, 120]");
+  for (int n : {24, 30, 48, 60, 120}) {
+    const double ntsc = n * 1000.0 / 1001.0;
+    if (std::fabs(fps - ntsc) < 0.006) return {n * 1000, 1001};
+  }
+  if (std::fabs(fps - std::round(fps)) < 1e-9) return {static_cast<int64_t>(std::llround(fps)), 1};
+  return {static_cast<int64_t>(std::llround(fps * 1000)), 1000};
+}
+
+int64_t frame_count(int64_t T, const FrameRate& fps, double rate) {
+  if (T <= 0) return 0;
+  // Largest f with f·den/num ≤ (T − 1)/rate, in integers when the rate is 96.
+  if (rate == kStreamRate) return (T - 1) * fps.num / (96 * fps.den) + 1;
+  return static_cast<int64_t>(std::floor((T - 1) / rate * fps.fps() + 1e-9)) + 1;
+}
+
+std::vector<float> resample(const std::vector<float>& points, int64_t T, int dim, const FrameRate& fps, double rate) {
+  const int64_t F = frame_count(T, fps, rate);
+  std::vector<float> out(static_cast<size_t>(F * dim));
+  for (int64_t f = 0; f < F; ++f) {
+    // Exact position in the stream: f · den · rate / num.
+    const double s = rate == kStreamRate ? double(f * fps.den * 96) / double(fps.num) : fps.time(f) * rate;
+    int64_t i = static_cast<int64_t>(std::floor(s));
+    if (i >= T - 1) i = std::max<int64_t>(T - 2, 0);
+    const double w = T > 1 ? s - double(i) : 0.0;
+    const float* a = points.data() + i * dim;
+    const float* b = points.data() + std::min(i + 1, T - 1) * dim;
+    float* o = out.data() + f * dim;
+    for (int p = 0; p + 1 < dim; p += 2) {
+      const bool ma = missing(a[p], a[p + 1]), mb = missing(b[p], b[p + 1]);
+      if ((ma && w < 1.0) || (mb && w > 0.0)) {
+        o[p] = o[p + 1] = NAN;
+        continue;
+      }
+      o[p] = static_cast<float>(a[p] + w * (b[p] - a[p]));
+      o[p + 1] = static_cast<float>(a[p + 1] + w * (b[p + 1] - a[p + 1]));
+    }
+  }
+  return out;
+}
+
+}  // namespace a2b::motion

@@ -3,18 +3,15 @@
 They test the staged build (build/ by default, or $A2B_BUILD): the `a2b` CLI
 and the `_a2b` module staged in build/addon/a2b_blender/.
 """
-import os
 import pathlib
 import subprocess
 import sys
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-BUILD = pathlib.Path(os.environ.get("A2B_BUILD", ROOT / "build")).resolve()
-ADDON_STAGE = BUILD / "addon" / "a2b_blender"
-CLI = BUILD / "a2b"
-ARTIFACTS = ROOT / "tests" / "artifacts"
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+
+from a2b_paths import ADDON_STAGE, ARTIFACTS, BUILD, CLI, ROOT  # noqa: E402,F401
 
 sys.path.insert(0, str(ADDON_STAGE))
 

@@ -2,28 +2,22 @@
 staged add-on folder and computes the same features as the CLI; when it is
 missing or built for another Python, the add-on still imports and says why."""
 import shutil
-import sys
 
 import numpy as np
 import pytest
 
-from blender_run import BLENDER, run_in_blender
-
-pytestmark = pytest.mark.skipif(BLENDER is None, reason="Blender is not installed")
-
-sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
+from blender_run import run_in_blender
 
 
-def test_features_in_blender_equal_the_cli(cli, tmp_path):
-    from conftest import ADDON_STAGE, ROOT
+def test_features_in_blender_equal_the_cli(cli, blender, tmp_path):
+    from a2b_paths import ADDON_STAGE, ROOT
 
     example = ROOT / "examples" / "piano_phrase.flac"
     expected = tmp_path / "cli.npy"
     assert cli("features", example, "-o", expected).returncode == 0
     got = tmp_path / "blender.npy"
-    info = run_in_blender(f"""
-        import bpy, numpy as np
-        sys.path.insert(0, {str(ADDON_STAGE.parent)!r})
+    info = blender(f"""
+        import numpy as np
         import a2b_blender
         a2b_blender.register()
         from a2b_blender.core import native
@@ -32,7 +26,7 @@ def test_features_in_blender_equal_the_cli(cli, tmp_path):
         np.save({str(got)!r}, a2b.mfcc(samples, rate))
         result({{"problem": native.problem(), "python": native.running_python(),
                  "blender": bpy.app.version_string, "version": a2b.__version__}})
-    """, tmp_path)
+    """)
     assert info["problem"] is None
     assert info["python"] == "3.11"
     assert np.array_equal(np.load(got), np.load(expected))
@@ -43,7 +37,7 @@ def test_features_in_blender_equal_the_cli(cli, tmp_path):
     ("_a2b.cpython-310-x86_64-linux-gnu.so", "built for Python 3.10, this Blender runs Python 3.11"),
 ])
 def test_addon_explains_a_missing_or_foreign_module(tmp_path, binary, words):
-    from conftest import ADDON_STAGE
+    from a2b_paths import ADDON_STAGE
 
     copy = tmp_path / "addons" / "a2b_blender"
     shutil.copytree(ADDON_STAGE, copy, ignore=shutil.ignore_patterns("_a2b*"))
@@ -51,6 +45,7 @@ def test_addon_explains_a_missing_or_foreign_module(tmp_path, binary, words):
         (copy / binary).write_bytes(b"\x7fELF not really")
     info = run_in_blender(f"""
         sys.path.insert(0, {str(copy.parent)!r})
+        sys.modules.pop("a2b_blender", None)
         import a2b_blender
         a2b_blender.register()
         from a2b_blender.core import native

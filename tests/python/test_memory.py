@@ -40,7 +40,7 @@ def test_sixty_minutes_of_stereo_48k_under_1_gb(cli, tmp_path):
     path = tmp_path / "hour.wav"
     write_long_stereo(path, 60)
     out = tmp_path / "hour.npy"
-    from conftest import CLI
+    from a2b_paths import CLI
 
     code, stderr, peak = peak_rss_of([CLI, "features", path, "-o", out])
     assert code == 0, stderr

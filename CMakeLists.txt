@@ -26,17 +26,19 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(TinyGLTF REQUIRED)  # Debian's libtinygltf-dev: a shared library (README.Debian)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
+pkg_check_modules(FLUIDSYNTH REQUIRED IMPORTED_TARGET fluidsynth)
 
 configure_file(native/common/version.h.in ${CMAKE_BINARY_DIR}/generated/common/version.h @ONLY)
 
 # The core: one library, one folder per pipeline stage (DESIGN.md).
 file(GLOB A2B_CORE_SOURCES CONFIGURE_DEPENDS
   native/common/*.cpp native/audio/*.cpp native/features/*.cpp native/model/*.cpp native/train/*.cpp
-  native/motion/*.cpp native/ik/*.cpp native/export/*.cpp native/rig/*.cpp native/synth/*.cpp)
+  native/motion/*.cpp native/ik/*.cpp native/export/*.cpp native/rig/*.cpp native/synth/*.cpp
+  native/dataset/*.cpp native/eval/*.cpp)
 add_library(a2b_core STATIC ${A2B_CORE_SOURCES})
 target_include_directories(a2b_core PUBLIC native ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(a2b_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PkgConfig::SNDFILE PkgConfig::SAMPLERATE)
+  PRIVATE PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::FLUIDSYNTH)
 
 target_link_libraries(a2b_core PRIVATE TinyGLTF::TinyGLTF)  # glTF export (native/export)
 
@@ -58,16 +60,21 @@ if(A2B_PYTHON)
   target_link_libraries(_a2b PRIVATE a2b_core)
 
   # Stage the add-on: its Python files plus the compiled module (DESIGN.md,
-  # "The Blender add-on"). Tests load this folder.
+  # "The Blender add-on"), and zip it. Tests load the staged folder.
   set(A2B_ADDON_STAGE ${CMAKE_BINARY_DIR}/addon/a2b_blender)
+  string(REPLACE "." "" A2B_PY_TAG "${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}")
+  set(A2B_ADDON_ZIP ${CMAKE_BINARY_DIR}/a2b_blender-${PROJECT_VERSION}-linux-x64-py${A2B_PY_TAG}.zip)
   file(GLOB_RECURSE A2B_ADDON_FILES CONFIGURE_DEPENDS
-    ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.py ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.pyi)
-  add_custom_target(stage_addon ALL
-    COMMAND ${CMAKE_COMMAND} -E rm -rf ${A2B_ADDON_STAGE}
-    COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_SOURCE_DIR}/addon/a2b_blender ${A2B_ADDON_STAGE}
-    COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:_a2b> ${A2B_ADDON_STAGE}/
-    DEPENDS _a2b ${A2B_ADDON_FILES}
-    COMMENT "Staging the add-on in ${A2B_ADDON_STAGE}")
+    ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.py ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.pyi
+    ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.toml)
+  add_custom_command(OUTPUT ${A2B_ADDON_ZIP}
+    COMMAND ${CMAKE_COMMAND} -DSOURCE=${CMAKE_SOURCE_DIR}/addon/a2b_blender -DSTAGE=${A2B_ADDON_STAGE}
+      -DMODULE=$<TARGET_FILE:_a2b> -DZIP=${A2B_ADDON_ZIP} -DVERSION=${PROJECT_VERSION}
+      -DPYTHON=${Python_VERSION} "-DCOMPILER=${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+      -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/stage_addon.cmake
+    DEPENDS _a2b ${A2B_ADDON_FILES} ${CMAKE_SOURCE_DIR}/cmake/stage_addon.cmake
+    COMMENT "Staging the add-on in ${A2B_ADDON_STAGE} and zipping it")
+  add_custom_target(stage_addon ALL DEPENDS ${A2B_ADDON_ZIP})
 endif()
 
 if(A2B_TESTS)

@@ -389,7 +389,6 @@ Pose Solver::solve(const float* kp) const {
       for (int j = 0; j < 3; ++j) fk_bone(finger_[s][f][j]);
     // 6. Fingers: each bone aimed at its next joint; the depth choice bends it
     // toward the palm (thumb: the smaller rotation).
-    const Vec3 palm = pose.rot[hb] * rig.hands[s].palm_normal_local;
     for (int f = 0; f < 5; ++f)
       for (int j = 0; j < 3; ++j) {
         const int b = finger_[s][f][j];
@@ -399,7 +398,8 @@ Pose Solver::solve(const float* kp) const {
         const Vec3 H = pose.head[b];
         const double L = rig.bones[b].length;
         const Vec3 u = dir_of(b);
-        const Vec3 hinge = u.cross(palm).norm() > 1e-9 ? Vec3(u.cross(palm).normalized()) : Vec3::Zero();
+        // The bone's own flexion axis, carried by its parent (stays defined in a fist).
+        const Vec3 hinge = f == 0 ? Vec3::Zero() : hinge_axis(rig, pose, b);
         Vec3 best_t = H + u * L;
         double best_c = 1e300;
         for (int sg = 0; sg < 2; ++sg) {

@@ -1,0 +1,83 @@
+// Benchmark (a program, not a test): `a2b bake` end to end on a generated
+// 10-minute recording (44.1 kHz mono WAV) with a seeded LSTM-200 model of k = 15
+// (no shipped values), one thread; prints the real-time factor and each stage's share.
+// Usage: bake_bench [RIG.json] [MINUTES]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/atomic_file.h"
+#include "export/bake.h"
+#include "model/model.h"
+
+int main(int argc, char** argv) {
+  const std::string here = __FILE__;
+  const std::string root = here.substr(0, here.rfind("/bench/"));
+  const std::string rig = argc > 1 ? argv[1] : root + "/rigs/pianist.json";
+  const double minutes = argc > 2 ? std::atof(argv[2]) : 10.0;
+  const std::string wav = "/tmp/a2b_bake_bench.wav", model_path = "/tmp/a2b_bake_bench.safetensors",
+                    out = "/tmp/a2b_bake_bench.glb";
+  const int rate = 44100;
+  const int64_t n = static_cast<int64_t>(minutes * 60 * rate);
+  {  // a tone sequence with noise, 16-bit PCM
+    std::vector<int16_t> pcm(static_cast<size_t>(n));
+    std::mt19937 g(1);
+    std::normal_distribution<float> noise(0, 0.01f);
+    for (int64_t i = 0; i < n; ++i) {
+      const double t = double(i) / rate, f = 220 * std::pow(2.0, std::floor(std::fmod(t * 4, 24)) / 12);
+      pcm[i] = static_cast<int16_t>(std::lround(8000 * (std::sin(2 * M_PI * f * t) + noise(g))));
+    }
+    auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<char*>(&v), 4); };
+    auto u16 = [](uint16_t v) { return std::string(reinterpret_cast<char*>(&v), 2); };
+    const uint32_t bytes = static_cast<uint32_t>(2 * n);
+    std::string h = "RIFF" + u32(36 + bytes) + "WAVEfmt " + u32(16) + u16(1) + u16(1) + u32(rate) + u32(2 * rate) + u16(2) +
+                    u16(16) + "data" + u32(bytes);
+    a2b::AtomicFile f(wav);
+    f.write(h);
+    f.write(pcm.data(), bytes);
+    f.commit();
+  }
+  {  // a seeded model with the paper's sizes
+    a2b::Model m;
+    m.net = a2b::Network::random(28, 200, 15, 7);
+    m.input_mean.assign(28, 0.0f);
+    m.input_std.assign(28, 5.0f);
+    m.output_mean.assign(15, 0.0f);
+    m.output_std.assign(15, 30.0f);
+    std::mt19937 g(2);
+    std::normal_distribution<float> nd(0, 0.1f);
+    m.pca_mean.resize(100);
+    for (int i = 0; i < 50; ++i) m.pca_mean[2 * i] = 960 + 200 * std::sin(i), m.pca_mean[2 * i + 1] = 540 + 150 * std::cos(i);
+    m.pca_components.resize(15 * 100);
+    for (float& c : m.pca_components) c = nd(g);
+    m.delay_steps = 2;
+    m.metadata["instrument"] = "piano";
+    a2b::save_model(model_path, m);
+  }
+  a2b::BakeOptions o;
+  o.audio = wav;
+  o.rig = rig;
+  o.model = model_path;
+  o.output = out;
+  o.fps = 24;
+  o.threads = 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  const a2b::BakeResult r = a2b::bake(o);
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double stages = 0;
+  for (const auto& s : r.stages) stages += s.seconds;
+  std::printf("a2b bake benchmark: %.1f s of audio (%lld steps at 96 Hz, %lld frames at 24 fps), rig %s, 1 thread\n",
+              r.audio_seconds, static_cast<long long>(r.steps), static_cast<long long>(r.frames), rig.c_str());
+  std::printf("total %.3f s (incl. rig and model loading) = %.0fx real time (target >= 500x)\n", total,
+              r.audio_seconds / total);
+  for (const auto& s : r.stages)
+    std::printf("  %-10s %8.3f s  %5.1f %%  (%.0fx real time alone)\n", s.name, s.seconds, 100 * s.seconds / stages,
+                r.audio_seconds / s.seconds);
+  std::remove(wav.c_str());
+  std::remove(model_path.c_str());
+  return 0;
+}

@@ -216,6 +216,12 @@ LIMITS = {  # degrees: swing (away from the rest direction) and twist (about the
     "f_ring.01": [100, 20], "f_ring.02": [110, 10], "f_ring.03": [100, 10],
     "f_pinky.01": [100, 20], "f_pinky.02": [110, 10], "f_pinky.03": [100, 10],
 }
+# Finger hinges (degrees): the flexion range [min, max] of each joint, measured
+# from the parent bone's direction about the bone's hinge, positive toward the
+# palm (so negative = bent backwards), and the largest sideways spread out of the
+# hinge's plane. Anatomical ranges: knuckle (MCP) -25..100 with +-25 spread,
+# middle joint (PIP) -10..115, end joint (DIP) -15..95 (a little play each).
+FLEX = {".01": ([-25, 100], 25), ".02": ([-10, 115], 10), ".03": ([-15, 95], 10)}
 
 
 def key_layout(n_keys=88, lowest_midi=21, white_width=0.0235):
@@ -279,6 +285,9 @@ def expand_limits():
         else:
             for s in "LR":
                 out[f"{k}.{s}"] = {"swing": v[0], "twist": v[1]}
+                if k.startswith("f_"):
+                    flex, spread = FLEX[k[-3:]]
+                    out[f"{k}.{s}"].update({"flex": flex, "spread": spread})
     return out
 
 

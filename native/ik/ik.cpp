@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include "common/error.h"
@@ -12,6 +13,8 @@ namespace a2b::ik {
 namespace {
 
 constexpr double kEps = 1e-9;
+// Piano: how far inside the keys' front and back edges the fingertips are kept (m).
+constexpr double kKeyMargin = 0.005;
 
 // The smallest rotation taking direction `from` to `to`; identity when either is ~0.
 Quat swing(const Vec3& from, const Vec3& to) {
@@ -59,6 +62,125 @@ Quat frame_rotation(const Vec3& v0, const Vec3& d0, const Vec3& v1, const Vec3& 
 
 // Depth offset of a segment of length L whose 2D (x, z) offset is d: √(L² − |d|²) ≥ 0.
 double depth_offset(double L, double d) { return std::sqrt(std::max(0.0, L * L - d * d)); }
+
+// A hinge bone's direction: flexion `a` from the parent's direction p (unit,
+// ⟂ h) about the hinge h, and spread `phi` out of the hinge's plane:
+// d = cos φ (p cos a + q sin a) + sin φ h, with q = h × p.
+struct HingeFrame {
+  Vec3 p, q, h;
+  Vec3 dir(double a, double phi) const { return std::cos(phi) * (p * std::cos(a) + q * std::sin(a)) + std::sin(phi) * h; }
+};
+
+// The (flexion, spread) candidates for a bone seen at 2D offset (ax, az) (in
+// bone lengths, x and z) from its head, within [lo, hi] × [−smax, smax]: the
+// exact solutions (depth ±) that are feasible, nearest (a0, phi0) first; when
+// neither is, the one feasible direction whose projection is nearest to (ax, az)
+// (projected Gauss–Newton from the clamped exact solutions). Returns the count.
+int solve_hinge(const HingeFrame& F, double ax, double az, double lo, double hi, double smax, double a0, double phi0,
+                double a_out[2], double phi_out[2]) {
+  const double n2 = ax * ax + az * az;
+  const double tol = 1e-9;
+  Vec3 exact[2];
+  int ne = 0, n = 0;
+  double cost[2];
+  if (n2 <= 1.0) {
+    const double dy = std::sqrt(1.0 - n2);
+    exact[ne++] = Vec3(ax, dy, az);
+    if (dy > 1e-12) exact[ne++] = Vec3(ax, -dy, az);
+  } else {
+    const double r = std::sqrt(n2);
+    exact[ne++] = Vec3(ax / r, 0, az / r);
+  }
+  double ea[2], ep[2];
+  for (int i = 0; i < ne; ++i) {
+    const Vec3& d = exact[i];
+    ea[i] = std::atan2(d.dot(F.q), d.dot(F.p));
+    ep[i] = std::asin(std::clamp(d.dot(F.h), -1.0, 1.0));
+    if (ea[i] < lo - tol || ea[i] > hi + tol || std::fabs(ep[i]) > smax + tol) continue;
+    a_out[n] = std::clamp(ea[i], lo, hi);
+    phi_out[n] = std::clamp(ep[i], -smax, smax);
+    cost[n] = std::fabs(ea[i] - a0) + std::fabs(ep[i] - phi0);
+    ++n;
+  }
+  if (n == 2 && cost[1] < cost[0]) std::swap(a_out[0], a_out[1]), std::swap(phi_out[0], phi_out[1]);
+  if (n > 0) return n;
+  // Constrained: minimise the 2D error over the feasible box.
+  auto err = [&](double a, double phi) {
+    const Vec3 d = F.dir(a, phi);
+    return (d.x() - ax) * (d.x() - ax) + (d.z() - az) * (d.z() - az);
+  };
+  double ba = 0, bp = 0, be = 1e300;
+  for (int i = 0; i < ne; ++i) {
+    const double a = std::clamp(ea[i], lo, hi), p = std::clamp(ep[i], -smax, smax), e = err(a, p);
+    if (e < be) be = e, ba = a, bp = p;
+  }
+  for (double a : {lo, hi}) {  // the ends of the range, in the hinge's plane
+    const double e = err(a, 0.0);
+    if (e < be) be = e, ba = a, bp = 0;
+  }
+  for (int it = 0; it < 8; ++it) {
+    const double ca = std::cos(ba), sa = std::sin(ba), cp = std::cos(bp), sp = std::sin(bp);
+    const Vec3 d = cp * (F.p * ca + F.q * sa) + sp * F.h;
+    const Vec3 da = cp * (F.q * ca - F.p * sa);
+    const Vec3 dp = -sp * (F.p * ca + F.q * sa) + cp * F.h;
+    const double rx = d.x() - ax, rz = d.z() - az;
+    const double j00 = da.x(), j01 = dp.x(), j10 = da.z(), j11 = dp.z();
+    const double g0 = j00 * rx + j10 * rz, g1 = j01 * rx + j11 * rz;
+    const double h00 = j00 * j00 + j10 * j10 + 1e-6, h01 = j00 * j01 + j10 * j11, h11 = j01 * j01 + j11 * j11 + 1e-6;
+    const double det = h00 * h11 - h01 * h01;
+    const double s0 = -(h11 * g0 - h01 * g1) / det, s1 = -(h00 * g1 - h01 * g0) / det;
+    double na = std::clamp(ba + s0, lo, hi), np = std::clamp(bp + s1, -smax, smax);
+    double nerr = err(na, np);
+    for (int k = 1; k <= 3 && nerr > be; ++k) {  // backtrack
+      na = std::clamp(ba + s0 / (1 << k), lo, hi);
+      np = std::clamp(bp + s1 / (1 << k), -smax, smax);
+      nerr = err(na, np);
+    }
+    if (!(nerr < be)) break;
+    const bool done = be - nerr < 1e-12;
+    be = nerr, ba = na, bp = np;
+    if (done) break;
+  }
+  a_out[0] = ba;
+  phi_out[0] = bp;
+  return 1;
+}
+
+// Two-bone IK with a 3D end: the elbow on its circle about S→W, at the point
+// whose image is nearest to the elbow's 2D target (x, z of `elbow`). W is
+// brought within reach first.
+Vec3 two_bone_elbow(const Vec3& S, Vec3& W, double l1, double l2, const Vec3& elbow) {
+  Vec3 v = W - S;
+  double D = v.norm();
+  const double dmax = (l1 + l2) * (1 - 1e-6), dmin = std::fabs(l1 - l2) * (1 + 1e-6) + 1e-9;
+  if (D < 1e-12) v = Vec3(0, -1, 0), D = 0;
+  const Vec3 n = v / std::max(D, 1e-12);
+  if (D > dmax || D < dmin) {
+    D = std::clamp(D, dmin, dmax);
+    W = S + n * D;
+  }
+  const double a = (l1 * l1 - l2 * l2 + D * D) / (2 * D);
+  const double r = std::sqrt(std::max(0.0, l1 * l1 - a * a));
+  const Vec3 C = S + n * a;
+  const Vec3 t = std::fabs(n.y()) < 0.9 ? Vec3::UnitY() : Vec3::UnitX();
+  const Vec3 e1 = n.cross(t).normalized(), e2 = n.cross(e1);
+  auto err = [&](double ph) {
+    const Vec3 E = C + r * (std::cos(ph) * e1 + std::sin(ph) * e2);
+    return std::hypot(E.x() - elbow.x(), E.z() - elbow.z());
+  };
+  double bp = 0, be = 1e300;
+  for (int i = 0; i < 48; ++i) {
+    const double ph = 2 * M_PI * i / 48, e = err(ph);
+    if (e < be) be = e, bp = ph;
+  }
+  double lo = bp - 2 * M_PI / 48, hi = bp + 2 * M_PI / 48;
+  for (int it = 0; it < 30; ++it) {  // golden-section refinement
+    const double m1 = hi - 0.618033988749895 * (hi - lo), m2 = lo + 0.618033988749895 * (hi - lo);
+    if (err(m1) < err(m2)) hi = m2; else lo = m1;
+  }
+  bp = 0.5 * (lo + hi);
+  return C + r * (std::cos(bp) * e1 + std::sin(bp) * e2);
+}
 
 }  // namespace
 
@@ -162,7 +284,14 @@ Vec3 hinge_axis(const rig::Rig& rig, const Pose& pose, int bone) {
     const int side = n.back() == 'R' ? 0 : 1;
     const rig::Hand& h = rig.hands[side];
     const Vec3 palm = rig.bones[h.hand].rest * h.palm_normal_local;
-    axis_rest = (b.tail - b.head).cross(palm).normalized();
+    // A finger's three joints share one hinge (a curl turns the finger about
+    // it), taken at its first bone: there the bone is less than 90° from the
+    // palm's plane, so (bone × palm normal) keeps its sign; further along a
+    // curled finger the same product would flip.
+    const rig::Bone* first = &b;
+    if (n.rfind("f_", 0) == 0)
+      while (first->parent >= 0 && rig.bones[first->parent].name.rfind("f_", 0) == 0) first = &rig.bones[first->parent];
+    axis_rest = (first->tail - first->head).cross(palm).normalized();
   }
   return pose.rot[bone] * (b.rest.conjugate() * axis_rest);
 }
@@ -186,6 +315,27 @@ Solver::Solver(const rig::Rig& rig, const Camera& camera, const SolverOptions& o
         finger_[s][f][j] = rig.bone(std::string(fingers[f]) + ".0" + std::to_string(j + 1) + "." + side);
   }
   if (!(camera_.scale > 0) || !std::isfinite(camera_.scale)) throw InvalidInput("camera scale must be positive");
+  const Pose rest = rest_pose(rig);
+  hinge_local_.assign(rig.bones.size(), Vec3::Zero());
+  for (size_t b = 0; b < rig.bones.size(); ++b) {
+    const Vec3 h = hinge_axis(rig, rest, static_cast<int>(b));
+    if (h.allFinite() && h.norm() > 0.5) hinge_local_[b] = rig.bones[b].rest.conjugate() * h;
+  }
+  for (int s = 0; s < 2; ++s) {
+    const rig::Bone& u = rig.bones[upper_[s]];
+    const rig::Bone& f = rig.bones[fore_[s]];
+    elbow_hinge_[s] = u.rest.conjugate() * (u.tail - u.head).cross(f.tail - f.head).normalized();
+  }
+  subtree_.assign(rig.bones.size(), {});
+  for (int b = static_cast<int>(rig.bones.size()) - 1; b >= 0; --b) {
+    // Parents come before children, so b's subtree in rig order is b, then its
+    // children's subtrees merged in order.
+    std::vector<int> all = {b};
+    for (size_t c = b + 1; c < rig.bones.size(); ++c)
+      if (rig.bones[c].parent == b) all.insert(all.end(), subtree_[c].begin(), subtree_[c].end());
+    std::sort(all.begin(), all.end());
+    subtree_[b] = all;
+  }
 }
 
 Pose Solver::solve(const float* kp) const {
@@ -310,7 +460,36 @@ Pose Solver::solve(const float* kp) const {
     set_global(neck_[0], swing(n1 - c, nt1 - c) * pose.rot[neck_[0]]);
     all_fk();
   }
-  // 4. Arms.
+  // 4. Arms. The upper arm is twisted about itself so that the elbow's hinge
+  // lies across the bend: the forearm then bends only forward (no flipped elbow).
+  auto arm_rotation = [&](int s, const Vec3& E, const Vec3& W) {
+    const int ub = upper_[s], fb = fore_[s];
+    const Vec3 S = pose.head[ub];
+    const Quat Uu = unposed_rot(ub);
+    const Vec3 u = E - S, f = W - E;
+    Quat qu = swing(Uu * Vec3::UnitY(), u) * Uu;
+    const Vec3 bend = u.cross(f);
+    if (bend.norm() > 1e-6 * rig.bones[ub].length * rig.bones[fb].length) {
+      const Vec3 h = qu * elbow_hinge_[s];
+      const Vec3 un = u.normalized();
+      const double tw = std::atan2(h.cross(bend.normalized()).dot(un), h.dot(bend.normalized()));
+      qu = Quat(Eigen::AngleAxisd(tw, un)) * qu;
+    }
+    return qu;
+  };
+  auto place_arm = [&](int s, const Quat& qu, const Vec3& W) {
+    const int ub = upper_[s], fb = fore_[s], hb = hand_[s];
+    pose.local[ub] = Quat::Identity();
+    pose.local[fb] = Quat::Identity();
+    fk_bone(ub);
+    set_global(ub, qu);
+    fk_bone(ub);
+    fk_bone(fb);
+    set_global(fb, swing(dir_of(fb), W - pose.head[fb]) * pose.rot[fb]);
+    fk_bone(fb);
+    fk_bone(hb);
+  };
+  bool arm_done[2] = {false, false};
   for (int s = 0; s < 2; ++s) {
     const int ke = s == 0 ? 3 : 6, kw = s == 0 ? 4 : 7;
     if (!has[ke] || !has[kw]) continue;
@@ -320,42 +499,117 @@ Pose Solver::solve(const float* kp) const {
     const double l1 = (E0 - S).norm(), l2 = (W0 - E0).norm();
     const double wrist_prior = piano && options_.keyboard_depth ? rig.bones[hb].head.y() : W0.y();
     const Quat Uu = pose.rot[ub];  // unposed (local still identity)
-    const Quat Uf_local = rig.bones[fb].local_rest;
-    const Vec3 hinge_rest = rig.bones[ub].rest.conjugate() *
-                            (rig.bones[ub].tail - rig.bones[ub].head).cross(rig.bones[fb].tail - rig.bones[fb].head).normalized();
     double best = 1e300;
     Quat best_u = Uu;
-    Vec3 bestE = E0, bestW = W0;
+    Vec3 bestW = W0;
     for (int se = 0; se < 2; ++se)
       for (int sw = 0; sw < 2; ++sw) {
         Vec3 E = reach(S, T[ke], l1, se ? -1e9 : 1e9);
         Vec3 W = reach(E, T[kw], l2, sw ? -1e9 : 1e9);
         const Vec3 u = E - S, f = W - E;
-        Quat qu = swing(Uu * Vec3::UnitY(), u) * Uu;
-        // Twist the upper arm about itself so the elbow's hinge lies across the
-        // bend: the forearm then bends only forward (no flipped elbow).
-        const Vec3 bend = u.cross(f);
-        if (bend.norm() > 1e-6 * l1 * l2) {
-          const Vec3 h = qu * hinge_rest;
-          const Vec3 un = u.normalized();
-          const double tw = std::atan2(h.cross(bend.normalized()).dot(un), h.dot(bend.normalized()));
-          qu = Quat(Eigen::AngleAxisd(tw, un)) * qu;
-        }
+        const Quat qu = arm_rotation(s, E, W);
         const double flex = std::acos(std::clamp(u.normalized().dot(f.normalized()), -1.0, 1.0));
         double cost = std::fabs(E.y() - E0.y()) / l1 + (piano ? 3.0 : 1.0) * std::fabs(W.y() - wrist_prior) / l2 +
                       0.3 * angle_of(Uu.conjugate() * qu) / M_PI;
         if (flex > 150 * M_PI / 180) cost += 2;
-        if (cost < best) best = cost, best_u = qu, bestE = E, bestW = W;
+        if (cost < best) best = cost, best_u = qu, bestW = W;
       }
-    (void)Uf_local;
-    set_global(ub, best_u);
-    fk_bone(ub);
-    fk_bone(fb);
-    set_global(fb, swing(dir_of(fb), bestW - pose.head[fb]) * pose.rot[fb]);
-    fk_bone(fb);
-    fk_bone(hb);
+    place_arm(s, best_u, bestW);
+    arm_done[s] = true;
   }
   all_fk();
+  // Recomputes bone b and everything under it.
+  auto fk_subtree = [&](int b) {
+    for (int c : subtree_[b]) fk_bone(c);
+  };
+  // 6. Fingers, each bone toward its next joint. The four fingers bend on
+  // hinges: flexion within the rig's range (never backwards past it), a little
+  // spread out of the hinge's plane. Each bone has up to two depths that
+  // reproject exactly; the chain takes, depth-first, the choices nearest the
+  // rest pose that let the rest of the finger reproject too, else the nearest
+  // reprojection the limits allow. The thumb takes the smaller rotation.
+  double tip_lo = -1e300, tip_hi = 1e300;  // the fingertips' depth band while it is enforced
+  std::function<double(int, int, int)> solve_chain = [&](int s, int f, int j) -> double {
+    if (j == 3) return 0.0;
+    const int base = s == 0 ? 8 : 29;
+    const int b = finger_[s][f][j];
+    const int kt = base + 1 + 4 * f + j + 1;
+    pose.local[b] = Quat::Identity();  // solved from its unposed frame (an earlier try may have set it)
+    fk_bone(b);
+    if (!has[kt]) return solve_chain(s, f, j + 1);
+    const rig::Bone& bone = rig.bones[b];
+    const Vec3 H = pose.head[b];
+    const double L = bone.length;
+    const Vec3 u = dir_of(b);
+    const Quat unposed = pose.rot[b];
+    Vec3 cand[2];
+    int n = 0;
+    if (f == 0 || !bone.hinge) {
+      const Vec3 t1 = reach(H, T[kt], L, 1e9), t2 = reach(H, T[kt], L, -1e9);
+      const Vec3 d1 = (t1 - H) / L, d2 = (t2 - H) / L;
+      cand[n++] = u.dot(d1) >= u.dot(d2) ? d1 : d2;
+      cand[n++] = u.dot(d1) >= u.dot(d2) ? d2 : d1;
+    } else {
+      const Vec3 h = (unposed * hinge_local_[b]).normalized();
+      const Vec3 pd = dir_of(bone.parent);
+      Vec3 pp = pd - h * pd.dot(h);
+      if (pp.norm() < 1e-9) pp = u - h * u.dot(h);
+      HingeFrame F;
+      F.h = h;
+      F.p = pp.normalized();
+      F.q = h.cross(F.p);
+      const double a0 = std::atan2(u.dot(F.q), u.dot(F.p)), phi0 = std::asin(std::clamp(u.dot(h), -1.0, 1.0));
+      double a[2], phi[2];
+      n = solve_hinge(F, (T[kt].x() - H.x()) / L, (T[kt].z() - H.z()) / L, bone.flex_min, bone.flex_max,
+                      bone.max_spread, a0, phi0, a, phi);
+      for (int i = 0; i < n; ++i) cand[i] = F.dir(a[i], phi[i]);
+    }
+    double best = 1e300;
+    Quat keep[3];
+    const int last = f == 0 ? 1 : n;  // the thumb: the smaller rotation only
+    for (int i = 0; i < last; ++i) {
+      pose.local[b] = Quat::Identity();
+      set_global(b, swing(u, cand[i]) * unposed);
+      fk_bone(b);
+      const Vec3 tip = H + pose.rot[b] * Vec3(0, L, 0);
+      double r = std::hypot(tip.x() - T[kt].x(), tip.z() - T[kt].z()) + solve_chain(s, f, j + 1);
+      if (j == 2) r += 10 * std::max({0.0, tip_lo - tip.y(), tip.y() - tip_hi});  // piano: over the keys
+      if (r < best) {
+        best = r;
+        for (int k = j; k < 3; ++k) keep[k] = pose.local[finger_[s][f][k]];
+      }
+      if (r < 1e-5) break;  // exact (0.01 mm): the nearest-rest choice stands
+    }
+    for (int k = j; k < 3; ++k) {
+      pose.local[finger_[s][f][k]] = keep[k];
+      fk_bone(finger_[s][f][k]);
+    }
+    return best;
+  };
+  auto solve_fingers = [&](int s) {
+    for (int f = 0; f < 5; ++f) solve_chain(s, f, 0);
+  };
+
+  // The 2D distance (m) between the hand's solved keypoints and their targets, summed.
+  auto hand_residual = [&](int s) {
+    const int base = s == 0 ? 8 : 29;
+    double r = 0;
+    for (int f = 0; f < 5; ++f)
+      for (int j = 0; j < 3; ++j) {
+        const int kt = base + 1 + 4 * f + j + 1;
+        if (!has[kt]) continue;
+        const int b = finger_[s][f][j];
+        const Vec3 tip = pose.head[b] + pose.rot[b] * Vec3(0, rig.bones[b].length, 0);
+        r += std::hypot(tip.x() - T[kt].x(), tip.z() - T[kt].z());
+      }
+    for (int f = 0; f < 5; ++f) {
+      const int kr = base + 1 + 4 * f;
+      if (!has[kr]) continue;
+      const Vec3& h = pose.head[finger_[s][f][0]];
+      r += std::hypot(h.x() - T[kr].x(), h.z() - T[kr].z());
+    }
+    return r;
+  };
   // 5. Hands: the palm from the index and pinky roots; the palm rule picks the
   // mirror solution (palm down or up) whose palm faces the rig's hint.
   for (int s = 0; s < 2; ++s) {
@@ -372,55 +626,143 @@ Pose Solver::solve(const float* kp) const {
     };
     const Vec3 ax = scaled(a2, a0.norm()), bx = scaled(b2, b0.norm());
     const Vec3 palm_hint = rig.hands[s].palm_hint;
+    const Quat unposed = pose.rot[hb];
+    const double hand_len = rig.bones[hb].length;
+    // Each depth choice of the two roots is tried with its fingers solved: the
+    // fingers' limits make the wrong mirror image reproject badly, so the 2D
+    // residual of the hand's keypoints decides, then the palm rule.
     double best = 1e300;
     Quat bestR = Quat::Identity();
     for (int sa = -1; sa <= 1; sa += 2)
       for (int sb = -1; sb <= 1; sb += 2) {
+        if ((ya < 1e-12 && sa > 0) || (yb < 1e-12 && sb > 0)) continue;  // the same candidate twice
         const Vec3 at(ax.x(), sa * ya, ax.z()), bt(bx.x(), sb * yb, bx.z());
         const double dot_err = std::fabs(at.dot(bt) - a0.dot(b0)) / (a0.norm() * b0.norm());
         const Quat R = frame_rotation(a0, b0, at, bt);
-        const Vec3 palm = R * (pose.rot[hb] * rig.hands[s].palm_normal_local);
-        const double cost = dot_err * 4 - 0.5 * palm.dot(palm_hint) + 0.1 * angle_of(R) / M_PI;
+        const Vec3 palm = R * (unposed * rig.hands[s].palm_normal_local);
+        double cost = dot_err * 4 - 0.5 * palm.dot(palm_hint) + 0.1 * angle_of(R) / M_PI;
+        if (cost > best) continue;  // the residual below only adds
+        pose.local[hb] = Quat::Identity();
+        set_global(hb, R * unposed);
+        fk_subtree(hb);
+        solve_fingers(s);
+        cost += 4 * hand_residual(s) / hand_len;
         if (cost < best) best = cost, bestR = R;
       }
-    set_global(hb, bestR * pose.rot[hb]);
-    fk_bone(hb);
-    for (int f = 0; f < 5; ++f)
-      for (int j = 0; j < 3; ++j) fk_bone(finger_[s][f][j]);
-    // 6. Fingers: each bone aimed at its next joint; the depth choice bends it
-    // toward the palm (thumb: the smaller rotation).
-    for (int f = 0; f < 5; ++f)
-      for (int j = 0; j < 3; ++j) {
-        const int b = finger_[s][f][j];
-        const int kt = base + 1 + 4 * f + j + 1;
-        fk_bone(b);
-        if (!has[kt]) continue;
-        const Vec3 H = pose.head[b];
-        const double L = rig.bones[b].length;
-        const Vec3 u = dir_of(b);
-        // The bone's own flexion axis, carried by its parent (stays defined in a fist).
-        const Vec3 hinge = f == 0 ? Vec3::Zero() : hinge_axis(rig, pose, b);
-        Vec3 best_t = H + u * L;
-        double best_c = 1e300;
-        for (int sg = 0; sg < 2; ++sg) {
-          const Vec3 t = reach(H, T[kt], L, sg ? -1e9 : 1e9);
-          const Vec3 d = (t - H).normalized();
-          double c;
-          if (f == 0 || hinge.isZero()) {
-            c = std::acos(std::clamp(u.dot(d), -1.0, 1.0));
-          } else {
-            const double flex = std::atan2(u.cross(d).dot(hinge), u.dot(d));
-            const double off_plane = std::asin(std::clamp(d.dot(hinge), -1.0, 1.0));
-            c = std::fabs(flex) / M_PI + std::fabs(off_plane) / M_PI;
-            if (flex < -20 * M_PI / 180 || flex > 110 * M_PI / 180) c += 10;
-          }
-          if (c < best_c) best_c = c, best_t = t;
-        }
-        set_global(b, swing(u, best_t - H) * pose.rot[b]);
-        fk_bone(b);
-      }
+    pose.local[hb] = Quat::Identity();
+    set_global(hb, bestR * unposed);
+    fk_subtree(hb);
+    solve_fingers(s);
   }
   all_fk();
+  // 7. Piano: the fingertips within the keys' depth. Depth is not seen, so the
+  // whole hand is moved along Y (the wrist to its new depth by two-bone IK, the
+  // elbow as near its 2D point as the arm allows; the hand keeps its orientation).
+  if (piano && options_.keyboard_depth) {
+    const rig::Keyboard& kb = *rig.keyboard;
+    const double lo = kb.y_back() + kKeyMargin, hi = kb.y_front() - kKeyMargin;
+    for (int s = 0; s < 2; ++s) {
+      const int ke = s == 0 ? 3 : 6, base = s == 0 ? 8 : 29;
+      if (!arm_done[s]) continue;
+      for (int pass = 0; pass < 4; ++pass) {
+        if (pass == 2) {  // after two shifts: each finger's depth choices keep its tip over the keys
+          tip_lo = lo, tip_hi = hi;
+          solve_fingers(s);
+          tip_lo = -1e300, tip_hi = 1e300;
+        }
+        double ymin = 1e300, ymax = -1e300;
+        for (int f = 0; f < 5; ++f) {
+          const double y = keypoint(rig, pose, base + 4 + 4 * f).y();
+          ymin = std::min(ymin, y), ymax = std::max(ymax, y);
+        }
+        double dy = 0;
+        if (ymax - ymin > hi - lo) dy = 0.5 * (lo + hi) - 0.5 * (ymin + ymax);
+        else if (ymin < lo) dy = lo - ymin;
+        else if (ymax > hi) dy = hi - ymax;
+        if (std::fabs(dy) < 1e-9) break;
+        const int ub = upper_[s], fb = fore_[s], hb = hand_[s];
+        const Quat hand_rot = pose.rot[hb];
+        const Vec3 S = pose.head[ub];
+        Vec3 W = pose.head[hb] + Vec3(0, dy, 0);
+        // Beyond the arm's reach the depth wins: the wrist keeps its new depth
+        // and comes toward the shoulder in the image.
+        const double R = (rig.bones[ub].length + rig.bones[fb].length) * (1 - 1e-6);
+        const double ys = std::clamp(W.y() - S.y(), -0.999 * R, 0.999 * R);
+        W.y() = S.y() + ys;
+        const double rho = std::sqrt(R * R - ys * ys);
+        Vec3 xz(W.x() - S.x(), 0, W.z() - S.z());
+        if (xz.norm() > rho) xz *= rho / xz.norm();
+        W.x() = S.x() + xz.x(), W.z() = S.z() + xz.z();
+        const Vec3 E = two_bone_elbow(S, W, rig.bones[ub].length, rig.bones[fb].length, T[ke]);
+        place_arm(s, arm_rotation(s, E, W), W);
+        set_global(hb, hand_rot);
+        fk_subtree(hb);
+      }
+      // Last resort (the wrist cannot reach the keys' depth, or the tips spread
+      // wider than the keys): the hand pitches about the wrist, the smallest
+      // turn that brings every fingertip over the keys (within the wrist's
+      // limits), then the fingers take the depths that keep their tips there.
+      for (int pass = 0; pass < 1; ++pass) {
+        const int hb = hand_[s];
+        const Vec3 W = pose.head[hb];
+        Vec3 tips[5], c = Vec3::Zero();
+        for (int f = 0; f < 5; ++f) tips[f] = keypoint(rig, pose, base + 4 + 4 * f) - W, c += tips[f] / 5;
+        auto outside = [&](const Quat& R) {
+          double o = 0;
+          for (const Vec3& t : tips) {
+            const double y = W.y() + (R * t).y();
+            o = std::max({o, lo - y, y - hi});
+          }
+          return o;
+        };
+        if (outside(Quat::Identity()) <= 0) break;
+        Vec3 axis = c.cross(Vec3::UnitY());
+        if (axis.norm() < 1e-9) axis = Vec3::UnitX();
+        axis.normalize();
+        const Quat unposed = unposed_rot(hb);
+        double best_o = outside(Quat::Identity());
+        Quat best = Quat::Identity();
+        for (int i = 1; i <= 36; ++i)
+          for (int sg = -1; sg <= 1; sg += 2) {
+            const Quat R(Eigen::AngleAxisd(sg * i * (M_PI / 72), axis));  // up to 90°, smallest first
+            // The turn the wrist's limits allow.
+            const Quat g = unposed * clamp_rotation((unposed.conjugate() * (R * pose.rot[hb])).normalized(),
+                                                    rig.bones[hb].max_swing, rig.bones[hb].max_twist);
+            const double o = outside((g * pose.rot[hb].conjugate()).normalized());
+            if (o < best_o - 1e-12) best_o = o, best = (g * pose.rot[hb].conjugate()).normalized();
+          }
+        set_global(hb, best * pose.rot[hb]);
+        fk_subtree(hb);
+      }
+      // Then a finger still off the keys bends at its knuckle (within its
+      // range; the thumb, which has no hinge, turns up to 45° at its base).
+      for (int f = 0; f < 5; ++f) {
+        const int b = finger_[s][f][0];
+        const rig::Bone& bone = rig.bones[b];
+        const Vec3 H = pose.head[b], t = keypoint(rig, pose, base + 4 + 4 * f) - H;
+        auto off = [&](const Vec3& v) { return std::max({0.0, lo - (H.y() + v.y()), (H.y() + v.y()) - hi}); };
+        if (off(t) <= 0) continue;
+        const bool hinge = f > 0 && bone.hinge;
+        Vec3 h = hinge ? Vec3(pose.rot[b] * hinge_local_[b]) : t.cross(Vec3::UnitY());
+        if (h.norm() < 1e-9) continue;
+        h.normalize();
+        const Vec3 pd = dir_of(bone.parent), d = dir_of(b);
+        const double flex = std::atan2(pd.cross(d).dot(h), pd.dot(d));
+        double best_o = off(t), best_a = 0;
+        for (int i = 1; i <= 48; ++i)
+          for (int sg = -1; sg <= 1; sg += 2) {
+            const double a = sg * i * (M_PI / 96);  // up to 90°, smallest first
+            if (hinge ? (flex + a < bone.flex_min || flex + a > bone.flex_max) : std::fabs(a) > M_PI / 4) continue;
+            const double o = off(Eigen::AngleAxisd(a, h) * t);
+            if (o < best_o - 1e-12) best_o = o, best_a = a;
+          }
+        if (best_a != 0) {
+          set_global(b, Quat(Eigen::AngleAxisd(best_a, h)) * pose.rot[b]);
+          fk_subtree(b);
+        }
+      }
+    }
+  }
   place_props(rig, pose);
   for (const Quat& q : pose.local)
     if (!std::isfinite(q.w()) || !std::isfinite(q.x()) || !std::isfinite(q.y()) || !std::isfinite(q.z()))

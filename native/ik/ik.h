@@ -87,6 +87,8 @@ class Solver {
   Camera camera_;
   SolverOptions options_;
   std::vector<Vec3> hinge_local_;  // per bone, the flexion axis in its rest frame (zero when none)
+  Vec3 elbow_hinge_[2];            // per side, the elbow's hinge in the upper arm's rest frame
+  std::vector<std::vector<int>> subtree_;  // per bone, itself and its descendants in rig order
   int spine_[3], neck_[3], shoulder_[2], upper_[2], fore_[2], hand_[2];
   int finger_[2][5][3];
 };

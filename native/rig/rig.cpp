@@ -43,6 +43,9 @@ const json& need(const json& j, const char* key, const std::string& path, const 
 
 }  // namespace
 
+// The checks of load_rig on parsed JSON.
+Rig parse_rig_json(const nlohmann::json& j, const std::string& path);
+
 Quat bone_rest_orientation(const Vec3& head, const Vec3& tail, double roll) {
   Vec3 nor = tail - head;
   const double n = nor.norm();
@@ -172,8 +175,19 @@ Shape parse_shape(const json& s, const std::string& path, const std::string& whe
 
 }  // namespace
 
-Rig load_rig(const std::string& path) {
-  const json j = read_json(path, "rig");
+Rig load_rig(const std::string& path) { return parse_rig_json(read_json(path, "rig"), path); }
+
+Rig parse_rig(const std::string& text, const std::string& path) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw RigError(path + ": not valid JSON (" + e.what() + ")");
+  }
+  return parse_rig_json(j, path);
+}
+
+Rig parse_rig_json(const nlohmann::json& j, const std::string& path) {
   Rig rig;
   rig.path = path;
   try {
@@ -221,6 +235,16 @@ Rig load_rig(const std::string& path) {
         Bone& b = rig.bones[rig.bone(name)];
         b.max_swing = lim.value("swing", 180.0) * M_PI / 180;
         b.max_twist = lim.value("twist", 180.0) * M_PI / 180;
+        if (lim.contains("flex")) {
+          const json& f = lim["flex"];
+          if (!f.is_array() || f.size() != 2 || !f[0].is_number() || !f[1].is_number() ||
+              !(f[0].get<double>() < f[1].get<double>()))
+            throw RigError(path + ": limits of bone '" + name + "': flex must be [min, max] in degrees with min < max");
+          b.hinge = true;
+          b.flex_min = f[0].get<double>() * M_PI / 180;
+          b.flex_max = f[1].get<double>() * M_PI / 180;
+          b.max_spread = lim.value("spread", 90.0) * M_PI / 180;
+        }
       }
 
     if (j.contains("points"))
@@ -353,6 +377,15 @@ std::string BoneMap::source_of(const std::string& target_name) const {
   const std::string bare = strip(target_name);
   for (const auto& [src, dst] : to_target)
     if (!dst.empty() && strip(dst) == bare) return src;
+  return "";
+}
+
+std::string BoneMap::find_target(const std::string& a2b_name, const std::vector<std::string>& target_bones) const {
+  auto it = to_target.find(a2b_name);
+  if (it == to_target.end() || it->second.empty()) return "";
+  const std::string bare = strip(it->second);
+  for (const std::string& t : target_bones)
+    if (strip(t) == bare) return t;
   return "";
 }
 

@@ -32,6 +32,11 @@ struct Bone {
   Vec3 local_head;    // the head in the parent's rest frame (armature space for a root)
   double length = 0;
   double max_swing = M_PI, max_twist = M_PI;  // joint limits (radians) of the pose rotation
+  // Hinge joints (fingers): the flexion range, measured from the parent bone's
+  // direction about the bone's hinge (positive toward the palm), and the largest
+  // spread out of the hinge's plane. Radians; `hinge` is false when the rig sets none.
+  bool hinge = false;
+  double flex_min = -M_PI, flex_max = M_PI, max_spread = M_PI / 2;
 };
 
 // A point carried by a bone: given in armature rest space, kept in the bone's frame.
@@ -118,6 +123,8 @@ struct Rig {
 // Reads and checks a rig file; throws RigError with one sentence naming the file
 // and the bone or field that is wrong.
 Rig load_rig(const std::string& path);
+// The same from JSON text; `path` names it in messages.
+Rig parse_rig(const std::string& json_text, const std::string& path);
 
 // The bone names every a2b rig has (the bake needs all of them).
 const std::vector<std::string>& required_bones();
@@ -130,8 +137,11 @@ struct BoneMap {
   std::map<std::string, std::string> to_target;
 
   std::string strip(const std::string& target_name) const;
-  // The a2b bone a target bone drives, or "" when none: find("mixamorig1:LeftArm") == "upper_arm.L".
+  // The a2b bone a target bone drives, or "" when none: source_of("mixamorig1:LeftArm") == "upper_arm.L".
   std::string source_of(const std::string& target_name) const;
+  // The target rig's bone that a2b bone `a2b_name` drives, found among `target_bones`
+  // (the target rig's own names, prefixed or not); "" when the map or the rig has none.
+  std::string find_target(const std::string& a2b_name, const std::vector<std::string>& target_bones) const;
 };
 BoneMap load_bone_map(const std::string& path);
 

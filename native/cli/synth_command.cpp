@@ -1,0 +1,90 @@
+// a2b synth: a synthetic performance (native/synth) of a MIDI file or of a
+// generated score, written as a take folder (synth/take.h): OpenPose JSON
+// frames, the FluidSynth rendering, the score and the sidecar.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli/args.h"
+#include "cli/command.h"
+#include "common/error.h"
+#include "synth/generator.h"
+#include "synth/performer.h"
+#include "synth/render.h"
+#include "synth/score.h"
+#include "synth/take.h"
+
+namespace a2b::cli {
+namespace {
+
+int run_synth(const std::vector<std::string>& argv) {
+  Args args(argv, {"--vary", "--camera", "--no-double-stops", "--quiet"},
+            {"--instrument", "--out", "-o", "--score", "--generate", "--seed", "--track", "--channel", "--soundfont",
+             "--program", "--jitter", "--missing-hands", "--wrong-person", "--extra-person", "--low-confidence",
+             "--split", "--write-midi"});
+  if (!args.positional().empty()) throw InvalidInput("a2b synth takes no positional argument, got '" + args.positional()[0] + "'");
+  const std::string out = args.get("--out", args.get("-o"));
+  if (out.empty()) throw InvalidInput("a2b synth needs an output folder: --out DIR");
+  const synth::Instrument instrument = synth::parse_instrument(args.get("--instrument", "piano"));
+  const uint64_t seed = static_cast<uint64_t>(args.number("--seed", 1, 0, 1e15));
+  if (args.has("--score") == args.has("--generate"))
+    throw InvalidInput("a2b synth needs exactly one of --score PIECE.mid and --generate SECONDS");
+  const std::string split = args.get("--split", "train");
+  if (split != "train" && split != "test") throw InvalidInput("option --split: '" + split + "' is not one of train, test");
+
+  synth::Score score;
+  if (args.has("--score")) {
+    synth::MidiOptions mo;
+    mo.track = static_cast<int>(args.number("--track", 0, 1, 65535)) - 1;
+    mo.channel = static_cast<int>(args.number("--channel", 0, 1, 16)) - 1;
+    score = synth::read_midi(args.get("--score"), instrument, mo);
+  } else {
+    synth::GeneratorOptions go;
+    go.instrument = instrument;
+    go.seconds = args.number("--generate", 60, 1, 4 * 3600);
+    go.seed = seed;
+    go.double_stops = !args.has("--no-double-stops");
+    score = synth::generate_score(go);
+  }
+
+  synth::Rng rng(seed ^ 0xA5A5A5A5ull);
+  synth::RenderOptions ro;
+  const std::string soundfont = args.get("--soundfont", synth::kDefaultSoundfont);
+  if (args.has("--vary")) ro = synth::RenderOptions::random(rng, soundfont);
+  ro.soundfont = soundfont;
+  ro.program = static_cast<int>(args.number("--program", -1, 0, 127));
+
+  synth::PerformerOptions po;
+  po.seed = seed;
+  po.camera_variation = args.has("--camera");
+  synth::CorruptionOptions co;
+  co.jitter_px = args.number("--jitter", 0, 0, 200);
+  co.missing_hand_rate = args.number("--missing-hands", 0, 0, 1);
+  co.wrong_person_rate = args.number("--wrong-person", 0, 0, 1);
+  co.extra_person_rate = args.number("--extra-person", 0, 0, 1);
+  co.low_confidence_rate = args.number("--low-confidence", 0, 0, 1);
+  co.seed = seed + 17;
+
+  synth::TakeOptions to;
+  to.render = ro, to.performer = po, to.corruption = co, to.split = split;
+  const synth::Performance perf = synth::write_take(out, score, to);
+  size_t right = 0;
+  for (const auto& n : score.notes) right += n.hand == synth::kRightHand;
+  if (!args.has("--quiet"))
+    std::fprintf(stderr, "a2b: synth: %s, %zu notes (%zu right hand), %.1f s, %zu frames -> %s\n",
+                 synth::instrument_name(instrument), score.notes.size(), right, score.duration(), perf.frames.size(),
+                 out.c_str());
+  return 0;
+}
+
+const Command synth_command{
+    "synth",
+    "--instrument piano|violin --out DIR (--score PIECE.mid [--track N] [--channel N] | --generate SECONDS) "
+    "[--seed N] [--soundfont SF] [--program N] [--vary] [--camera] [--jitter PX] [--missing-hands F] "
+    "[--wrong-person F] [--extra-person F] [--low-confidence F] [--split train|test] [--no-double-stops] [--quiet]",
+    "a synthetic performance of a score: OpenPose JSON frames (24 fps, 1920x1080), FluidSynth audio (44.1 kHz), "
+    "the score and a take.json sidecar",
+    &run_synth};
+
+}  // namespace
+}  // namespace a2b::cli

@@ -1,0 +1,481 @@
+#include "synth/performer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "synth/generator.h"
+
+namespace a2b::synth {
+
+namespace {
+
+struct V {
+  double x = 0, y = 0;
+};
+V operator+(V a, V b) { return {a.x + b.x, a.y + b.y}; }
+V operator-(V a, V b) { return {a.x - b.x, a.y - b.y}; }
+V operator*(double s, V a) { return {s * a.x, s * a.y}; }
+double norm(V a) { return std::hypot(a.x, a.y); }
+V unit(V a) {
+  const double n = norm(a);
+  return n > 1e-9 ? V{a.x / n, a.y / n} : V{0, 1};
+}
+V rot(V a, double r) { return {a.x * std::cos(r) - a.y * std::sin(r), a.x * std::sin(r) + a.y * std::cos(r)}; }
+V perp(V a) { return {-a.y, a.x}; }
+double dot(V a, V b) { return a.x * b.x + a.y * b.y; }
+double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3 - 2 * x);
+}
+
+// Elbow of a two-link arm from shoulder S to wrist W, bending toward `side`.
+V elbow(V S, V W, double l1, double l2, V side) {
+  const V d = W - S;
+  const double dist = std::clamp(norm(d), std::abs(l1 - l2) + 1, l1 + l2 - 1);
+  const V u = unit(d);
+  const double a = (l1 * l1 - l2 * l2 + dist * dist) / (2 * dist), h = std::sqrt(std::max(0.0, l1 * l1 - a * a));
+  V n = perp(u);
+  if (dot(n, side) < 0) n = -1 * n;
+  return S + a * u + h * n;
+}
+
+void set(float* p, int i, V v, double c) {
+  p[3 * i] = static_cast<float>(v.x), p[3 * i + 1] = static_cast<float>(v.y), p[3 * i + 2] = static_cast<float>(c);
+}
+
+// A 21-point OpenPose hand: palm along `dir` from the wrist, the thumb on the
+// `inward` side; press[f] > 0 pushes finger f's joints along dir (a key or a
+// string going down), < 0 lifts it; curl shortens it (foreshortening).
+void build_hand(std::array<float, 63>& out, V wrist, V dir, V inward, const double press[5], double curl, Rng& rng,
+                double conf) {
+  static const double lateral[5] = {0, 15, 5, -5, -15};
+  static const double seg[5][3] = {{16, 14, 12}, {24, 15, 11}, {26, 16, 12}, {24, 15, 11}, {19, 12, 10}};
+  auto c = [&] { return std::clamp(conf + 0.06 * rng.normal(), 0.2, 0.99); };
+  set(out.data(), 0, wrist, c());
+  for (int f = 0; f < 5; ++f) {
+    V base, d = dir;
+    if (f == 0) {
+      base = wrist + 12 * dir + 16 * inward;
+      d = unit(dir + 0.9 * inward);
+    } else {
+      base = wrist + 50 * dir + lateral[f] * inward;
+    }
+    set(out.data(), 1 + 4 * f, base, c());
+    V p = base;
+    for (int j = 0; j < 3; ++j) {
+      p = p + (seg[f][j] * (1 - 0.35 * curl) + 3.5 * press[f]) * d;
+      set(out.data(), 2 + 4 * f + j, p, c());
+    }
+  }
+}
+
+struct Group {
+  double time = 0, pitch = 60, velocity = 64, end = 0;
+  int count = 1;
+};
+
+// Onset groups (chords) of one hand.
+std::vector<Group> groups_of(const Score& score, int hand) {
+  std::vector<Group> g;
+  for (const Note& n : score.notes) {
+    if (n.hand != hand) continue;
+    if (!g.empty() && std::abs(g.back().time - n.start) < 0.02) {
+      Group& b = g.back();
+      b.pitch = (b.pitch * b.count + n.pitch) / (b.count + 1);  // centre of the chord
+      b.count += 1;
+      b.velocity = std::max(b.velocity, double(n.velocity));
+      b.end = std::max(b.end, n.end);
+    } else {
+      g.push_back({n.start, double(n.pitch), double(n.velocity), n.end, 1});
+    }
+  }
+  return g;
+}
+
+// Position of a hand along the keyboard (in MIDI pitch units) and how far it
+// is off the keys (0 playing, 1 resting).
+struct HandTrack {
+  std::vector<Group> g;
+  std::vector<double> active_end;  // prefix max of group ends
+  double neutral = 60;
+
+  explicit HandTrack(std::vector<Group> groups, double rest) : g(std::move(groups)), neutral(rest) {
+    double e = -1e9;
+    for (const Group& x : g) active_end.push_back(e = std::max(e, x.end));
+  }
+  // Where the hand would be at t with no upcoming note, and its idleness.
+  void held(double t, int prev, double& pitch, double& idle) const {
+    if (prev < 0) {
+      pitch = neutral, idle = 1;
+      return;
+    }
+    const double w = smoothstep((t - active_end[prev] - 0.6) / 0.6);
+    pitch = g[prev].pitch + (neutral - g[prev].pitch) * w, idle = w;
+  }
+  void at(double t, double& pitch, double& idle) const {
+    const int next = static_cast<int>(std::upper_bound(g.begin(), g.end(), t, [](double v, const Group& x) { return v < x.time; }) - g.begin());
+    const int prev = next - 1;
+    held(t, prev, pitch, idle);
+    if (next < static_cast<int>(g.size())) {
+      const double gap = prev >= 0 ? g[next].time - g[prev].time : 10;
+      const double move = std::min(idle > 0.5 ? 0.35 : 0.15, 0.8 * gap);
+      const double ts = g[next].time - move;
+      if (t > ts) {
+        double p0, i0;
+        held(ts, prev, p0, i0);
+        const double s = smoothstep((t - ts) / move);
+        pitch = p0 + (g[next].pitch - p0) * s, idle = i0 * (1 - s);
+      }
+    }
+  }
+  // Loudness envelope: the latest onsets' velocity, decaying over 0.4 s.
+  double loudness(double t) const {
+    double L = 0;
+    int i = static_cast<int>(std::upper_bound(g.begin(), g.end(), t, [](double v, const Group& x) { return v < x.time; }) - g.begin()) - 1;
+    for (int k = 0; k < 8 && i >= 0; ++k, --i) {
+      const double tau = t - g[i].time;
+      if (tau > 2.5) break;
+      L = std::max(L, g[i].velocity / 127.0 * std::exp(-tau / 0.4) * std::min(1.0, tau / 0.03 + 0.2));
+    }
+    return L;
+  }
+  // The lift before a loud stroke, 0..1.
+  double strike(double t) const {
+    const int next = static_cast<int>(std::upper_bound(g.begin(), g.end(), t, [](double v, const Group& x) { return v < x.time; }) - g.begin());
+    if (next >= static_cast<int>(g.size())) return 0;
+    const double tau = t - g[next].time;  // < 0
+    if (tau < -0.14) return 0;
+    if (next > 0 && g[next].time - g[next - 1].time < 0.18) return 0;
+    const double v = g[next].velocity / 127.0;
+    return v * v * std::sin(M_PI * (tau + 0.14) / 0.14);
+  }
+};
+
+// Press (> 0) or lift (< 0) of a finger by a note at `onset` … `end`, at t.
+double press_of(double t, double onset, double end) {
+  const double tau = t - onset;
+  if (tau < -0.14 || t > end + 0.08) return 0;
+  if (tau < -0.05) return -0.6 * std::sin(M_PI * (tau + 0.14) / 0.09);
+  if (tau < 0) return (tau + 0.05) / 0.05;
+  if (t <= end) return 1.0 - 0.25 * smoothstep(tau / 0.2);
+  return 0.75 * (1 - (t - end) / 0.08);
+}
+
+double keyx(double pitch) { return 960 - (pitch - 60) * 10.5; }
+
+void fill_confidence_body(float* pose, Rng& rng, const bool* visible) {
+  for (int i = 0; i < kBody25; ++i) {
+    if (!visible[i]) {
+      pose[3 * i] = pose[3 * i + 1] = pose[3 * i + 2] = 0;
+      continue;
+    }
+    pose[3 * i + 2] = static_cast<float>(std::clamp(0.86 + 0.05 * rng.normal(), 0.3, 0.99));
+  }
+}
+
+void head(float* pose, V nose, double tilt, Rng& rng) {
+  set(pose, 0, nose, 0);
+  set(pose, 15, nose + rot(V{-17, -15}, tilt), 0);  // right eye (image left)
+  set(pose, 16, nose + rot(V{17, -15}, tilt), 0);
+  set(pose, 17, nose + rot(V{-42, -4}, tilt), 0);   // right ear
+  set(pose, 18, nose + rot(V{42, -4}, tilt), 0);
+}
+
+Person pianist_frame(const Score& score, const HandTrack hands[2], double t, double sway_phase, double sway_period,
+                     Rng& rng) {
+  Person p;
+  double pitch[2], idle[2], L[2], strike[2];
+  for (int h = 0; h < 2; ++h) {
+    hands[h].at(t, pitch[h], idle[h]);
+    L[h] = hands[h].loudness(t);
+    strike[h] = hands[h].strike(t);
+  }
+  const double loud = std::max(L[0], L[1]);
+  const double lean = 0.3 * (keyx(0.5 * (pitch[0] + pitch[1])) - 960);
+  const double sway = 7 * std::sin(2 * M_PI * t / sway_period + sway_phase);
+  const V neck{960 + lean + sway, 432 + 8 * loud};
+  const V rsh{neck.x - 148, 442 - 0.05 * lean}, lsh{neck.x + 148, 442 + 0.05 * lean};
+  const double tilt = 0.0015 * lean + 0.02 * std::sin(2 * M_PI * t / (0.5 * sway_period) + 1.3 * sway_phase);
+  const V nose = neck + V{0.2 * lean + 0.5 * sway, -100 + 14 * loud};
+  float* pose = p.pose.data();
+  head(pose, nose, tilt, rng);
+  set(pose, 1, neck, 0), set(pose, 2, rsh, 0), set(pose, 5, lsh, 0);
+
+  for (int h = 0; h < 2; ++h) {
+    const double lift = 28 * L[h] + 16 * strike[h] + 45 * idle[h];
+    const V wrist{keyx(pitch[h]) + (h == kRightHand ? 10 : -10), 770 - lift};
+    const V S = h == kRightHand ? rsh : lsh;
+    const V side = h == kRightHand ? V{-1, 0.7} : V{1, 0.7};
+    const V E = elbow(S, wrist, 165, 180, side);
+    set(pose, h == kRightHand ? 3 : 6, E, 0);
+    set(pose, h == kRightHand ? 4 : 7, wrist, 0);
+    // Fingers: each note's finger from its pitch relative to the hand.
+    double press[5] = {0, 0, 0, 0, 0};
+    const auto lo = std::lower_bound(score.notes.begin(), score.notes.end(), t - 8.0,
+                                     [](const Note& n, double v) { return n.start < v; });
+    for (auto it = lo; it != score.notes.end() && it->start <= t + 0.15; ++it) {
+      if (it->hand != h) continue;
+      const double rel = (it->pitch - pitch[h]) / 2.5 * (h == kRightHand ? 1 : -1);
+      const int f = std::clamp(2 + static_cast<int>(std::lround(rel)), 0, 4);
+      const double v = press_of(t, it->start, it->end);
+      if (v > 0) press[f] = std::max(press[f], v);
+      else if (v < 0 && press[f] <= 0) press[f] = std::min(press[f], v);
+    }
+    const V dir = unit(0.6 * unit(wrist - E) + V{0, 1});
+    V inward = perp(dir);
+    if (inward.x * (h == kRightHand ? 1 : -1) < 0) inward = -1 * inward;
+    build_hand(h == kRightHand ? p.right : p.left, wrist, dir, inward, press, 0.5 + 0.3 * idle[h], rng, 0.75);
+  }
+  static const bool visible[kBody25] = {1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0};
+  fill_confidence_body(pose, rng, visible);
+  return p;
+}
+
+// Violin strings G3, D4, A4, E5.
+constexpr int kOpen[4] = {55, 62, 69, 76};
+int string_of(int pitch) {
+  int s = 0;
+  for (int k = 0; k < 4; ++k)
+    if (kOpen[k] <= pitch) s = k;
+  return s;
+}
+
+struct Stroke {
+  double start = 0, end = 0, next = 0;  // onset, note end, next onset
+  double s0 = 0.5, s1 = 0.5;            // bow position (0 frog … 1 tip) at start and end
+  double string = 0;                    // string index (fractional for double stops)
+  double velocity = 64;
+  int pitch = 60, low_pitch = 60;       // top note (the left hand's) and the lowest
+  double vibrato = 0;
+};
+
+std::vector<Stroke> plan_bow(const Score& score) {
+  std::vector<Stroke> st;
+  for (const Note& n : score.notes) {
+    if (!st.empty() && std::abs(st.back().start - n.start) < 0.02) {  // double stop
+      Stroke& b = st.back();
+      b.low_pitch = std::min(b.low_pitch, n.pitch);
+      b.pitch = std::max(b.pitch, n.pitch);
+      b.end = std::max(b.end, n.end);
+      b.vibrato = std::max(b.vibrato, n.vibrato);
+      b.string = 0.5 * (string_of(b.low_pitch) + string_of(b.pitch));
+      if (string_of(b.low_pitch) == string_of(b.pitch)) b.low_pitch = b.pitch;
+      continue;
+    }
+    Stroke s;
+    s.start = n.start, s.end = n.end, s.velocity = n.velocity, s.pitch = s.low_pitch = n.pitch;
+    s.string = string_of(n.pitch), s.vibrato = n.vibrato;
+    st.push_back(s);
+  }
+  double pos = 0.3;
+  int dir = 1;
+  for (size_t i = 0; i < st.size(); ++i) {
+    Stroke& s = st[i];
+    s.next = i + 1 < st.size() ? st[i + 1].start : s.end + 1;
+    const double dur = std::max(0.03, std::min(s.end, s.next) - s.start);
+    const double travel = std::clamp((0.3 + 0.9 * s.velocity / 127) * dur, 0.04, 0.85);
+    // Bow distribution: each stroke ends where a stroke of its length centred
+    // on the middle of the bow would, so the bow stays near its middle.
+    s.s0 = pos;
+    s.s1 = std::clamp(0.5 + dir * 0.5 * travel, 0.05, 0.95);
+    pos = s.s1;
+    dir = -dir;
+  }
+  return st;
+}
+
+Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, double period, Rng& rng) {
+  Person p;
+  float* pose = p.pose.data();
+  const int next = static_cast<int>(std::upper_bound(st.begin(), st.end(), t, [](double v, const Stroke& s) { return v < s.start; }) - st.begin());
+  const int cur = next - 1;
+  // Loudness envelope of the bowed sound: sustained while the note sounds.
+  double loud = 0;
+  if (cur >= 0) {
+    const Stroke& s = st[cur];
+    loud = s.velocity / 127.0 * (t <= s.end ? 1.0 : std::exp(-(t - s.end) / 0.2));
+  }
+  const double theta = 0.05 * std::sin(2 * M_PI * t / period + phase) + 0.03 * loud;
+  const double swayx = 10 * std::sin(2 * M_PI * t / (1.3 * period) + 2 * phase);
+  const V neck{960 + swayx, 400 + 4 * loud};
+  const V rsh = neck + V{-140, 12}, lsh = neck + V{140, 8};
+  const V tail = lsh + V{-45, -12};
+  const V axis = unit(rot(V{300, 70}, theta));
+  const double len = 308;
+  const V bridge = tail + 0.22 * len * axis, nut = tail + 0.80 * len * axis;
+  const V nose = neck + rot(V{28, -92}, 0.8 * theta);
+  head(pose, nose, 0.25 + theta, rng);
+  set(pose, 1, neck, 0), set(pose, 2, rsh, 0), set(pose, 5, lsh, 0);
+
+  // Left hand: the stop of the current note, moving to the next one in the last 80 ms.
+  auto stop_fraction = [&](int pitch) { return 1 - std::pow(2.0, -(pitch - kOpen[string_of(pitch)]) / 12.0); };
+  double frac = 0.1, vib = 0;
+  int n_semis = 2;
+  if (cur >= 0 || next < static_cast<int>(st.size())) {
+    const Stroke& a = st[cur >= 0 ? cur : next];
+    frac = stop_fraction(a.pitch);
+    n_semis = a.pitch - kOpen[string_of(a.pitch)];
+    if (next < static_cast<int>(st.size()) && cur >= 0) {
+      const double ts = st[next].start - std::min(0.08, 0.5 * (st[next].start - a.start));
+      if (t > ts) frac += (stop_fraction(st[next].pitch) - frac) * smoothstep((t - ts) / (st[next].start - ts));
+    }
+    if (cur >= 0 && t <= a.end) {
+      const double tau = t - a.start;
+      vib = a.vibrato * smoothstep((tau - 0.12) / 0.15) * std::sin(2 * M_PI * 5.5 * tau);
+    }
+  }
+  const V stop = nut - frac * 0.58 * len * axis;
+  const V lwrist = stop + rot(V{18, 44}, theta) + 5 * vib * axis;
+  const V lelbow = elbow(lsh, lwrist, 160, 165, V{0.3, 1});
+  set(pose, 6, lelbow, 0), set(pose, 7, lwrist, 0);
+  double lpress[5] = {0, 0, 0, 0, 0};
+  if (cur >= 0 && n_semis > 0) {
+    const int f = 1 + ((n_semis - 1) % 7) / 2;
+    lpress[std::clamp(f, 1, 4)] = press_of(t, st[cur].start, st[cur].end);
+  }
+  const V ldir = unit(stop - lwrist);
+  V lin = perp(ldir);
+  if (lin.x > 0) lin = -1 * lin;  // thumb toward the body
+  build_hand(p.left, lwrist, ldir, lin, lpress, 0.6, rng, 0.7);
+
+  // Bow.
+  double s = 0.3, string = 2, lift = 0;
+  if (cur >= 0) {
+    const Stroke& a = st[cur];
+    const double dur = std::max(0.03, std::min(a.end, a.next) - a.start);
+    const double x = std::clamp((t - a.start) / dur, 0.0, 1.0);
+    s = a.s0 + (a.s1 - a.s0) * (0.7 * x + 0.3 * smoothstep(x));
+    string = a.string;
+    if (t > a.end && a.next - a.end > 0.2) lift = smoothstep((t - a.end) / 0.15) * smoothstep((a.next - t) / 0.1);
+    if (next < static_cast<int>(st.size())) {  // string crossing before the next onset
+      const double ts = st[next].start - 0.06;
+      if (t > ts) string += (st[next].string - string) * smoothstep((t - ts) / 0.06);
+    }
+  } else if (next < static_cast<int>(st.size())) {
+    s = st[next].s0, string = st[next].string, lift = 1;
+  }
+  const double angle = (15 + 9 * string) * M_PI / 180;
+  const V w = rot(V{-std::cos(angle), std::sin(angle)}, theta);
+  const V contact = bridge - (5 + 14 * (1 - loud)) * axis;
+  const V rwrist = contact + s * 400 * w + V{0, -10 * lift};
+  // The elbow rises for the lower strings (the arm's plane follows the bow):
+  // 70 px above the two-link solution on the G string, none on the E string.
+  const V relbow = elbow(rsh, rwrist, 165, 170, V{-0.3, 1}) + V{0, -70 * (1 - string / 3)};
+  set(pose, 3, relbow, 0), set(pose, 4, rwrist, 0);
+  double rpress[5] = {0, 0, 0, 0, 0};
+  const V rdir = unit(rot(unit(contact - rwrist), 1.0));
+  V rin = perp(rdir);
+  if (rin.x < 0) rin = -1 * rin;
+  build_hand(p.right, rwrist, rdir, rin, rpress, 0.7, rng, 0.72);
+
+  // Standing: hips and knees in the frame, ankles and feet below it.
+  const V mid{neck.x + 0.4 * swayx, 770};
+  set(pose, 8, mid, 0), set(pose, 9, mid + V{-68, 0}, 0), set(pose, 12, mid + V{68, 0}, 0);
+  set(pose, 10, mid + V{-60, 250}, 0), set(pose, 13, mid + V{60, 250}, 0);
+  static const bool visible[kBody25] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 1, 1, 0, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0};
+  fill_confidence_body(pose, rng, visible);
+  return p;
+}
+
+void transform(Person& p, const std::array<double, 4>& cam, double cx, double cy) {
+  const double s = cam[0], c = std::cos(cam[1]), sn = std::sin(cam[1]);
+  auto apply = [&](float* v, int n) {
+    for (int i = 0; i < n; ++i) {
+      if (v[3 * i + 2] <= 0) continue;
+      const double x = v[3 * i] - cx, y = v[3 * i + 1] - cy;
+      v[3 * i] = static_cast<float>(s * (c * x - sn * y) + cx + cam[2]);
+      v[3 * i + 1] = static_cast<float>(s * (sn * x + c * y) + cy + cam[3]);
+    }
+  };
+  apply(p.pose.data(), kBody25), apply(p.right.data(), kHandPoints), apply(p.left.data(), kHandPoints);
+}
+
+}  // namespace
+
+Performance perform(const Score& score, const PerformerOptions& o) {
+  Rng rng(o.seed);
+  Performance perf;
+  perf.instrument = score.instrument;
+  perf.fps = o.fps, perf.width = o.width, perf.height = o.height;
+  const double phase = rng.uniform(0, 2 * M_PI), period = rng.uniform(3.5, 6.5);
+  if (o.camera_variation)
+    perf.camera = {rng.uniform(0.85, 1.15), rng.uniform(-3, 3) * M_PI / 180, rng.uniform(-80, 80), rng.uniform(-80, 80)};
+  const int64_t frames = static_cast<int64_t>(std::floor((score.duration() + 1.0) * o.fps)) + 1;
+  perf.frames.resize(frames);
+  if (score.instrument == Instrument::piano) {
+    const HandTrack hands[2] = {HandTrack(groups_of(score, kRightHand), 74), HandTrack(groups_of(score, kLeftHand), 46)};
+    for (int64_t k = 0; k < frames; ++k) perf.frames[k].push_back(pianist_frame(score, hands, k / o.fps, phase, period, rng));
+  } else {
+    const std::vector<Stroke> st = plan_bow(score);
+    for (int64_t k = 0; k < frames; ++k) perf.frames[k].push_back(violinist_frame(st, k / o.fps, phase, period, rng));
+  }
+  const bool identity = perf.camera == std::array<double, 4>{1, 0, 0, 0};
+  if (!identity)
+    for (auto& f : perf.frames)
+      for (Person& p : f) transform(p, perf.camera, o.width / 2.0, o.height / 2.0);
+  return perf;
+}
+
+void person_to_keypoints(const Person& person, float* xy, float* c) {
+  for (int i = 0; i < 8; ++i)
+    xy[2 * i] = person.pose[3 * i], xy[2 * i + 1] = person.pose[3 * i + 1], c[i] = person.pose[3 * i + 2];
+  for (int i = 0; i < kHandPoints; ++i) {
+    xy[2 * (8 + i)] = person.right[3 * i], xy[2 * (8 + i) + 1] = person.right[3 * i + 1], c[8 + i] = person.right[3 * i + 2];
+    xy[2 * (29 + i)] = person.left[3 * i], xy[2 * (29 + i) + 1] = person.left[3 * i + 1], c[29 + i] = person.left[3 * i + 2];
+  }
+}
+
+void corrupt(Performance& perf, const CorruptionOptions& o) {
+  Rng rng(o.seed);
+  const int64_t n = static_cast<int64_t>(perf.frames.size());
+  auto jitter = [&](float* v, int count, double sd) {
+    for (int i = 0; i < count; ++i)
+      if (v[3 * i + 2] > 0) v[3 * i] += static_cast<float>(sd * rng.normal()), v[3 * i + 1] += static_cast<float>(sd * rng.normal());
+  };
+  auto move = [&](Person p, double dx, double dy, double scale) {
+    auto f = [&](float* v, int count) {
+      for (int i = 0; i < count; ++i)
+        if (v[3 * i + 2] > 0) {
+          v[3 * i] = static_cast<float>(960 + (v[3 * i] - 960) * scale + dx);
+          v[3 * i + 1] = static_cast<float>(540 + (v[3 * i + 1] - 540) * scale + dy);
+        }
+    };
+    f(p.pose.data(), kBody25), f(p.right.data(), kHandPoints), f(p.left.data(), kHandPoints);
+    return p;
+  };
+  int64_t run_left = 0;
+  int run_hand = 0;
+  for (int64_t k = 0; k < n; ++k) {
+    auto& people = perf.frames[k];
+    if (people.empty()) continue;
+    Person& me = people[0];
+    if (o.jitter_px > 0) {
+      jitter(me.pose.data(), kBody25, o.jitter_px), jitter(me.right.data(), kHandPoints, o.jitter_px);
+      jitter(me.left.data(), kHandPoints, o.jitter_px);
+    }
+    if (run_left == 0 && o.missing_hand_rate > 0 && rng.chance(o.missing_hand_rate / 14.5))
+      run_left = rng.integer(5, 24), run_hand = rng.integer(0, 1);
+    if (run_left > 0) {
+      (run_hand ? me.left : me.right).fill(0.f);
+      --run_left;
+    }
+    if (o.low_confidence_rate > 0 && rng.chance(o.low_confidence_rate))
+      for (auto* h : {&me.right, &me.left})
+        for (int i = 0; i < kHandPoints; ++i)
+          if ((*h)[3 * i + 2] > 0) (*h)[3 * i + 2] = static_cast<float>(rng.uniform(0.02, 0.08));
+    if (o.wrong_person_rate > 0 && rng.chance(o.wrong_person_rate)) {
+      Person other = move(me, rng.chance(0.5) ? -620 : 620, rng.uniform(-60, 120), rng.uniform(0.6, 0.8));
+      jitter(other.pose.data(), kBody25, 12);
+      people = {other};
+      continue;
+    }
+    if (o.extra_person_rate > 0 && rng.chance(o.extra_person_rate)) {
+      Person other = move(me, rng.chance(0.5) ? -650 : 650, rng.uniform(0, 80), 0.75);
+      jitter(other.right.data(), kHandPoints, 20);
+      if (rng.chance(0.5)) people.insert(people.begin(), other);
+      else people.push_back(other);
+    }
+  }
+}
+
+}  // namespace a2b::synth

@@ -1,0 +1,209 @@
+#include "synth/render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <fluidsynth.h>
+
+#include "common/atomic_file.h"
+#include "common/error.h"
+
+namespace a2b::synth {
+
+RenderOptions RenderOptions::random(Rng& rng, const std::string& soundfont) {
+  RenderOptions o;
+  o.soundfont = soundfont;
+  o.reverb = rng.chance(0.85);
+  o.reverb_room = rng.uniform(0.1, 0.9);
+  o.reverb_damp = rng.uniform(0.0, 0.7);
+  o.reverb_level = rng.uniform(0.1, 0.7);
+  o.reverb_width = rng.uniform(0.2, 1.0);
+  o.low_shelf_db = rng.uniform(-6, 6);
+  o.high_shelf_db = rng.uniform(-6, 6);
+  o.snr_db = rng.chance(0.2) ? 1000 : rng.uniform(25, 60);
+  o.gain_db = rng.uniform(-18, 0);
+  o.seed = rng.next();
+  return o;
+}
+
+std::string RenderOptions::to_json() const {
+  char b[768];
+  std::snprintf(b, sizeof b,
+                "{\"soundfont\": \"%s\", \"program\": %d, \"sample_rate\": %g, \"reverb\": %s, \"reverb_room\": %.4f, "
+                "\"reverb_damp\": %.4f, \"reverb_level\": %.4f, \"reverb_width\": %.4f, \"low_shelf_db\": %.3f, "
+                "\"high_shelf_db\": %.3f, \"snr_db\": %.3f, \"gain_db\": %.3f, \"seed\": %llu}",
+                soundfont.c_str(), program, sample_rate, reverb ? "true" : "false", reverb_room, reverb_damp,
+                reverb_level, reverb_width, low_shelf_db, high_shelf_db, snr_db, gain_db,
+                static_cast<unsigned long long>(seed));
+  return b;
+}
+
+namespace {
+
+struct SynthDeleter {
+  void operator()(fluid_synth_t* s) const { delete_fluid_synth(s); }
+};
+struct SettingsDeleter {
+  void operator()(fluid_settings_t* s) const { delete_fluid_settings(s); }
+};
+
+// RBJ audio-EQ-cookbook shelf, S = 1.
+struct Biquad {
+  double b0 = 1, b1 = 0, b2 = 0, a1 = 0, a2 = 0, z1 = 0, z2 = 0;
+  static Biquad shelf(bool high, double f0, double db, double fs) {
+    const double A = std::pow(10.0, db / 40), w = 2 * M_PI * f0 / fs, c = std::cos(w), s = std::sin(w);
+    const double alpha = s / 2 * std::sqrt(2.0), sq = 2 * std::sqrt(A) * alpha;
+    Biquad q;
+    double a0;
+    if (!high) {
+      q.b0 = A * ((A + 1) - (A - 1) * c + sq);
+      q.b1 = 2 * A * ((A - 1) - (A + 1) * c);
+      q.b2 = A * ((A + 1) - (A - 1) * c - sq);
+      a0 = (A + 1) + (A - 1) * c + sq;
+      q.a1 = -2 * ((A - 1) + (A + 1) * c);
+      q.a2 = (A + 1) + (A - 1) * c - sq;
+    } else {
+      q.b0 = A * ((A + 1) + (A - 1) * c + sq);
+      q.b1 = -2 * A * ((A - 1) + (A + 1) * c);
+      q.b2 = A * ((A + 1) + (A - 1) * c - sq);
+      a0 = (A + 1) - (A - 1) * c + sq;
+      q.a1 = 2 * ((A - 1) - (A + 1) * c);
+      q.a2 = (A + 1) - (A - 1) * c - sq;
+    }
+    q.b0 /= a0, q.b1 /= a0, q.b2 /= a0, q.a1 /= a0, q.a2 /= a0;
+    return q;
+  }
+  void run(std::vector<float>& x) {
+    for (float& v : x) {
+      const double y = b0 * v + z1;
+      z1 = b1 * v - a1 * y + z2;
+      z2 = b2 * v - a2 * y;
+      v = static_cast<float>(y);
+    }
+  }
+};
+
+struct Event {
+  double time;
+  int order;  // note-offs, then controllers, then note-ons at one time
+  int kind;   // 0 off, 1 control, 2 on
+  int a, b;
+};
+
+}  // namespace
+
+std::vector<float> render_score(const Score& score, const RenderOptions& o) {
+  namespace fs = std::filesystem;
+  if (!fs::is_regular_file(o.soundfont)) throw InvalidInput(o.soundfont + ": the soundfont file does not exist");
+  fluid_set_log_function(FLUID_PANIC, nullptr, nullptr);
+  fluid_set_log_function(FLUID_ERR, nullptr, nullptr);
+  fluid_set_log_function(FLUID_WARN, nullptr, nullptr);
+  fluid_set_log_function(FLUID_INFO, nullptr, nullptr);
+  fluid_set_log_function(FLUID_DBG, nullptr, nullptr);
+  std::unique_ptr<fluid_settings_t, SettingsDeleter> settings(new_fluid_settings());
+  if (!settings) throw Error("FluidSynth: cannot create its settings");
+  fluid_settings_setnum(settings.get(), "synth.sample-rate", o.sample_rate);
+  fluid_settings_setint(settings.get(), "synth.reverb.active", o.reverb ? 1 : 0);
+  fluid_settings_setint(settings.get(), "synth.chorus.active", 0);
+  fluid_settings_setnum(settings.get(), "synth.gain", 0.4);
+  fluid_settings_setint(settings.get(), "synth.polyphony", 256);
+  fluid_settings_setint(settings.get(), "synth.cpu-cores", 1);
+  std::unique_ptr<fluid_synth_t, SynthDeleter> synth(new_fluid_synth(settings.get()));
+  if (!synth) throw Error("FluidSynth: cannot create a synthesizer");
+  const int sfid = fluid_synth_sfload(synth.get(), o.soundfont.c_str(), 1);
+  if (sfid == FLUID_FAILED) throw InvalidInput(o.soundfont + ": FluidSynth cannot load this soundfont");
+  const int program = o.program >= 0 ? o.program : score.instrument == Instrument::piano ? 0 : 40;
+  for (int ch = 0; ch < 2; ++ch)
+    if (fluid_synth_program_select(synth.get(), ch, sfid, 0, program) == FLUID_FAILED)
+      throw InvalidInput(o.soundfont + ": the soundfont has no program " + std::to_string(program) + " in bank 0");
+  if (o.reverb) {
+    fluid_synth_set_reverb_group_roomsize(synth.get(), -1, o.reverb_room);
+    fluid_synth_set_reverb_group_damp(synth.get(), -1, o.reverb_damp);
+    fluid_synth_set_reverb_group_width(synth.get(), -1, o.reverb_width);
+    fluid_synth_set_reverb_group_level(synth.get(), -1, o.reverb_level);
+  }
+
+  // Events, with each hand on its own channel (controllers go to both).
+  std::vector<Event> ev;
+  const bool violin = score.instrument == Instrument::violin;
+  for (const Note& n : score.notes) {
+    const int ch = violin ? 0 : n.hand;
+    if (violin) ev.push_back({n.start, 1, 1, (ch << 8) | 1, static_cast<int>(std::lround(n.vibrato * 127))});
+    ev.push_back({n.start, 2, 2, (ch << 8) | n.pitch, n.velocity});
+    ev.push_back({n.end, 0, 0, (ch << 8) | n.pitch, 0});
+  }
+  for (const Control& c : score.controls)
+    for (int ch = 0; ch < (violin ? 1 : 2); ++ch) ev.push_back({c.time, 1, 1, (ch << 8) | c.controller, c.value});
+  std::stable_sort(ev.begin(), ev.end(), [](const Event& x, const Event& y) {
+    return x.time != y.time ? x.time < y.time : x.order < y.order;
+  });
+
+  const int64_t total = static_cast<int64_t>(std::ceil((score.duration() + o.tail_seconds) * o.sample_rate));
+  std::vector<float> left(total), right(total);
+  int64_t done = 0;
+  auto render_to = [&](int64_t until) {
+    until = std::min(until, total);
+    while (done < until) {
+      const int n = static_cast<int>(std::min<int64_t>(4096, until - done));
+      fluid_synth_write_float(synth.get(), n, left.data() + done, 0, 1, right.data() + done, 0, 1);
+      done += n;
+    }
+  };
+  for (const Event& e : ev) {
+    render_to(static_cast<int64_t>(std::llround(e.time * o.sample_rate)));
+    const int ch = e.a >> 8, k = e.a & 0xFF;
+    if (e.kind == 2) fluid_synth_noteon(synth.get(), ch, k, e.b);
+    else if (e.kind == 0) fluid_synth_noteoff(synth.get(), ch, k);
+    else fluid_synth_cc(synth.get(), ch, k, e.b);
+  }
+  render_to(total);
+
+  std::vector<float> mono(total);
+  for (int64_t i = 0; i < total; ++i) mono[i] = 0.5f * (left[i] + right[i]);
+  if (std::abs(o.low_shelf_db) > 1e-6) Biquad::shelf(false, 250, o.low_shelf_db, o.sample_rate).run(mono);
+  if (std::abs(o.high_shelf_db) > 1e-6) Biquad::shelf(true, 4000, o.high_shelf_db, o.sample_rate).run(mono);
+  if (o.snr_db < 200) {
+    double sq = 0;
+    for (float v : mono) sq += double(v) * v;
+    const double rms = std::sqrt(sq / std::max<int64_t>(1, total));
+    const double noise_rms = rms * std::pow(10.0, -o.snr_db / 20);
+    Rng rng(o.seed);
+    // One-pole low-pass (a = 0.7) of white noise; its RMS is sqrt((1-a)/(1+a)) of the input's.
+    const double a = 0.7, scale = noise_rms / std::sqrt((1 - a) / (1 + a));
+    double y = 0;
+    for (float& v : mono) {
+      y = a * y + (1 - a) * rng.normal();
+      v += static_cast<float>(scale * y);
+    }
+  }
+  double g = std::pow(10.0, o.gain_db / 20), peak = 0;
+  for (float v : mono) peak = std::max(peak, double(std::abs(v)));
+  if (peak * g > 0.99) g = 0.99 / peak;
+  for (float& v : mono) v = static_cast<float>(v * g);
+  return mono;
+}
+
+void write_wav(const std::string& path, const std::vector<float>& samples, double sample_rate) {
+  const uint32_t rate = static_cast<uint32_t>(std::lround(sample_rate));
+  const uint32_t bytes = static_cast<uint32_t>(samples.size() * 2);
+  std::string h = "RIFF";
+  auto u32 = [&](uint32_t v) { for (int i = 0; i < 4; ++i) h += char((v >> (8 * i)) & 0xFF); };
+  auto u16 = [&](uint16_t v) { h += char(v & 0xFF), h += char(v >> 8); };
+  u32(36 + bytes), h += "WAVEfmt ", u32(16), u16(1), u16(1), u32(rate), u32(rate * 2), u16(2), u16(16);
+  h += "data", u32(bytes);
+  std::string data(bytes, '\0');
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const float v = std::clamp(samples[i], -1.f, 1.f);
+    const int16_t s = static_cast<int16_t>(std::lround(v * 32767));
+    data[2 * i] = char(s & 0xFF), data[2 * i + 1] = char((s >> 8) & 0xFF);
+  }
+  AtomicFile f(path);
+  f.write(h);
+  f.write(data);
+  f.commit();
+}
+
+}  // namespace a2b::synth

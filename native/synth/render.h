@@ -1,0 +1,49 @@
+// Audio of a score: libfluidsynth at 44.1 kHz with a General MIDI soundfont,
+// then the variation real recordings have (issue 4): room reverb (FluidSynth's
+// own), a two-band EQ (RBJ shelving biquads at 250 Hz and 4 kHz), background
+// noise at a chosen signal-to-noise ratio (white through a one-pole low-pass,
+// so it leans toward room hiss rather than pure white), and gain with a peak
+// limit so nothing clips.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "synth/generator.h"
+#include "synth/score.h"
+
+namespace a2b::synth {
+
+constexpr const char* kDefaultSoundfont = "/usr/share/sounds/sf2/FluidR3_GM.sf2";
+
+struct RenderOptions {
+  std::string soundfont = kDefaultSoundfont;
+  int program = -1;            // General MIDI program; -1: 0 (acoustic grand) or 40 (violin)
+  double sample_rate = 44100;  // Hz
+  double tail_seconds = 1.5;   // rendered after the last note-off (release, reverb)
+  bool reverb = true;
+  double reverb_room = 0.3;    // FluidSynth room size 0..1
+  double reverb_damp = 0.3;    // 0..1
+  double reverb_level = 0.35;  // wet level 0..1
+  double reverb_width = 0.8;   // 0..100
+  double low_shelf_db = 0;     // EQ gain at and below 250 Hz
+  double high_shelf_db = 0;    // EQ gain at and above 4 kHz
+  double snr_db = 1000;        // signal RMS over noise RMS; ≥ 200: no noise
+  double gain_db = 0;          // output gain; the peak is then limited to 0.99
+  uint64_t seed = 1;           // the noise
+
+  // A draw of the variation above (reverb, EQ ±6 dB, SNR 25–60 dB, gain −18..0 dB).
+  static RenderOptions random(Rng& rng, const std::string& soundfont);
+  std::string to_json() const;
+};
+
+// Mono samples (the mean of FluidSynth's stereo pair) at options.sample_rate.
+// Throws InvalidInput naming the soundfont when it does not load or lacks the
+// program.
+std::vector<float> render_score(const Score& score, const RenderOptions& options);
+
+// 16-bit PCM WAV, written atomically.
+void write_wav(const std::string& path, const std::vector<float>& samples, double sample_rate);
+
+}  // namespace a2b::synth

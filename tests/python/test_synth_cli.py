@@ -1,0 +1,63 @@
+"""a2b synth and a2b dataset from the shell: a user's MIDI file, a generated
+piece, and bad input (truncated MIDI, no notes on the channel, a soundfont
+that does not load, malformed OpenPose) that must end in one clear sentence."""
+import json
+import pathlib
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def test_synth_plays_a_users_midi_file_and_dataset_reads_it(cli, tmp_path):
+    take = tmp_path / "take"
+    r = cli("synth", "--instrument", "piano", "--score", ROOT / "examples" / "piano_phrase.mid", "--out", take)
+    assert r.returncode == 0, r.stderr
+    side = json.loads((take / "take.json").read_text())
+    assert side["image_width"] == 1920 and side["image_height"] == 1080 and side["fps"] == 24
+    assert side["instrument"] == "piano" and (take / side["audio"]).exists()
+    frames = sorted((take / "pose").glob("*_keypoints.json"))
+    assert len(frames) == side["frames"] > 24 * 10
+    person = json.loads(frames[0].read_text())["people"][0]
+    assert len(person["pose_keypoints_2d"]) == 75 and len(person["hand_left_keypoints_2d"]) == 63
+    ds = tmp_path / "ds"
+    r = cli("dataset", take, "-o", ds)
+    assert r.returncode == 0, r.stderr
+    index = json.loads((ds / "index.json").read_text())
+    k = np.load(ds / index["sequences"][0]["keypoints"])
+    f = np.load(ds / index["sequences"][0]["features"])
+    assert k.shape[1:] == (50, 2) and f.shape == (k.shape[0], 28)
+    assert json.loads((ds / "ingest_report.json").read_text())["frames"] == side["frames"]
+
+
+def test_bad_midi_and_soundfont_give_one_clear_sentence(cli, tmp_path):
+    midi = (ROOT / "examples" / "piano_phrase.mid").read_bytes()
+    cut = tmp_path / "cut.mid"
+    cut.write_bytes(midi[: len(midi) // 2])
+    r = cli("synth", "--instrument", "piano", "--score", cut, "--out", tmp_path / "a")
+    assert r.returncode == 1 and "cut.mid" in r.stderr and "truncated" in r.stderr, r.stderr
+    r = cli("synth", "--instrument", "violin", "--score", ROOT / "examples" / "piano_phrase.mid", "--channel", "5",
+            "--out", tmp_path / "b")
+    assert r.returncode == 1 and "no notes on any track, channel 5" in r.stderr, r.stderr
+    bad_sf = tmp_path / "bad.sf2"
+    bad_sf.write_bytes(b"RIFF\x00\x00\x00\x00sfbk garbage")
+    r = cli("synth", "--instrument", "piano", "--generate", "3", "--soundfont", bad_sf, "--out", tmp_path / "c")
+    assert r.returncode == 1 and "bad.sf2" in r.stderr and "cannot load" in r.stderr, r.stderr
+    assert not (tmp_path / "c" / "take.json").exists()
+    assert "Traceback" not in r.stderr and "terminate" not in r.stderr
+
+
+def test_dataset_counts_malformed_frames_and_refuses_when_nothing_is_left(cli, tmp_path):
+    take = tmp_path / "take"
+    assert cli("synth", "--instrument", "violin", "--generate", "6", "--seed", "2", "--out", take).returncode == 0
+    frames = sorted((take / "pose").glob("*_keypoints.json"))
+    frames[3].write_text("{not json")
+    frames[4].write_text('{"people": [{"pose_keypoints_2d": [1, 2]}]}')
+    r = cli("dataset", take, "-o", tmp_path / "ds")
+    assert r.returncode == 0, r.stderr
+    report = json.loads((tmp_path / "ds" / "ingest_report.json").read_text())
+    assert report["dropped"]["malformed"] == 2
+    for f in frames:
+        f.write_text('{"version": 1.3, "people": []}')
+    r = cli("dataset", take, "--reference", take, "-o", tmp_path / "ds2")
+    assert r.returncode == 1 and "no frame with every body point" in r.stderr, r.stderr

@@ -6,20 +6,34 @@
 
 namespace a2b::kernels {
 
-#pragma GCC diagnostic ignored "-Wpsabi"  // v16 helpers are inlined into the clones
+// -Wpsabi warns that a 64-byte vector is passed and returned differently with
+// and without AVX-512 (in a zmm register vs. in memory). That is harmless only
+// because the v16 helpers below never exist as calls: see A2B_V16_HELPER.
+#pragma GCC diagnostic ignored "-Wpsabi"
 #define A2B_KERNEL __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+// The v16 helpers are compiled once, for the baseline ISA, where a v16 is
+// returned through a hidden pointer and passed on the stack; the x86-64-v4
+// clones call them with the AVX-512 convention (argument in rdi, result in
+// zmm0). Left out of line, as at -O0 (Debug), the helper then read through
+// whatever was in rsi: a wild or null read (ASan: SEGV in load16 called from
+// micro_kernel); store16 likewise takes its vector from the stack, not from
+// zmm0. always_inline makes each clone get its own copy at every optimisation
+// level, and a helper that cannot be inlined becomes a compile error instead
+// of a silent ABI mismatch. Optimised builds already inlined them, so the
+// Release code does not change.
+#define A2B_V16_HELPER inline __attribute__((always_inline))
 
 namespace {
 
 // 16 floats; compiles to one zmm register on AVX-512, two ymm on AVX2.
 typedef float v16 __attribute__((vector_size(64)));
 
-inline v16 load16(const float* p) {
+A2B_V16_HELPER v16 load16(const float* p) {
   v16 v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-inline void store16(float* p, v16 v) { std::memcpy(p, &v, sizeof v); }
+A2B_V16_HELPER void store16(float* p, v16 v) { std::memcpy(p, &v, sizeof v); }
 
 // out[r][0..32) = Σ_k a[r][k] · panel[k][0..32) for kRows rows: 12
 // accumulators stay in registers, each k costs two loads of the panel and six

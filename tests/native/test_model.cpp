@@ -33,6 +33,79 @@ TEST(Kernels, GemmMatchesNaiveProductOnOddSizes) {
   }
 }
 
+// Every path of gemm: full 6 × 32 tiles written straight into C (with and
+// without accumulate), short row and column tiles, several 256-deep K blocks
+// and 120-row M blocks. Regression: in a build without optimisation (Debug)
+// the v16 load/store helpers were real calls whose ABI differs between the
+// AVX-512 clone and the baseline helper, so on an AVX-512 machine gemm read
+// through a junk pointer (ASan: SEGV in load16 from micro_kernel).
+TEST(Kernels, GemmEveryTilePathMatchesNaiveProduct) {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (auto [M, K, N] : {std::tuple{6, 1, 32}, {1, 28, 1}, {5, 3, 31}, {12, 257, 64}, {127, 530, 70}, {6, 200, 800}})
+    for (bool accumulate : {false, true}) {
+      std::vector<float> A(size_t(M) * K), W(size_t(N) * K), C(size_t(M) * N);
+      for (float& v : A) v = u(rng);
+      for (float& v : W) v = u(rng);
+      for (float& v : C) v = u(rng);
+      const std::vector<float> C0 = C;
+      const kernels::PackedB p = kernels::pack(W.data(), K, N, K, true);
+      kernels::gemm(M, A.data(), K, p, C.data(), N, accumulate);
+      for (int i = 0; i < M; ++i)
+        for (int j = 0; j < N; ++j) {
+          double want = accumulate ? C0[size_t(i) * N + j] : 0.0;
+          for (int k = 0; k < K; ++k) want += double(A[size_t(i) * K + k]) * W[size_t(j) * K + k];
+          ASSERT_NEAR(C[size_t(i) * N + j], want, 1e-4)
+              << "M " << M << " K " << K << " N " << N << " accumulate " << accumulate << " at " << i << "," << j;
+        }
+    }
+}
+
+// run_network against a scalar double-precision LSTM + linear layer, for
+// tiny and full-size hidden layers, several k and short and long inputs, run
+// sequentially and as chunks over two threads (with a warm-up that reaches
+// back to step 0, so the chunked run computes the same function).
+TEST(Model, RunNetworkMatchesScalarLstmOnSmallAndOddShapes) {
+  for (auto [H, K, T] : {std::tuple{1, 1, 1}, {1, 15, 100}, {3, 5, 2}, {7, 15, 5}, {7, 1, 100}, {200, 5, 1}, {200, 15, 40}}) {
+    const int I = 28;
+    const Network net = Network::random(I, H, K, 11 + H + K);
+    const PackedNetwork packed(net);
+    std::mt19937 rng(3);
+    std::normal_distribution<float> n(0, 1);
+    std::vector<float> x(size_t(T) * I);
+    for (float& v : x) v = n(rng);
+    std::vector<double> h(H, 0.0), c(H, 0.0), want(size_t(T) * K);
+    auto sigmoid = [](double a) { return 1 / (1 + std::exp(-a)); };
+    for (int t = 0; t < T; ++t) {
+      std::vector<double> a(4 * size_t(H));
+      for (int j = 0; j < 4 * H; ++j) {
+        a[j] = double(net.b_ih[j]) + net.b_hh[j];
+        for (int i = 0; i < I; ++i) a[j] += double(net.w_ih[size_t(j) * I + i]) * x[size_t(t) * I + i];
+        for (int i = 0; i < H; ++i) a[j] += double(net.w_hh[size_t(j) * H + i]) * h[i];
+      }
+      for (int j = 0; j < H; ++j) {
+        c[j] = sigmoid(a[H + j]) * c[j] + sigmoid(a[j]) * std::tanh(a[2 * H + j]);
+        h[j] = sigmoid(a[3 * H + j]) * std::tanh(c[j]);
+      }
+      for (int j = 0; j < K; ++j) {
+        double y = net.fc_b[j];
+        for (int i = 0; i < H; ++i) y += double(net.fc_w[size_t(j) * H + i]) * h[i];
+        want[size_t(t) * K + j] = y;
+      }
+    }
+    InferenceOptions sequential, chunked;
+    sequential.sequential = true;
+    chunked.threads = 2, chunked.min_chunk_steps = 1, chunked.chunks_per_thread = 4, chunked.warmup_steps = T;
+    for (const InferenceOptions* o : {&sequential, &chunked}) {
+      const std::vector<float> y = run_network(net, packed, x.data(), T, *o);
+      ASSERT_EQ(y.size(), want.size());
+      for (size_t i = 0; i < y.size(); ++i)
+        ASSERT_NEAR(y[i], want[i], 1e-4) << "H " << H << " k " << K << " T " << T << " sequential "
+                                         << o->sequential << " at step " << i / K << ", output " << i % K;
+    }
+  }
+}
+
 TEST(Kernels, ActivationsMatchLibm) {
   for (float x = -30; x <= 30; x += 0.01f) {
     ASSERT_NEAR(kernels::sigmoid(x), 1 / (1 + std::exp(-double(x))), 2e-7) << x;

@@ -66,7 +66,8 @@ if(A2B_PYTHON)
   set(A2B_ADDON_ZIP ${CMAKE_BINARY_DIR}/a2b_blender-${PROJECT_VERSION}-linux-x64-py${A2B_PY_TAG}.zip)
   file(GLOB_RECURSE A2B_ADDON_FILES CONFIGURE_DEPENDS
     ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.py ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.pyi
-    ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.toml)
+    ${CMAKE_SOURCE_DIR}/addon/a2b_blender/*.toml ${CMAKE_SOURCE_DIR}/rigs/*.json
+    ${CMAKE_SOURCE_DIR}/models/*.safetensors)
   add_custom_command(OUTPUT ${A2B_ADDON_ZIP}
     COMMAND ${CMAKE_COMMAND} -DSOURCE=${CMAKE_SOURCE_DIR}/addon/a2b_blender -DSTAGE=${A2B_ADDON_STAGE}
       -DMODULE=$<TARGET_FILE:_a2b> -DZIP=${A2B_ADDON_ZIP} -DVERSION=${PROJECT_VERSION}

@@ -6,6 +6,12 @@
 file(REMOVE_RECURSE ${STAGE})
 file(COPY ${SOURCE}/ DESTINATION ${STAGE} PATTERN "__pycache__" EXCLUDE)
 file(COPY ${MODULE} DESTINATION ${STAGE})
+# The rigs and the shipped models travel with the add-on.
+file(COPY ${ROOT}/rigs/ DESTINATION ${STAGE}/rigs FILES_MATCHING PATTERN "*.json")
+file(GLOB MODELS ${ROOT}/models/*.safetensors)
+if(MODELS)
+  file(COPY ${MODELS} DESTINATION ${STAGE}/models)
+endif()
 execute_process(COMMAND git -C ${ROOT} rev-parse --short HEAD OUTPUT_VARIABLE COMMIT
                 OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT COMMIT)

@@ -1,8 +1,11 @@
 """a2b for Blender: bake performances of piano and violin from audio.
 
-This is the add-on's shell. The native core `_a2b` sits beside this file in
-the staged folder (build/addon/a2b_blender/); when it is missing or was built
-for another Python, the add-on still registers and says why in words.
+The sidebar tab "a2b" of the 3D Viewport adds a performer (a2b.add_performer),
+bakes a recording onto it (a2b.bake_performance) and exports the clip
+(a2b.export_clip); settings live on Scene.a2b. The native core `_a2b`, the
+rigs and the models sit beside this file in the staged folder
+(build/addon/a2b_blender/); when the core is missing or was built for another
+Python, the add-on still registers and its panel says why in words.
 """
 
 bl_info = {
@@ -17,12 +20,25 @@ bl_info = {
 
 from .core import native  # noqa: E402  (bl_info must come first for Blender)
 
+try:  # the Blender classes; absent when imported outside Blender (plain pytest of core/)
+    import bpy
+    from . import operators, panels, properties
+except ImportError:
+    bpy = None
+
+_MODULES = ("properties", "operators", "panels")
+
 
 def register():
-    # Nothing to register yet but the check of the native module; operators
-    # and panels arrive with the add-on issue.
-    native.load()
+    native.load()  # a missing or foreign _a2b is reported in the panel, not raised
+    for name in _MODULES:
+        for cls in globals()[name].CLASSES:
+            bpy.utils.register_class(cls)
+    properties.register_properties()
 
 
 def unregister():
-    pass
+    properties.unregister_properties()
+    for name in reversed(_MODULES):
+        for cls in reversed(globals()[name].CLASSES):
+            bpy.utils.unregister_class(cls)

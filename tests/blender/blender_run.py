@@ -42,7 +42,9 @@ def run_in_blender(code, tmp_path, runner="blender-3.4", timeout=600):
     """Executes `code` in the given Blender; the code calls result(obj) once to
     hand a JSON-able object back. Raises with Blender's output when it fails."""
     script = pathlib.Path(tmp_path) / f"script_{runner}.py"
-    script.write_text(PREAMBLE + textwrap.dedent(code))
+    source = PREAMBLE + textwrap.dedent(code)
+    compile(source, str(script), "exec")  # Blender 3.4 exits 0 on a script's syntax error
+    script.write_text(source)
     proc = subprocess.run(command(runner, script), capture_output=True, text=True, timeout=timeout,
                           cwd=str(tmp_path))
     lines = [line for line in proc.stdout.splitlines() if line.startswith(MARKER)]

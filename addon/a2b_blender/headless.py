@@ -1,0 +1,130 @@
+"""The whole job without the UI, for render farms and CI:
+
+    blender -b --factory-startup --python-exit-code 1 -P build/addon/a2b_blender/headless.py -- \\
+        --audio take.flac --instrument violin --out scene.blend [--fbx F.fbx] [--glb G.glb] [--render frame.png]
+
+or, with the bpy module from PyPI:  python headless.py -- --audio … (same options).
+Adds the performer, bakes the recording onto it, saves the .blend (written to
+a temporary name and renamed), exports and renders on request. A failure
+prints one line `a2b: error: …` and exits 1.
+"""
+import argparse
+import os
+import sys
+
+
+def parse(argv):
+    argv = argv[argv.index("--") + 1:] if "--" in argv else []
+    parser = argparse.ArgumentParser(prog="headless.py", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--audio", required=True, help="the recording")
+    parser.add_argument("--instrument", choices=["piano", "violin"], required=True)
+    parser.add_argument("--out", required=True, help="the .blend to write")
+    parser.add_argument("--model", default="", help="model file (default: the add-on's models/<instrument>.safetensors)")
+    parser.add_argument("--fps", type=float, default=24.0, help="scene frame rate (23.976, 29.97 … exactly)")
+    parser.add_argument("--start", type=int, default=1, help="scene frame of the recording's first sample")
+    parser.add_argument("--smoothing", type=float, default=6.0, help="low-pass cut-off in Hz (0: none)")
+    parser.add_argument("--fbx", help="also export FBX here (Unity preset)")
+    parser.add_argument("--fbx-preset", choices=["unity", "unreal"], default="unity")
+    parser.add_argument("--glb", help="also export glTF binary here")
+    parser.add_argument("--render", help="render the middle frame to this PNG (Workbench)")
+    return parser.parse_args(argv)
+
+
+def fail(message):
+    print(f"a2b: error: {message}", file=sys.stderr, flush=True)
+    sys.exit(1)
+
+
+def set_fps(scene, fps):
+    for base in (1.0, 1.001):  # NTSC rates are N / 1.001
+        whole = fps * base
+        if abs(whole - round(whole)) < 1e-3:
+            scene.render.fps, scene.render.fps_base = int(round(whole)), base
+            return
+    fail(f"--fps {fps:g} is not a whole number of frames per second, nor an NTSC rate")
+
+
+def add_camera(scene, armature):
+    import bpy
+    from mathutils import Vector
+
+    camera = bpy.data.objects.new("a2b camera", bpy.data.cameras.new("a2b camera"))
+    scene.collection.objects.link(camera)
+    # In front of the performer (who faces −Y), at chest height, looking back at them.
+    target = armature.matrix_world.translation + Vector((0.0, -0.5, 1.0))
+    camera.location = target + Vector((0.0, -4.2, 0.4))
+    direction = target - camera.location
+    camera.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
+    scene.camera = camera
+    light = bpy.data.objects.new("a2b light", bpy.data.lights.new("a2b light", "SUN"))
+    scene.collection.objects.link(light)
+    light.rotation_euler = (0.8, 0.2, 0.4)
+
+
+def main():
+    args = parse(sys.argv)
+    import bpy
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    sys.path.insert(0, os.path.dirname(here))
+    import a2b_blender
+
+    if "bpy" in sys.modules and not bpy.app.background:
+        fail("headless.py runs in the background: blender -b … or python with the bpy module")
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    a2b_blender.register()
+    from a2b_blender.core import native
+
+    if native.problem():
+        fail(native.problem())
+    scene = bpy.context.scene
+    set_fps(scene, args.fps)
+    settings = scene.a2b
+    settings.instrument = args.instrument
+    settings.audio_path = os.path.abspath(args.audio)
+    settings.start_frame = args.start
+    settings.smoothing_hz = args.smoothing
+    if args.model:
+        settings.model_path = os.path.abspath(args.model)
+    out_folder = os.path.dirname(os.path.abspath(args.out))
+    if not os.path.isdir(out_folder):
+        fail(f"--out {args.out}: folder '{out_folder}' does not exist")
+
+    def run(operator, what):
+        try:
+            result = operator()
+        except RuntimeError as error:  # the operator's error report
+            fail(str(error).replace("Error: ", "", 1).strip())
+        if "FINISHED" not in result:
+            fail(f"{what} was cancelled")
+
+    run(bpy.ops.a2b.add_performer, "adding the performer")
+    run(bpy.ops.a2b.bake_performance, "the bake")
+    armature = settings.target
+    print(f"a2b: baked {scene.frame_end - scene.frame_start + 1} frames into '{armature.animation_data.action.name}'",
+          flush=True)
+
+    temp = os.path.join(out_folder, "." + os.path.basename(args.out) + ".a2b-tmp.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=temp, copy=True)
+    os.replace(temp, os.path.abspath(args.out))
+    print(f"a2b: saved {args.out}", flush=True)
+
+    for path, fmt in ((args.fbx, "FBX_UNITY" if args.fbx_preset == "unity" else "FBX_UNREAL"), (args.glb, "GLB")):
+        if path:
+            settings.export_format = fmt
+            settings.export_path = os.path.abspath(path)
+            run(bpy.ops.a2b.export_clip, f"the {fmt} export")
+            print(f"a2b: exported {path}", flush=True)
+
+    if args.render:
+        add_camera(scene, armature)
+        scene.render.engine = "BLENDER_WORKBENCH"
+        scene.render.resolution_x, scene.render.resolution_y = 960, 540
+        scene.frame_set((scene.frame_start + scene.frame_end) // 2)
+        scene.render.filepath = os.path.abspath(args.render)
+        bpy.ops.render.render(write_still=True)
+        print(f"a2b: rendered {args.render}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,116 @@
+"""The add-on's operators: add a performer, bake a performance, export the
+clip. Each reports a2b's errors in one sentence and cancels; anything
+unexpected is printed with its traceback."""
+import os
+import traceback
+
+import bpy
+
+from ..core import native
+from ..properties import models_folder
+from ..scene import bake as baking
+from ..scene.export import export_clip
+from ..scene.performer import build_performer
+
+
+def _needs_native(cls, context):
+    problem = native.problem()
+    if problem and hasattr(cls, "poll_message_set"):
+        cls.poll_message_set(problem)
+    return problem is None
+
+
+class A2B_OT_add_performer(bpy.types.Operator):
+    bl_idname = "a2b.add_performer"
+    bl_label = "Add Performer"
+    bl_description = "Add the pianist or violinist, with the instrument, at the 3D cursor"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if context.mode != "OBJECT":
+            if hasattr(cls, "poll_message_set"):
+                cls.poll_message_set("Switch to Object Mode to add a performer")
+            return False
+        return _needs_native(cls, context)
+
+    def execute(self, context):
+        settings = context.scene.a2b
+        try:
+            armature = build_performer(context, native.load(), baking.rig_file(settings.instrument),
+                                       tuple(context.scene.cursor.location))
+        except native.load().InvalidInput as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        settings.target = armature
+        self.report({"INFO"}, f"Added {armature.name}")
+        return {"FINISHED"}
+
+
+class A2B_OT_bake_performance(bpy.types.Operator):
+    bl_idname = "a2b.bake_performance"
+    bl_label = "Bake Performance"
+    bl_description = "Predict the performance from the recording and key it into a new Action of the armature"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if context.mode != "OBJECT":
+            if hasattr(cls, "poll_message_set"):
+                cls.poll_message_set("Switch to Object Mode to bake")
+            return False
+        return _needs_native(cls, context)
+
+    def execute(self, context):
+        a2b = native.load()
+        wm = context.window_manager
+        try:
+            request = baking.BakeRequest(context, context.scene.a2b, a2b, models_folder(context))
+            wm.progress_begin(0, 100)
+            result = baking.compute(request, a2b, progress=lambda f: wm.progress_update(int(90 * f)))
+            action = baking.apply(request, result)
+        except (baking.BakeError, ValueError) as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        except Exception as error:  # a bug: say so, with the traceback on the console
+            traceback.print_exc()
+            self.report({"ERROR"}, f"a2b: unexpected error: {error}")
+            return {"CANCELLED"}
+        finally:
+            wm.progress_end()
+        self.report({"INFO"}, f"Baked {len(request.frames)} frames into action '{action.name}'")
+        return {"FINISHED"}
+
+
+class A2B_OT_export_clip(bpy.types.Operator):
+    bl_idname = "a2b.export_clip"
+    bl_label = "Export Clip"
+    bl_description = "Export the performer and its baked clip as FBX or glTF"
+    bl_options = {"REGISTER"}
+
+    @classmethod
+    def poll(cls, context):
+        settings = context.scene.a2b
+        armature = settings.target
+        if armature is None or armature.animation_data is None or armature.animation_data.action is None:
+            if hasattr(cls, "poll_message_set"):
+                cls.poll_message_set("Bake a performance first: the armature has no action to export")
+            return False
+        if not settings.export_path:
+            if hasattr(cls, "poll_message_set"):
+                cls.poll_message_set("Choose a file to export to")
+            return False
+        return True
+
+    def execute(self, context):
+        settings = context.scene.a2b
+        try:
+            path = export_clip(context, settings.target, settings.export_format, bpy.path.abspath(settings.export_path))
+        except (ValueError, RuntimeError) as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"Exported {os.path.basename(path)}")
+        return {"FINISHED"}
+
+
+CLASSES = (A2B_OT_add_performer, A2B_OT_bake_performance, A2B_OT_export_clip)

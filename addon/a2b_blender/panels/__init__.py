@@ -1,0 +1,123 @@
+"""The "a2b" tab of the 3D Viewport's sidebar: a main panel (which says, in
+words, when the native core cannot load) with sub-panels Source, Performer,
+Bake and Export, as Blender's own panels are laid out."""
+import bpy
+
+from ..core import native
+
+
+class A2B_PT_main(bpy.types.Panel):
+    bl_label = "a2b"
+    bl_idname = "A2B_PT_main"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "a2b"
+
+    def draw(self, context):
+        layout = self.layout
+        problem = native.problem()
+        if problem:
+            box = layout.box()
+            box.alert = True
+            box.label(text="a2b cannot bake:", icon="ERROR")
+            for line in _wrap(problem, 42):
+                box.label(text=line)
+        else:
+            layout.label(text=f"a2b {native.load().__version__}", icon="SOUND")
+
+
+def _wrap(text, width):
+    words, lines, line = text.split(), [], ""
+    for word in words:
+        if line and len(line) + 1 + len(word) > width:
+            lines.append(line)
+            line = word
+        else:
+            line = f"{line} {word}".strip()
+    return lines + [line] if line else lines
+
+
+class _SubPanel:
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "a2b"
+    bl_parent_id = "A2B_PT_main"
+
+
+class A2B_PT_source(_SubPanel, bpy.types.Panel):
+    bl_label = "Source"
+    bl_idname = "A2B_PT_source"
+
+    def draw(self, context):
+        settings = context.scene.a2b
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(settings, "source", expand=True)
+        if settings.source == "FILE":
+            layout.prop(settings, "audio_path")
+            layout.prop(settings, "start_frame")
+        else:
+            strip = active_sound_strip(context.scene)
+            if strip is None:
+                layout.label(text="Select a sound strip in the Sequencer", icon="INFO")
+            else:
+                layout.label(text=f"{strip.name}: frame {strip.frame_final_start}", icon="SOUND")
+
+
+class A2B_PT_performer(_SubPanel, bpy.types.Panel):
+    bl_label = "Performer"
+    bl_idname = "A2B_PT_performer"
+
+    def draw(self, context):
+        settings = context.scene.a2b
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(settings, "instrument")
+        layout.operator("a2b.add_performer", icon="ARMATURE_DATA")
+        layout.prop(settings, "target")
+        layout.prop(settings, "bone_map")
+
+
+class A2B_PT_bake(_SubPanel, bpy.types.Panel):
+    bl_label = "Bake"
+    bl_idname = "A2B_PT_bake"
+
+    def draw(self, context):
+        settings = context.scene.a2b
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(settings, "model_path")
+        layout.prop(settings, "smoothing_hz")
+        layout.prop(settings, "delay_ms")
+        column = layout.column(heading="Parts", align=True)
+        for part in ("bake_body", "bake_arms", "bake_hands", "bake_fingers"):
+            column.prop(settings, part)
+        layout.operator("a2b.bake_performance", icon="RENDER_ANIMATION")
+
+
+class A2B_PT_export(_SubPanel, bpy.types.Panel):
+    bl_label = "Export"
+    bl_idname = "A2B_PT_export"
+
+    def draw(self, context):
+        settings = context.scene.a2b
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(settings, "export_format")
+        layout.prop(settings, "export_path")
+        layout.operator("a2b.export_clip", icon="EXPORT")
+
+
+def active_sound_strip(scene):
+    editor = scene.sequence_editor
+    if editor is None:
+        return None
+    strip = editor.active_strip
+    return strip if strip is not None and strip.type == "SOUND" else None
+
+
+CLASSES = (A2B_PT_main, A2B_PT_source, A2B_PT_performer, A2B_PT_bake, A2B_PT_export)

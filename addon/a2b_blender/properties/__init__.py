@@ -1,0 +1,103 @@
+"""Settings: Scene.a2b (what to bake, onto what, how) and the add-on
+preferences (where the models are)."""
+import os
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
+
+ADDON_PACKAGE = __package__.rsplit(".", 1)[0]
+ADDON_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _is_armature(self, obj):
+    return obj.type == "ARMATURE"
+
+
+class A2B_Settings(bpy.types.PropertyGroup):
+    source: EnumProperty(
+        name="Source",
+        description="Where the recording comes from",
+        items=[("FILE", "Audio File", "Bake from an audio file; its sound strip is added at the start frame"),
+               ("STRIP", "Sound Strip", "Bake from the active sound strip of the sequencer, at its start and trims")],
+        default="FILE")
+    audio_path: StringProperty(
+        name="Audio", subtype="FILE_PATH",
+        description="The recording of solo piano or violin (WAV, FLAC, Ogg, MP3, AIFF; relative paths are "
+                    "relative to the .blend)")
+    instrument: EnumProperty(
+        name="Instrument", description="Which performer plays the recording",
+        items=[("piano", "Piano", "A seated pianist at a grand piano"),
+               ("violin", "Violin", "A standing violinist, violin under the chin, bow in the right hand")],
+        default="piano")
+    model_path: StringProperty(
+        name="Model", subtype="FILE_PATH",
+        description="A model file (.safetensors); empty: <instrument>.safetensors in the models folder of the "
+                    "add-on preferences")
+    target: PointerProperty(
+        name="Armature", type=bpy.types.Object, poll=_is_armature,
+        description="The armature to bake onto: an a2b performer, or your own rig through a bone map")
+    bone_map: EnumProperty(
+        name="Bone Map", description="How the target's bones are named",
+        items=[("a2b", "a2b / Rigify Metarig", "The a2b performer's own bone names (Rigify human metarig)"),
+               ("mixamo", "Mixamo", "Mixamo characters (mixamorig:, mixamorig1: or mixamorig_ prefixes)"),
+               ("rigify", "Rigify (DEF-)", "A generated Rigify rig's deform bones")],
+        default="a2b")
+    start_frame: IntProperty(
+        name="Start Frame", default=1,
+        description="Scene frame at which the recording's first sample plays (File source)")
+    smoothing_hz: FloatProperty(
+        name="Smoothing", default=6.0, min=0.0, soft_max=20.0, unit="NONE",
+        description="Cut-off of the zero-phase low-pass on the predicted motion, in Hz; 0 turns it off")
+    delay_ms: FloatProperty(
+        name="Delay", default=0.0, soft_min=-500.0, soft_max=500.0,
+        description="Shifts the motion against the audio, in milliseconds (positive: the motion comes later)")
+    bake_body: BoolProperty(name="Body", default=True, description="Bake the spine, neck and head")
+    bake_arms: BoolProperty(name="Arms", default=True, description="Bake shoulders, upper arms and forearms")
+    bake_hands: BoolProperty(name="Hands", default=True, description="Bake the hands' rotation")
+    bake_fingers: BoolProperty(name="Fingers", default=True, description="Bake the fingers and thumbs")
+    export_format: EnumProperty(
+        name="Format", description="What to export the baked clip as",
+        items=[("FBX_UNITY", "FBX for Unity", "FBX, Y up, 1 unit = 1 m, baked animation, deform bones only"),
+               ("FBX_UNREAL", "FBX for Unreal", "FBX, Z up, centimetre scale, baked animation, deform bones only"),
+               ("GLB", "glTF Binary (.glb)", "glTF 2.0 binary with the animation, constraints sampled"),
+               ("GLTF", "glTF Separate (.gltf)", "glTF 2.0 with separate buffers")],
+        default="GLB")
+    export_path: StringProperty(
+        name="Export To", subtype="FILE_PATH", description="The file the clip is exported to")
+
+
+def default_models_folder():
+    return os.path.join(ADDON_DIR, "models")
+
+
+class A2B_Preferences(bpy.types.AddonPreferences):
+    bl_idname = ADDON_PACKAGE
+
+    models_folder: StringProperty(
+        name="Models Folder", subtype="DIR_PATH", default="",
+        description="Folder with piano.safetensors and violin.safetensors; empty: the models shipped with the add-on")
+
+    def draw(self, context):
+        self.layout.prop(self, "models_folder")
+
+
+def preferences(context):
+    addon = context.preferences.addons.get(ADDON_PACKAGE)
+    return addon.preferences if addon else None
+
+
+def models_folder(context):
+    prefs = preferences(context)
+    folder = prefs.models_folder if prefs and prefs.models_folder else default_models_folder()
+    return bpy.path.abspath(folder)
+
+
+CLASSES = (A2B_Settings, A2B_Preferences)
+
+
+def register_properties():
+    bpy.types.Scene.a2b = PointerProperty(type=A2B_Settings)
+
+
+def unregister_properties():
+    del bpy.types.Scene.a2b

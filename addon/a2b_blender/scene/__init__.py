@@ -1,0 +1,1 @@
+"""Building and changing Blender data: performers, bakes, sound strips."""

@@ -1,0 +1,183 @@
+"""The bake in Blender: check everything, compute the poses with the core, and
+only then change the scene — a new Action named after the clip (the user's
+actions, NLA tracks and keys stay as they were), the sound strip at the bake's
+start, the frame range. A failure anywhere leaves the scene as it was."""
+import json
+import os
+
+import bpy
+import numpy as np
+
+from ..anim.keys import ActionWriter, check_finite
+from ..core import timing
+from . import sound
+
+
+class BakeError(Exception):
+    """A problem the user can fix, in one sentence."""
+
+
+# Which bones each part of the body covers (a2b rig names).
+PARTS = {
+    "bake_body": ("spine", "neck", "head"),
+    "bake_arms": ("shoulder", "upper_arm", "forearm"),
+    "bake_hands": ("hand",),
+    "bake_fingers": ("thumb", "f_index", "f_middle", "f_ring", "f_pinky"),
+}
+
+
+def part_of(bone):
+    stem = bone.split(".")[0]
+    for part, stems in PARTS.items():
+        if stem in stems:
+            return part
+    return "bake_body"
+
+
+def addon_dir():
+    return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def rig_file(instrument):
+    return os.path.join(addon_dir(), "rigs", "pianist.json" if instrument == "piano" else "violinist.json")
+
+
+def load_bone_map(kind):
+    """a2b bone → target bone name matcher for `kind` ('a2b', 'mixamo', 'rigify')."""
+    if kind == "a2b":
+        return None
+    with open(os.path.join(addon_dir(), "rigs", "maps", f"{kind}.json")) as f:
+        return json.load(f)
+
+
+def resolve_bones(armature, names, bone_map):
+    """{a2b bone: target pose bone name}; raises BakeError naming what is missing."""
+    available = set(armature.pose.bones.keys())
+    resolved, missing = {}, []
+    for name in names:
+        if bone_map is None:
+            target = name if name in available else None
+        else:
+            wanted = bone_map["bones"].get(name)
+            if wanted is None:
+                continue  # the target rig has no such bone: its rotation is not baked
+            candidates = [wanted] + [prefix + wanted for prefix in bone_map.get("prefixes", [])]
+            target = next((c for c in candidates if c in available), None)
+        if target is None:
+            missing.append(name if bone_map is None else bone_map["bones"][name])
+        else:
+            resolved[name] = target
+    if missing:
+        shown = ", ".join(missing[:6]) + (f" and {len(missing) - 6} more" if len(missing) > 6 else "")
+        raise BakeError(f"armature '{armature.name}' lacks bones the bake needs: {shown}")
+    return resolved
+
+
+class BakeRequest:
+    """Everything a bake needs, checked, before anything is changed."""
+
+    def __init__(self, context, settings, a2b, models_folder):
+        scene = context.scene
+        self.scene = scene
+        self.fps = timing.scene_fps(scene.render.fps, scene.render.fps_base)
+        if settings.source == "STRIP":
+            from ..panels import active_sound_strip
+
+            strip = active_sound_strip(scene)
+            if strip is None:
+                raise BakeError("no active sound strip: select one in the Sequencer, or bake from a file")
+            self.audio, offset = sound.strip_source(scene, strip)
+            self.strip = strip
+            self.start = int(strip.frame_final_start)
+            end = int(strip.frame_final_end)
+            frames = list(range(self.start, end))
+            self.zero_frame = strip.frame_start  # the scene frame of the recording's sample 0
+            self.offset = offset
+        else:
+            if not settings.audio_path:
+                raise BakeError("no audio file: choose one under Source")
+            self.audio = os.path.normpath(bpy.path.abspath(settings.audio_path))
+            self.strip = None
+            self.start = settings.start_frame
+            self.zero_frame = self.start
+            self.offset = 0.0
+            frames = None
+        if not os.path.isfile(self.audio):
+            raise BakeError(f"{self.audio}: no such file")
+        try:
+            info = a2b.audio_info(self.audio)
+        except a2b.InvalidInput as error:
+            raise BakeError(str(error)) from None
+        self.duration = info["seconds"]
+        if frames is None:
+            frames = timing.frames_for(self.duration, self.start, self.fps)
+        if not frames:
+            raise BakeError(f"{self.audio}: shorter than one frame at {self.fps:g} fps")
+        self.frames = np.asarray(frames, dtype=np.float64)
+        delay = settings.delay_ms / 1000.0
+        # The motion at scene frame f is the pose for recording time t − delay.
+        self.times = (self.frames - self.zero_frame) / self.fps + self.offset - delay
+
+        self.instrument = settings.instrument
+        self.model = bpy.path.abspath(settings.model_path) if settings.model_path else os.path.join(
+            models_folder, f"{settings.instrument}.safetensors")
+        if not os.path.isfile(self.model):
+            raise BakeError(f"{self.model}: no such model file (set Model under Bake, or the models folder in the "
+                            "add-on preferences)")
+        self.rig = rig_file(settings.instrument)
+
+        armature = settings.target or context.active_object
+        if armature is None or armature.type != "ARMATURE":
+            raise BakeError("no target armature: add a performer or choose an armature under Performer")
+        if armature.library is not None:
+            raise BakeError(f"armature '{armature.name}' is linked from {armature.library.filepath}: "
+                            "make a library override to bake onto it")
+        data = armature.animation_data
+        if data is not None and data.use_tweak_mode:
+            raise BakeError(f"armature '{armature.name}' is in NLA tweak mode: leave it (Tab in the NLA editor) first")
+        self.armature = armature
+        self.parts = {part for part in PARTS if getattr(settings, part)}
+        if not self.parts:
+            raise BakeError("nothing to bake: tick at least one of Body, Arms, Hands, Fingers")
+        self.bone_map = load_bone_map(settings.bone_map)
+        self.smoothing = settings.smoothing_hz
+        self.clip = os.path.splitext(os.path.basename(self.audio))[0]
+
+
+def compute(request, a2b, progress=None):
+    """The poses, from the core (no scene change)."""
+    try:
+        result = a2b.bake_poses(request.rig, request.times.tolist(), audio=request.audio, model=request.model,
+                                smoothing_hz=request.smoothing, progress=progress)
+    except (a2b.InvalidInput, a2b.Error) as error:
+        raise BakeError(str(error)) from None
+    check_finite("the baked rotations", result["rotations"])
+    return result
+
+
+def apply(request, result):
+    """Writes the bake into the scene; returns the new Action."""
+    names = [b for b in result["bones"] if part_of(b) in request.parts]
+    resolved = resolve_bones(request.armature, names, request.bone_map)
+    rotations = result["rotations"]
+    index = {b: i for i, b in enumerate(result["bones"])}
+    writer = ActionWriter(request.armature, request.clip)
+    try:
+        frames = request.frames.astype(np.float32)
+        for bone, target in resolved.items():
+            path = f'pose.bones["{target}"].rotation_quaternion'
+            q = rotations[:, index[bone], :]
+            for c in range(4):
+                writer.add_channel(path, c, frames, q[:, c], group=target)
+    except Exception:
+        writer.discard()
+        raise
+    for target in resolved.values():
+        request.armature.pose.bones[target].rotation_mode = "QUATERNION"
+    action = writer.assign()
+    scene = request.scene
+    if request.strip is None:
+        sound.add_sound_strip(scene, request.clip, request.audio, request.start)
+    scene.frame_start = int(request.frames[0])
+    scene.frame_end = int(request.frames[-1])
+    return action

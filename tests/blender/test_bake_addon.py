@@ -1,0 +1,166 @@
+"""The add-on's bake in real Blender (Debian's 3.4 with legacy actions, the
+bpy modules 4.5 and 5.0 with slotted ones): one new Action per bake with an
+F-curve per channel and a key on every frame, the frame range and the sound
+strip set, the user's action untouched; the violin and bow constraints aim
+within 1°; bad input cancels with one sentence and leaves the scene as it
+was. The model is a seeded random one (tests/python/model_tools.py), never
+a shipped model."""
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from a2b_paths import ROOT
+
+sys.path.insert(0, str(ROOT / "tests" / "python"))
+
+FPS = 24
+SECONDS = 20.0
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory, a2b_module):
+    from model_tools import write_random_model
+
+    folder = tmp_path_factory.mktemp("bake_inputs")
+    model = write_random_model(folder / "tiny.safetensors", a2b_module, seed=3, hidden=16, k=5)
+    audio = folder / "take twenty.flac"
+    example = ROOT / "examples" / "piano_phrase.flac"
+    subprocess.run(["sox", str(example), str(example), str(audio), "trim", "0", str(SECONDS)], check=True)
+    garbage = folder / "garbage.wav"
+    garbage.write_bytes(b"RIFF not really a wave file" * 40)
+    empty = folder / "empty.wav"
+    empty.write_bytes(b"")
+    return {"model": str(model), "audio": str(audio), "garbage": str(garbage), "empty": str(empty)}
+
+
+SETUP = """
+import a2b_blender
+a2b_blender.register()
+from a2b_blender.anim.keys import action_fcurves
+scene = bpy.context.scene
+scene.render.fps = {fps}
+settings = scene.a2b
+settings.instrument = "violin"
+settings.model_path = {model!r}
+settings.audio_path = {audio!r}
+settings.start_frame = 1
+
+def fingerprint():
+    strips = scene.sequence_editor and (getattr(scene.sequence_editor, "strips", None) or scene.sequence_editor.sequences)
+    return {{
+        "objects": sorted(o.name for o in bpy.data.objects),
+        "actions": sorted((a.name, len(action_fcurves(a))) for a in bpy.data.actions),
+        "strips": sorted(s.name for s in strips) if strips else [],
+        "range": [scene.frame_start, scene.frame_end],
+    }}
+
+def call(op):
+    try:
+        return [sorted(op()), None]
+    except RuntimeError as error:
+        return [["CANCELLED"], str(error)]
+"""
+
+
+def test_bake_writes_a_new_action_per_bake(blender, inputs):
+    info = blender(SETUP.format(fps=FPS, **inputs) + textwrap.dedent("""
+        bpy.ops.a2b.add_performer()
+        arm = settings.target
+        # The user's own action, keyed by hand, and an NLA track.
+        arm.animation_data_create()
+        pose = arm.pose.bones["hand.L"]
+        pose.rotation_quaternion = (0.9, 0.1, 0.0, 0.0)
+        pose.keyframe_insert("rotation_quaternion", frame=5)
+        mine = arm.animation_data.action
+        mine_keys = [[tuple(k.co) for k in fc.keyframe_points] for fc in action_fcurves(mine)]
+        track = arm.animation_data.nla_tracks.new()
+        track.name = "user track"
+        first = call(bpy.ops.a2b.bake_performance)
+        action1 = arm.animation_data.action
+        curves = action_fcurves(action1)
+        strips = scene.sequence_editor.strips if hasattr(scene.sequence_editor, "strips") else scene.sequence_editor.sequences
+        second = call(bpy.ops.a2b.bake_performance)
+        action2 = arm.animation_data.action
+        result({
+            "first": first, "second": second,
+            "names": [action1.name, action2.name],
+            "curves": len(curves), "animated": len({fc.data_path for fc in curves}),
+            "keys": sorted({len(fc.keyframe_points) for fc in curves}),
+            "first_frame": curves[0].keyframe_points[0].co[0], "last_frame": curves[0].keyframe_points[-1].co[0],
+            "range": [scene.frame_start, scene.frame_end],
+            "strips": [(s.name, s.frame_start, s.type) for s in strips],
+            "action1_intact": len(action_fcurves(bpy.data.actions[action1.name])) == len(curves),
+            "mine_same": mine_keys == [[tuple(k.co) for k in fc.keyframe_points] for fc in action_fcurves(mine)],
+            "tracks": [t.name for t in arm.animation_data.nla_tracks],
+        })
+    """))
+    frames = int(SECONDS * FPS)
+    assert info["first"][0] == ["FINISHED"] and info["second"][0] == ["FINISHED"], info
+    assert info["names"] == ["take twenty", "take twenty.001"]
+    assert info["animated"] == 45 and info["curves"] == 45 * 4
+    assert info["keys"] == [frames]
+    assert info["first_frame"] == 1 and info["last_frame"] == frames
+    assert info["range"] == [1, frames]
+    assert info["strips"][0] == ["take twenty", 1, "SOUND"] or info["strips"][0] == ("take twenty", 1, "SOUND")
+    assert info["action1_intact"] and info["mine_same"]
+    assert info["tracks"] == ["user track"]
+
+
+def test_violin_and_bow_constraints_aim_within_a_degree(blender, inputs):
+    info = blender(SETUP.format(fps=FPS, **inputs) + textwrap.dedent("""
+        from mathutils import Vector
+        bpy.ops.a2b.add_performer()
+        bpy.ops.a2b.bake_performance()
+        errors = []
+        for frame in (1, 97, 193, 301, 479):
+            scene.frame_set(frame)
+            graph = bpy.context.evaluated_depsgraph_get()
+            for prop in ("violin", "bow"):
+                obj = bpy.data.objects[f"violinist {prop}"].evaluated_get(graph)
+                aim = bpy.data.objects[f"violinist {prop} aim"].evaluated_get(graph)
+                axis = (obj.matrix_world.to_3x3() @ Vector((0, 1, 0))).normalized()
+                to = (aim.matrix_world.translation - obj.matrix_world.translation).normalized()
+                errors.append(axis.angle(to) * 57.29577951308232)
+            hand = bpy.data.objects["violinist"].pose.bones["hand.L"]
+        moved = bpy.data.objects["violinist violin"].evaluated_get(graph).matrix_world.translation
+        result({"errors": errors})
+    """))
+    assert len(info["errors"]) == 10
+    assert max(info["errors"]) < 1.0, info["errors"]
+
+
+@pytest.mark.parametrize("case, words", [
+    ("missing", "no such file"),
+    ("empty", "file is empty"),
+    ("garbage", "not an audio file a2b can read"),
+    ("no_model", "no such model file"),
+    ("bones", "lacks bones the bake needs"),
+])
+def test_bad_input_cancels_and_changes_nothing(blender, inputs, case, words):
+    audio = {"missing": inputs["audio"] + ".nope", "empty": inputs["empty"], "garbage": inputs["garbage"]}.get(
+        case, inputs["audio"])
+    info = blender(SETUP.format(fps=FPS, model=inputs["model"], audio=audio) + textwrap.dedent(f"""
+        bpy.ops.a2b.add_performer()
+        if {case!r} == "no_model":
+            settings.model_path = "/nonexistent/model.safetensors"
+        if {case!r} == "bones":
+            data = bpy.data.armatures.new("stick")
+            stick = bpy.data.objects.new("stick", data)
+            scene.collection.objects.link(stick)
+            bpy.context.view_layer.objects.active = stick
+            bpy.ops.object.mode_set(mode="EDIT")
+            bone = data.edit_bones.new("spine")
+            bone.tail = (0, 0, 1)
+            bpy.ops.object.mode_set(mode="OBJECT")
+            settings.target = stick
+        before = fingerprint()
+        outcome = call(bpy.ops.a2b.bake_performance)
+        result({{"outcome": outcome, "same": before == fingerprint()}})
+    """))
+    status, message = info["outcome"]
+    assert status == ["CANCELLED"]
+    assert message is not None and words in message, message
+    assert len(message.strip().splitlines()) == 1
+    assert info["same"]

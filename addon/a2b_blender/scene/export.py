@@ -23,7 +23,7 @@ FBX_COMMON = dict(use_selection=True, object_types={"ARMATURE", "MESH"}, bake_an
 GLTF_COMMON = dict(use_selection=True, export_animations=True, export_force_sampling=True, export_def_bones=False,
                    export_frame_range=True, export_animation_mode="ACTIVE_ACTIONS", export_bake_animation=True,
                    export_optimize_animation_size=False, export_yup=True, export_apply=False,
-                   export_skins=True, export_current_frame=False)
+                   export_skins=True, export_current_frame=False, export_nla_strips=False)
 
 
 def supported(operator, options):

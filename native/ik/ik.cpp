@@ -60,6 +60,12 @@ Quat frame_rotation(const Vec3& v0, const Vec3& d0, const Vec3& v1, const Vec3& 
   return Quat(Eigen::Matrix3d(f1 * f0.transpose())).normalized();
 }
 
+// The distance of two points in the image plane (x, z).
+inline double dist2d(const Vec3& a, const Vec3& b) {
+  const double x = a.x() - b.x(), z = a.z() - b.z();
+  return std::sqrt(x * x + z * z);
+}
+
 // Depth offset of a segment of length L whose 2D (x, z) offset is d: √(L² − |d|²) ≥ 0.
 double depth_offset(double L, double d) { return std::sqrt(std::max(0.0, L * L - d * d)); }
 
@@ -76,8 +82,8 @@ struct HingeFrame {
 // exact solutions (depth ±) that are feasible, nearest (a0, phi0) first; when
 // neither is, the one feasible direction whose projection is nearest to (ax, az)
 // (projected Gauss–Newton from the clamped exact solutions). Returns the count.
-int solve_hinge(const HingeFrame& F, double ax, double az, double lo, double hi, double smax, double a0, double phi0,
-                double a_out[2], double phi_out[2]) {
+int solve_hinge(const HingeFrame& F, double ax, double az, const HingeLimits& lim, const Vec3& u0, Vec3 d_out[2]) {
+  const double lo = lim.lo, hi = lim.hi, smax = lim.smax;
   const double n2 = ax * ax + az * az;
   const double tol = 1e-9;
   Vec3 exact[2];
@@ -91,19 +97,24 @@ int solve_hinge(const HingeFrame& F, double ax, double az, double lo, double hi,
     const double r = std::sqrt(n2);
     exact[ne++] = Vec3(ax / r, 0, az / r);
   }
-  double ea[2], ep[2];
   for (int i = 0; i < ne; ++i) {
     const Vec3& d = exact[i];
-    ea[i] = std::atan2(d.dot(F.q), d.dot(F.p));
-    ep[i] = std::asin(std::clamp(d.dot(F.h), -1.0, 1.0));
-    if (ea[i] < lo - tol || ea[i] > hi + tol || std::fabs(ep[i]) > smax + tol) continue;
-    a_out[n] = std::clamp(ea[i], lo, hi);
-    phi_out[n] = std::clamp(ep[i], -smax, smax);
-    cost[n] = std::fabs(ea[i] - a0) + std::fabs(ep[i] - phi0);
+    // Flexion within [lo, hi]: (c, s) = the direction in the hinge's plane lies
+    // counter-clockwise of lo's direction and clockwise of hi's.
+    const double c = d.dot(F.p), sn = d.dot(F.q);
+    if (std::fabs(d.dot(F.h)) > lim.sin_smax + tol) continue;
+    if (lim.clo * sn - lim.slo * c < -tol || c * lim.shi - sn * lim.chi < -tol) continue;
+    d_out[n] = d;
+    cost[n] = -d.dot(u0);  // the smaller turn from the unposed direction first
     ++n;
   }
-  if (n == 2 && cost[1] < cost[0]) std::swap(a_out[0], a_out[1]), std::swap(phi_out[0], phi_out[1]);
+  if (n == 2 && cost[1] < cost[0]) std::swap(d_out[0], d_out[1]);
   if (n > 0) return n;
+  double ea[2], ep[2];
+  for (int i = 0; i < ne; ++i) {
+    ea[i] = std::atan2(exact[i].dot(F.q), exact[i].dot(F.p));
+    ep[i] = std::asin(std::clamp(exact[i].dot(F.h), -1.0, 1.0));
+  }
   // Constrained: minimise the 2D error over the feasible box.
   auto err = [&](double a, double phi) {
     const Vec3 d = F.dir(a, phi);
@@ -118,7 +129,7 @@ int solve_hinge(const HingeFrame& F, double ax, double az, double lo, double hi,
     const double e = err(a, 0.0);
     if (e < be) be = e, ba = a, bp = 0;
   }
-  for (int it = 0; it < 8; ++it) {
+  for (int it = 0; it < 5; ++it) {
     const double ca = std::cos(ba), sa = std::sin(ba), cp = std::cos(bp), sp = std::sin(bp);
     const Vec3 d = cp * (F.p * ca + F.q * sa) + sp * F.h;
     const Vec3 da = cp * (F.q * ca - F.p * sa);
@@ -141,8 +152,7 @@ int solve_hinge(const HingeFrame& F, double ax, double az, double lo, double hi,
     be = nerr, ba = na, bp = np;
     if (done) break;
   }
-  a_out[0] = ba;
-  phi_out[0] = bp;
+  d_out[0] = F.dir(ba, bp);
   return 1;
 }
 
@@ -164,21 +174,35 @@ Vec3 two_bone_elbow(const Vec3& S, Vec3& W, double l1, double l2, const Vec3& el
   const Vec3 C = S + n * a;
   const Vec3 t = std::fabs(n.y()) < 0.9 ? Vec3::UnitY() : Vec3::UnitX();
   const Vec3 e1 = n.cross(t).normalized(), e2 = n.cross(e1);
-  auto err = [&](double ph) {
-    const Vec3 E = C + r * (std::cos(ph) * e1 + std::sin(ph) * e2);
-    return std::hypot(E.x() - elbow.x(), E.z() - elbow.z());
+  // The elbow's image: c + A cos φ + B sin φ; the nearest point to the target by
+  // 32 samples (a rotation recurrence, no trigonometry) and Newton steps.
+  const double Ax = r * e1.x(), Az = r * e1.z(), Bx = r * e2.x(), Bz = r * e2.z();
+  const double cx = C.x() - elbow.x(), cz = C.z() - elbow.z();
+  auto err2 = [&](double c, double s) {
+    const double x = cx + Ax * c + Bx * s, z = cz + Az * c + Bz * s;
+    return x * x + z * z;
   };
-  double bp = 0, be = 1e300;
-  for (int i = 0; i < 48; ++i) {
-    const double ph = 2 * M_PI * i / 48, e = err(ph);
-    if (e < be) be = e, bp = ph;
+  constexpr int N = 32;
+  const double cs = std::cos(2 * M_PI / N), sn = std::sin(2 * M_PI / N);
+  double c = 1, s = 0, be = 1e300, bp = 0;
+  for (int i = 0; i < N; ++i) {
+    const double e = err2(c, s);
+    if (e < be) be = e, bp = 2 * M_PI * i / N;
+    const double c2 = c * cs - s * sn;
+    s = s * cs + c * sn;
+    c = c2;
   }
-  double lo = bp - 2 * M_PI / 48, hi = bp + 2 * M_PI / 48;
-  for (int it = 0; it < 30; ++it) {  // golden-section refinement
-    const double m1 = hi - 0.618033988749895 * (hi - lo), m2 = lo + 0.618033988749895 * (hi - lo);
-    if (err(m1) < err(m2)) hi = m2; else lo = m1;
+  for (int it = 0; it < 6; ++it) {  // Newton on f(φ) = |image − target|² / 2
+    const double co = std::cos(bp), si = std::sin(bp);
+    const double x = cx + Ax * co + Bx * si, z = cz + Az * co + Bz * si;
+    const double dx = -Ax * si + Bx * co, dz = -Az * si + Bz * co;
+    const double ddx = -Ax * co - Bx * si, ddz = -Az * co - Bz * si;
+    const double g = x * dx + z * dz, h = dx * dx + dz * dz + x * ddx + z * ddz;
+    if (!(h > 1e-15)) break;
+    const double step = std::clamp(-g / h, -M_PI / N, M_PI / N);
+    bp += step;
+    if (std::fabs(step) < 1e-10) break;
   }
-  bp = 0.5 * (lo + hi);
   return C + r * (std::cos(bp) * e1 + std::sin(bp) * e2);
 }
 
@@ -316,7 +340,19 @@ Solver::Solver(const rig::Rig& rig, const Camera& camera, const SolverOptions& o
   }
   if (!(camera_.scale > 0) || !std::isfinite(camera_.scale)) throw InvalidInput("camera scale must be positive");
   const Pose rest = rest_pose(rig);
+  rest_ = rest;
+  limit_cos_.resize(rig.bones.size());
+  for (size_t b = 0; b < rig.bones.size(); ++b)
+    limit_cos_[b] = std::cos(0.5 * std::min(rig.bones[b].max_swing, rig.bones[b].max_twist));
   hinge_local_.assign(rig.bones.size(), Vec3::Zero());
+  hinge_limits_.resize(rig.bones.size());
+  for (size_t b = 0; b < rig.bones.size(); ++b) {
+    const rig::Bone& bone = rig.bones[b];
+    HingeLimits& l = hinge_limits_[b];
+    l.lo = bone.flex_min, l.hi = bone.flex_max, l.smax = bone.max_spread;
+    l.clo = std::cos(l.lo), l.slo = std::sin(l.lo), l.chi = std::cos(l.hi), l.shi = std::sin(l.hi);
+    l.sin_smax = std::sin(l.smax);
+  }
   for (size_t b = 0; b < rig.bones.size(); ++b) {
     const Vec3 h = hinge_axis(rig, rest, static_cast<int>(b));
     if (h.allFinite() && h.norm() > 0.5) hinge_local_[b] = rig.bones[b].rest.conjugate() * h;
@@ -342,7 +378,8 @@ Pose Solver::solve(const float* kp) const {
   const rig::Rig& rig = rig_;
   Pose pose;
   pose.local.assign(rig.bones.size(), Quat::Identity());
-  forward_kinematics(rig, pose);
+  pose.rot = rest_.rot;  // the rest pose's FK, computed once
+  pose.head = rest_.head;
 
   // Targets in the rig's frame (y unknown, set to 0) and their presence.
   Vec3 T[50];
@@ -373,7 +410,8 @@ Pose Solver::solve(const float* kp) const {
     const rig::Bone& bone = rig.bones[b];
     const Quat parent = bone.parent >= 0 ? pose.rot[bone.parent] : Quat::Identity();
     const Quat unposed = (parent * bone.local_rest).normalized();
-    pose.local[b] = clamp_rotation((unposed.conjugate() * q).normalized(), bone.max_swing, bone.max_twist);
+    const Quat local = (unposed.conjugate() * q).normalized();
+    pose.local[b] = std::fabs(local.w()) >= limit_cos_[b] ? local : clamp_rotation(local, bone.max_swing, bone.max_twist);
   };
   auto fk_bone = [&](int b) {
     const rig::Bone& bone = rig.bones[b];
@@ -426,13 +464,14 @@ Pose Solver::solve(const float* kp) const {
       set_global(spine_[i], r * unposed_rot(spine_[i]));
       fk_bone(spine_[i]);
     }
-    all_fk();
+    for (int s = 0; s < 2; ++s) fk_bone(shoulder_[s]), fk_bone(upper_[s]);
     // The chain bends as an arc: one swing of the whole chain about the hips
     // puts the shoulder midpoint on its target.
     const Vec3 m1 = 0.5 * (keypoint(rig, pose, 2) + keypoint(rig, pose, 5));
     const Vec3 mt1 = reach(c, 0.5 * (T[2] + T[5]), (m1 - c).norm(), m1.y());
     set_global(spine_[0], swing(m1 - c, mt1 - c) * pose.rot[spine_[0]]);
-    all_fk();
+    for (int i = 0; i < 3; ++i) fk_bone(spine_[i]);
+    for (int s = 0; s < 2; ++s) fk_bone(shoulder_[s]), fk_bone(upper_[s]);
   }
   // 2. Shoulders (clavicles): their tails onto the shoulder keypoints.
   for (int s = 0; s < 2; ++s) {
@@ -443,7 +482,8 @@ Pose Solver::solve(const float* kp) const {
     const Vec3 tgt = reach(h, T[k], (cur - h).norm(), cur.y());
     set_global(b, swing(cur - h, tgt - h) * pose.rot[b]);
   }
-  all_fk();
+  for (int s = 0; s < 2; ++s) fk_bone(shoulder_[s]), fk_bone(upper_[s]);
+  for (int i = 0; i < 3; ++i) fk_bone(neck_[i]);
   // 3. Head: spine.004–006 so that the nose lands on its keypoint.
   if (has[0]) {
     const Vec3 c = pose.head[neck_[0]];
@@ -454,11 +494,10 @@ Pose Solver::solve(const float* kp) const {
       set_global(neck_[i], r * unposed_rot(neck_[i]));
       fk_bone(neck_[i]);
     }
-    all_fk();
     const Vec3 n1 = keypoint(rig, pose, 0);
     const Vec3 nt1 = reach(c, T[0], (n1 - c).norm(), n1.y());
     set_global(neck_[0], swing(n1 - c, nt1 - c) * pose.rot[neck_[0]]);
-    all_fk();
+    for (int i = 0; i < 3; ++i) fk_bone(neck_[i]);
   }
   // 4. Arms. The upper arm is twisted about itself so that the elbow's hinge
   // lies across the bend: the forearm then bends only forward (no flipped elbow).
@@ -494,6 +533,7 @@ Pose Solver::solve(const float* kp) const {
     const int ke = s == 0 ? 3 : 6, kw = s == 0 ? 4 : 7;
     if (!has[ke] || !has[kw]) continue;
     const int ub = upper_[s], fb = fore_[s], hb = hand_[s];
+    fk_bone(ub), fk_bone(fb), fk_bone(hb);  // unposed under the solved torso
     const Vec3 S = pose.head[ub];
     const Vec3 E0 = pose.head[fb], W0 = pose.head[hb];
     const double l1 = (E0 - S).norm(), l2 = (W0 - E0).norm();
@@ -517,7 +557,6 @@ Pose Solver::solve(const float* kp) const {
     place_arm(s, best_u, bestW);
     arm_done[s] = true;
   }
-  all_fk();
   // Recomputes bone b and everything under it.
   auto fk_subtree = [&](int b) {
     for (int c : subtree_[b]) fk_bone(c);
@@ -529,65 +568,82 @@ Pose Solver::solve(const float* kp) const {
   // rest pose that let the rest of the finger reproject too, else the nearest
   // reprojection the limits allow. The thumb takes the smaller rotation.
   double tip_lo = -1e300, tip_hi = 1e300;  // the fingertips' depth band while it is enforced
-  std::function<double(int, int, int)> solve_chain = [&](int s, int f, int j) -> double {
-    if (j == 3) return 0.0;
-    const int base = s == 0 ? 8 : 29;
+  // The candidate directions of finger bone (s, f, j) from its unposed frame
+  // (its local rotation is reset): up to two, best first; 0 when its joint is missing.
+  auto finger_candidates = [&](int s, int f, int j, Vec3 cand[2]) -> int {
     const int b = finger_[s][f][j];
-    const int kt = base + 1 + 4 * f + j + 1;
-    pose.local[b] = Quat::Identity();  // solved from its unposed frame (an earlier try may have set it)
+    const int kt = (s == 0 ? 8 : 29) + 1 + 4 * f + j + 1;
+    pose.local[b] = Quat::Identity();
     fk_bone(b);
-    if (!has[kt]) return solve_chain(s, f, j + 1);
+    if (!has[kt]) return 0;
     const rig::Bone& bone = rig.bones[b];
     const Vec3 H = pose.head[b];
     const double L = bone.length;
     const Vec3 u = dir_of(b);
-    const Quat unposed = pose.rot[b];
-    Vec3 cand[2];
-    int n = 0;
-    if (f == 0 || !bone.hinge) {
+    if (f == 0 || !bone.hinge) {  // the thumb: the smaller rotation
       const Vec3 t1 = reach(H, T[kt], L, 1e9), t2 = reach(H, T[kt], L, -1e9);
       const Vec3 d1 = (t1 - H) / L, d2 = (t2 - H) / L;
-      cand[n++] = u.dot(d1) >= u.dot(d2) ? d1 : d2;
-      cand[n++] = u.dot(d1) >= u.dot(d2) ? d2 : d1;
-    } else {
-      const Vec3 h = (unposed * hinge_local_[b]).normalized();
-      const Vec3 pd = dir_of(bone.parent);
-      Vec3 pp = pd - h * pd.dot(h);
-      if (pp.norm() < 1e-9) pp = u - h * u.dot(h);
-      HingeFrame F;
-      F.h = h;
-      F.p = pp.normalized();
-      F.q = h.cross(F.p);
-      const double a0 = std::atan2(u.dot(F.q), u.dot(F.p)), phi0 = std::asin(std::clamp(u.dot(h), -1.0, 1.0));
-      double a[2], phi[2];
-      n = solve_hinge(F, (T[kt].x() - H.x()) / L, (T[kt].z() - H.z()) / L, bone.flex_min, bone.flex_max,
-                      bone.max_spread, a0, phi0, a, phi);
-      for (int i = 0; i < n; ++i) cand[i] = F.dir(a[i], phi[i]);
+      cand[0] = u.dot(d1) >= u.dot(d2) ? d1 : d2;
+      return 1;
     }
-    double best = 1e300;
-    Quat keep[3];
-    const int last = f == 0 ? 1 : n;  // the thumb: the smaller rotation only
-    for (int i = 0; i < last; ++i) {
-      pose.local[b] = Quat::Identity();
-      set_global(b, swing(u, cand[i]) * unposed);
-      fk_bone(b);
-      const Vec3 tip = H + pose.rot[b] * Vec3(0, L, 0);
-      double r = std::hypot(tip.x() - T[kt].x(), tip.z() - T[kt].z()) + solve_chain(s, f, j + 1);
-      if (j == 2) r += 10 * std::max({0.0, tip_lo - tip.y(), tip.y() - tip_hi});  // piano: over the keys
-      if (r < best) {
-        best = r;
-        for (int k = j; k < 3; ++k) keep[k] = pose.local[finger_[s][f][k]];
+    const Vec3 h = (pose.rot[b] * hinge_local_[b]).normalized();
+    const Vec3 pd = dir_of(bone.parent);
+    Vec3 pp = pd - h * pd.dot(h);
+    if (pp.norm() < 1e-9) pp = u - h * u.dot(h);
+    HingeFrame F;
+    F.h = h;
+    F.p = pp.normalized();
+    F.q = h.cross(F.p);
+    return solve_hinge(F, (T[kt].x() - H.x()) / L, (T[kt].z() - H.z()) / L, hinge_limits_[b], u, cand);
+  };
+  // How far direction d of bone (s, f, j) lands from its target (m, in the
+  // image), plus the piano's penalty for a fingertip off the keys.
+  auto finger_residual = [&](int s, int f, int j, const Vec3& d) {
+    const int b = finger_[s][f][j];
+    const int kt = (s == 0 ? 8 : 29) + 1 + 4 * f + j + 1;
+    const Vec3 tip = pose.head[b] + d * rig.bones[b].length;
+    double r = dist2d(tip, T[kt]);
+    if (j == 2) r += 10 * std::max({0.0, tip_lo - tip.y(), tip.y() - tip_hi});
+    return r;
+  };
+  auto set_finger = [&](int s, int f, int j, const Vec3& d) {
+    const int b = finger_[s][f][j];
+    set_global(b, swing(dir_of(b), d) * pose.rot[b]);
+    fk_bone(b);
+  };
+  // One finger, bone by bone; where two depths reproject exactly, the one
+  // whose next bone reprojects better (ties: nearest the rest pose).
+  auto solve_chain = [&](int s, int f) {
+    for (int j = 0; j < 3; ++j) {
+      Vec3 cand[2];
+      const int n = finger_candidates(s, f, j, cand);
+      if (n == 0) continue;
+      int pick = 0;
+      if (n == 2) {
+        double r[2];
+        for (int i = 0; i < 2; ++i) {
+          if (j == 2) {
+            r[i] = finger_residual(s, f, j, cand[i]);
+            continue;
+          }
+          set_finger(s, f, j, cand[i]);
+          Vec3 next[2];
+          const int m = finger_candidates(s, f, j + 1, next);
+          r[i] = 0;
+          if (m > 0) {
+            r[i] = finger_residual(s, f, j + 1, next[0]);
+            if (m == 2) r[i] = std::min(r[i], finger_residual(s, f, j + 1, next[1]));
+          }
+          pose.local[finger_[s][f][j]] = Quat::Identity();
+          fk_bone(finger_[s][f][j]);
+        }
+        pick = r[1] < r[0] - 1e-4 ? 1 : 0;  // 0.1 mm
       }
-      if (r < 1e-5) break;  // exact (0.01 mm): the nearest-rest choice stands
+      set_finger(s, f, j, cand[pick]);
     }
-    for (int k = j; k < 3; ++k) {
-      pose.local[finger_[s][f][k]] = keep[k];
-      fk_bone(finger_[s][f][k]);
-    }
-    return best;
   };
   auto solve_fingers = [&](int s) {
-    for (int f = 0; f < 5; ++f) solve_chain(s, f, 0);
+    for (int f = 0; f < 5; ++f) solve_chain(s, f);
   };
 
   // The 2D distance (m) between the hand's solved keypoints and their targets, summed.
@@ -600,13 +656,13 @@ Pose Solver::solve(const float* kp) const {
         if (!has[kt]) continue;
         const int b = finger_[s][f][j];
         const Vec3 tip = pose.head[b] + pose.rot[b] * Vec3(0, rig.bones[b].length, 0);
-        r += std::hypot(tip.x() - T[kt].x(), tip.z() - T[kt].z());
+        r += dist2d(tip, T[kt]);
       }
     for (int f = 0; f < 5; ++f) {
       const int kr = base + 1 + 4 * f;
       if (!has[kr]) continue;
       const Vec3& h = pose.head[finger_[s][f][0]];
-      r += std::hypot(h.x() - T[kr].x(), h.z() - T[kr].z());
+      r += dist2d(h, T[kr]);
     }
     return r;
   };
@@ -616,6 +672,7 @@ Pose Solver::solve(const float* kp) const {
     const int base = s == 0 ? 8 : 29;
     if (!has[base] || !has[base + 5] || !has[base + 17]) continue;
     const int hb = hand_[s];
+    fk_subtree(fore_[s]);
     const Vec3 W = pose.head[hb];
     const Vec3 a0 = pose.head[finger_[s][1][0]] - W, b0 = pose.head[finger_[s][4][0]] - W;
     const Vec3 a2 = T[base + 5] - T[base], b2 = T[base + 17] - T[base];
@@ -631,8 +688,11 @@ Pose Solver::solve(const float* kp) const {
     // Each depth choice of the two roots is tried with its fingers solved: the
     // fingers' limits make the wrong mirror image reproject badly, so the 2D
     // residual of the hand's keypoints decides, then the palm rule.
-    double best = 1e300;
-    Quat bestR = Quat::Identity();
+    struct Candidate {
+      double cost;
+      Quat R;
+    } cand[4];
+    int nc = 0;
     for (int sa = -1; sa <= 1; sa += 2)
       for (int sb = -1; sb <= 1; sb += 2) {
         if ((ya < 1e-12 && sa > 0) || (yb < 1e-12 && sb > 0)) continue;  // the same candidate twice
@@ -640,15 +700,27 @@ Pose Solver::solve(const float* kp) const {
         const double dot_err = std::fabs(at.dot(bt) - a0.dot(b0)) / (a0.norm() * b0.norm());
         const Quat R = frame_rotation(a0, b0, at, bt);
         const Vec3 palm = R * (unposed * rig.hands[s].palm_normal_local);
-        double cost = dot_err * 4 - 0.5 * palm.dot(palm_hint) + 0.1 * angle_of(R) / M_PI;
-        if (cost > best) continue;  // the residual below only adds
-        pose.local[hb] = Quat::Identity();
-        set_global(hb, R * unposed);
-        fk_subtree(hb);
-        solve_fingers(s);
-        cost += 4 * hand_residual(s) / hand_len;
-        if (cost < best) best = cost, bestR = R;
+        cand[nc++] = {dot_err * 4 - 0.5 * palm.dot(palm_hint) + 0.1 * angle_of(R) / M_PI, R};
       }
+    std::sort(cand, cand + nc, [](const Candidate& x, const Candidate& y) { return x.cost < y.cost; });
+    // The two most plausible are tried with their fingers (a mirror pair has equal costs).
+    double best = 1e300;
+    Quat bestR = cand[0].R;
+    for (int i = 0; i < std::min(nc, 2); ++i) {
+      pose.local[hb] = Quat::Identity();
+      set_global(hb, cand[i].R * unposed);
+      fk_subtree(hb);
+      // The knuckles' reach within their limits (first bones only) tells the mirror images apart.
+      double r = 0;
+      for (int f = 0; f < 5; ++f) {
+        Vec3 d[2];
+        if (finger_candidates(s, f, 0, d) > 0) r += finger_residual(s, f, 0, d[0]);
+        const int kr = base + 1 + 4 * f;
+        if (has[kr]) r += dist2d(pose.head[finger_[s][f][0]], T[kr]);
+      }
+      const double cost = cand[i].cost + 4 * r / hand_len;
+      if (cost < best) best = cost, bestR = cand[i].R;
+    }
     pose.local[hb] = Quat::Identity();
     set_global(hb, bestR * unposed);
     fk_subtree(hb);
@@ -664,8 +736,8 @@ Pose Solver::solve(const float* kp) const {
     for (int s = 0; s < 2; ++s) {
       const int ke = s == 0 ? 3 : 6, base = s == 0 ? 8 : 29;
       if (!arm_done[s]) continue;
-      for (int pass = 0; pass < 4; ++pass) {
-        if (pass == 2) {  // after two shifts: each finger's depth choices keep its tip over the keys
+      for (int pass = 0; pass < 3; ++pass) {
+        if (pass == 1) {  // after a shift: each finger's depth choices keep its tip over the keys
           tip_lo = lo, tip_hi = hi;
           solve_fingers(s);
           tip_lo = -1e300, tip_hi = 1e300;
@@ -679,7 +751,7 @@ Pose Solver::solve(const float* kp) const {
         if (ymax - ymin > hi - lo) dy = 0.5 * (lo + hi) - 0.5 * (ymin + ymax);
         else if (ymin < lo) dy = lo - ymin;
         else if (ymax > hi) dy = hi - ymax;
-        if (std::fabs(dy) < 1e-9) break;
+        if (std::fabs(dy) < 2e-4) break;  // 0.2 mm: what the margin absorbs
         const int ub = upper_[s], fb = fore_[s], hb = hand_[s];
         const Quat hand_rot = pose.rot[hb];
         const Vec3 S = pose.head[ub];
@@ -715,22 +787,29 @@ Pose Solver::solve(const float* kp) const {
           }
           return o;
         };
-        if (outside(Quat::Identity()) <= 0) break;
+        if (outside(Quat::Identity()) <= 2e-4) break;  // what the margin absorbs, as above
         Vec3 axis = c.cross(Vec3::UnitY());
         if (axis.norm() < 1e-9) axis = Vec3::UnitX();
         axis.normalize();
-        const Quat unposed = unposed_rot(hb);
+        // Turns of k·2.5°, k = ±1 … ±36, smallest first (by a rotation recurrence).
+        const Eigen::Matrix3d step = Eigen::AngleAxisd(M_PI / 72, axis).toRotationMatrix();
         double best_o = outside(Quat::Identity());
-        Quat best = Quat::Identity();
-        for (int i = 1; i <= 36; ++i)
-          for (int sg = -1; sg <= 1; sg += 2) {
-            const Quat R(Eigen::AngleAxisd(sg * i * (M_PI / 72), axis));  // up to 90°, smallest first
-            // The turn the wrist's limits allow.
-            const Quat g = unposed * clamp_rotation((unposed.conjugate() * (R * pose.rot[hb])).normalized(),
-                                                    rig.bones[hb].max_swing, rig.bones[hb].max_twist);
-            const double o = outside((g * pose.rot[hb].conjugate()).normalized());
-            if (o < best_o - 1e-12) best_o = o, best = (g * pose.rot[hb].conjugate()).normalized();
+        int best_k = 0;
+        Eigen::Matrix3d Rp = Eigen::Matrix3d::Identity(), Rn = Eigen::Matrix3d::Identity();
+        for (int k = 1; k <= 36 && best_o > 0; ++k) {
+          Rp = step * Rp;
+          Rn = step.transpose() * Rn;
+          for (int sg = 1; sg >= -1; sg -= 2) {
+            const Eigen::Matrix3d& R = sg > 0 ? Rp : Rn;
+            double o = 0;
+            for (const Vec3& t : tips) {
+              const double y = W.y() + R.row(1).dot(t);
+              o = std::max({o, lo - y, y - hi});
+            }
+            if (o < best_o - 1e-12) best_o = o, best_k = sg * k;
           }
+        }
+        const Quat best(Eigen::AngleAxisd(best_k * M_PI / 72, axis));
         set_global(hb, best * pose.rot[hb]);
         fk_subtree(hb);
       }
@@ -741,7 +820,7 @@ Pose Solver::solve(const float* kp) const {
         const rig::Bone& bone = rig.bones[b];
         const Vec3 H = pose.head[b], t = keypoint(rig, pose, base + 4 + 4 * f) - H;
         auto off = [&](const Vec3& v) { return std::max({0.0, lo - (H.y() + v.y()), (H.y() + v.y()) - hi}); };
-        if (off(t) <= 0) continue;
+        if (off(t) <= 2e-4) continue;
         const bool hinge = f > 0 && bone.hinge;
         Vec3 h = hinge ? Vec3(pose.rot[b] * hinge_local_[b]) : t.cross(Vec3::UnitY());
         if (h.norm() < 1e-9) continue;
@@ -749,13 +828,18 @@ Pose Solver::solve(const float* kp) const {
         const Vec3 pd = dir_of(bone.parent), d = dir_of(b);
         const double flex = std::atan2(pd.cross(d).dot(h), pd.dot(d));
         double best_o = off(t), best_a = 0;
-        for (int i = 1; i <= 48; ++i)
-          for (int sg = -1; sg <= 1; sg += 2) {
-            const double a = sg * i * (M_PI / 96);  // up to 90°, smallest first
+        const Eigen::Matrix3d step = Eigen::AngleAxisd(M_PI / 96, h).toRotationMatrix();
+        Vec3 tp = t, tn = t;
+        for (int i = 1; i <= 48 && best_o > 0; ++i) {  // turns of i·1.875°, smallest first
+          tp = step * tp;
+          tn = step.transpose() * tn;
+          for (int sg = 1; sg >= -1; sg -= 2) {
+            const double a = sg * i * (M_PI / 96);
             if (hinge ? (flex + a < bone.flex_min || flex + a > bone.flex_max) : std::fabs(a) > M_PI / 4) continue;
-            const double o = off(Eigen::AngleAxisd(a, h) * t);
+            const double o = off(sg > 0 ? tp : tn);
             if (o < best_o - 1e-12) best_o = o, best_a = a;
           }
+        }
         if (best_a != 0) {
           set_global(b, Quat(Eigen::AngleAxisd(best_a, h)) * pose.rot[b]);
           fk_subtree(b);

@@ -75,6 +75,14 @@ struct SolverOptions {
   bool keyboard_clamp = true;   // piano rigs: keep the hands over the keyboard's extent
 };
 
+// A finger hinge's limits (rig::Bone's flex range and spread) with their sines
+// and cosines, so that the solver checks exact solutions without trigonometry
+// (a flexion range is under 180°).
+struct HingeLimits {
+  double lo = -M_PI, hi = M_PI, smax = M_PI / 2;
+  double clo = -1, slo = 0, chi = -1, shi = 0, sin_smax = 1;
+};
+
 class Solver {
  public:
   Solver(const rig::Rig& rig, const Camera& camera, const SolverOptions& options = {});
@@ -89,6 +97,9 @@ class Solver {
   std::vector<Vec3> hinge_local_;  // per bone, the flexion axis in its rest frame (zero when none)
   Vec3 elbow_hinge_[2];            // per side, the elbow's hinge in the upper arm's rest frame
   std::vector<std::vector<int>> subtree_;  // per bone, itself and its descendants in rig order
+  Pose rest_;                      // the rest pose (its FK), the start of every solve
+  std::vector<HingeLimits> hinge_limits_;  // per bone, its flexion range with sines and cosines
+  std::vector<double> limit_cos_;  // per bone, cos(½ · its smaller limit): a rotation with |w| above is within both
   int spine_[3], neck_[3], shoulder_[2], upper_[2], fore_[2], hand_[2];
   int finger_[2][5][3];
 };

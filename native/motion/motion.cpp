@@ -64,6 +64,54 @@ void filtfilt(const Biquad& c, const float* in, int64_t n, int64_t stride, float
 
 }  // namespace
 
+namespace {
+
+// filtfilt of up to kLanes coordinates that are present over the whole stream
+// at once: the padded signals time-major in `buf` (the lanes side by side, so
+// the biquad's inner loop runs across lanes and vectorises), forward then
+// backward in place. The same arithmetic as filtfilt() above, lane by lane.
+constexpr int kLanes = 8;
+
+void filtfilt_lanes(const Biquad& c, float* points, int64_t T, int dim, const int* cols, int lanes, int64_t pad_len,
+                    std::vector<double>& buf) {
+  const int64_t pad = std::min<int64_t>(pad_len, T - 1), N = T + 2 * pad;
+  buf.assign(static_cast<size_t>(N * kLanes), 0.0);
+  // Row by row (each row of `points` is read once for all lanes).
+  for (int64_t i = 0; i < T; ++i) {
+    const float* row = points + i * dim;
+    double* b = buf.data() + (pad + i) * kLanes;
+    for (int l = 0; l < lanes; ++l) b[l] = row[cols[l]];
+  }
+  for (int64_t i = 0; i < pad; ++i)  // odd reflection about the ends
+    for (int l = 0; l < lanes; ++l) {
+      buf[i * kLanes + l] = 2 * buf[pad * kLanes + l] - buf[(2 * pad - i) * kLanes + l];
+      buf[(pad + T + i) * kLanes + l] = 2 * buf[(pad + T - 1) * kLanes + l] - buf[(pad + T - 2 - i) * kLanes + l];
+    }
+  double z1[kLanes], z2[kLanes];
+  auto start = [&](const double* v) {
+    for (int l = 0; l < kLanes; ++l) z1[l] = v[l] * (1 - c.b0), z2[l] = v[l] * (c.b2 - c.a2);
+  };
+  auto step = [&](double* x) {
+    for (int l = 0; l < kLanes; ++l) {
+      const double in = x[l], out = c.b0 * in + z1[l];
+      z1[l] = c.b1 * in - c.a1 * out + z2[l];
+      z2[l] = c.b2 * in - c.a2 * out;
+      x[l] = out;
+    }
+  };
+  start(buf.data());
+  for (int64_t i = 0; i < N; ++i) step(buf.data() + i * kLanes);
+  start(buf.data() + (N - 1) * kLanes);
+  for (int64_t i = N - 1; i >= 0; --i) step(buf.data() + i * kLanes);
+  for (int64_t i = 0; i < T; ++i) {
+    float* row = points + i * dim;
+    const double* b = buf.data() + (pad + i) * kLanes;
+    for (int l = 0; l < lanes; ++l) row[cols[l]] = static_cast<float>(b[l]);
+  }
+}
+
+}  // namespace
+
 void smooth(std::vector<float>& points, int64_t T, int dim, const SmoothingOptions& options) {
   if (options.cutoff_hz <= 0 || T < 3) return;
   if (!(options.cutoff_hz < 0.45 * options.rate))
@@ -72,8 +120,24 @@ void smooth(std::vector<float>& points, int64_t T, int dim, const SmoothingOptio
   if (static_cast<int64_t>(points.size()) != T * dim) throw InvalidInput("smooth: points must hold T × dim values");
   const Biquad c = butterworth(options.cutoff_hz, options.rate);
   const int64_t pad = static_cast<int64_t>(std::ceil(3 * options.rate / options.cutoff_hz));
+  // Keypoints present in every step go through the lane-parallel path; the
+  // others are filtered run by run.
+  std::vector<char> whole(static_cast<size_t>(dim / 2), 1);
+  for (int64_t t = 0; t < T; ++t) {
+    const float* row = points.data() + t * dim;
+    for (int p = 0; p + 1 < dim; p += 2)
+      if (missing(row[p], row[p + 1])) whole[p / 2] = 0;
+  }
+  std::vector<int> cols;
+  for (int p = 0; p + 1 < dim; p += 2)
+    if (whole[p / 2]) cols.push_back(p), cols.push_back(p + 1);
+  std::vector<double> buf;
+  for (size_t i = 0; i < cols.size(); i += kLanes)
+    filtfilt_lanes(c, points.data(), T, dim, cols.data() + i, static_cast<int>(std::min<size_t>(kLanes, cols.size() - i)),
+                   pad, buf);
   std::vector<float> tmp;
   for (int p = 0; p + 1 < dim; p += 2) {
+    if (whole[p / 2]) continue;
     int64_t t = 0;
     while (t < T) {
       while (t < T && missing(points[t * dim + p], points[t * dim + p + 1])) ++t;

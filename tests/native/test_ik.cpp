@@ -211,21 +211,6 @@ Errors round_trip(const std::string& name, int random_count, uint32_t seed, bool
     EXPECT_TRUE(finite(out)) << name << " frame " << f;
     expect_no_flip(rig, out, name + " frame " + std::to_string(f), check_fingers);
     const std::vector<float> back = project(rig, out, cam);
-    if (getenv("DBG") && std::atoi(getenv("DBG")) == (int)f && name == getenv("DBGN")) {
-      for (int i = 8; i < 50; ++i) {
-        const double err = std::hypot(back[2 * i] - k[2 * i], back[2 * i + 1] - k[2 * i + 1]);
-        if (err > 0.5) std::printf("  kp %d err %.2f\n", i, err);
-      }
-      for (const char* S : {"L", "R"}) {
-        const int hb = rig.bone(std::string("hand.") + S);
-        std::printf(" hand %s rot err %.2f deg\n", S, out.rot[hb].angularDistance(poses[f].rot[hb]) * 180 / M_PI);
-        for (int fi = 1; fi < 5; ++fi)
-          for (int j = 1; j <= 3; ++j) {
-            const int b = rig.bone(std::string(kFingers[fi]) + ".0" + std::to_string(j) + "." + S);
-            std::printf("   %s truth %.1f solved %.1f\n", rig.bones[b].name.c_str(), flexion(rig, poses[f], b), flexion(rig, out, b));
-          }
-      }
-    }
     for (int i = 0; i < 50; ++i) {
       const double err = std::hypot(back[2 * i] - k[2 * i], back[2 * i + 1] - k[2 * i + 1]);
       const int hk = i >= 29 ? i - 29 : i - 8;

@@ -40,7 +40,8 @@ def three_report(glb, screenshot=None):
     chromium = shutil.which("chromium")
     if not chromium or not (WEB / "node_modules" / "three").exists():
         pytest.fail("chromium and tests/web/node_modules are needed (scripts/dev test installs them)")
-    with tempfile.TemporaryDirectory() as tmp:
+    # Chromium may still be writing its profile when killed: cleanup errors are not the test's.
+    with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as tmp:
         tmp = pathlib.Path(tmp)
         report, port_file = tmp / "report.json", tmp / "port"
         server = subprocess.Popen(["node", str(WEB / "serve.mjs"), str(glb), str(report), str(port_file)])

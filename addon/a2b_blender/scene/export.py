@@ -2,9 +2,13 @@
 only, Unity and Unreal presets) and glTF (animations, sampled constraints),
 passing only the options the running exporter has (they differ between
 Blender versions: `export_animation_mode` is not in 3.4, for one)."""
+import contextlib
 import os
 
 import bpy
+import numpy as np
+
+from ..anim.keys import action_fcurves
 
 FBX_PRESETS = {
     # Unity: Y up, −Z forward, metres as units (Unity's 1 unit = 1 m).
@@ -42,33 +46,66 @@ def select_performer(context, armature):
     context.view_layer.objects.active = armature
 
 
+@contextlib.contextmanager
+def clip_at_time_zero(scene, action):
+    """Exporters write scene frame f at time f / fps; the clip must start at
+    time 0 with its sound, so the action and the frame range are moved to
+    start at frame 0 for the export, and moved back afterwards."""
+    shift = scene.frame_start
+    curves = action_fcurves(action) if action is not None else []
+
+    def move(by):
+        for fcurve in curves:
+            for attribute in ("co", "handle_left", "handle_right"):
+                values = np.empty(2 * len(fcurve.keyframe_points), np.float32)
+                fcurve.keyframe_points.foreach_get(attribute, values)
+                values[0::2] += by
+                fcurve.keyframe_points.foreach_set(attribute, values)
+            fcurve.update()
+
+    start, end = scene.frame_start, scene.frame_end
+    move(-shift)
+    scene.frame_start, scene.frame_end = 0, end - shift
+    try:
+        yield
+    finally:
+        move(shift)
+        scene.frame_start, scene.frame_end = start, end
+
+
+def _write(fmt, filepath):
+    if fmt.startswith("FBX"):
+        op = bpy.ops.export_scene.fbx
+        op(filepath=filepath, **supported(op, {**FBX_COMMON, **FBX_PRESETS[fmt]}))
+    else:
+        op = bpy.ops.export_scene.gltf
+        options = {**GLTF_COMMON, "export_format": "GLB" if fmt == "GLB" else "GLTF_SEPARATE"}
+        op(filepath=filepath, **supported(op, options))
+
+
 def export_clip(context, armature, fmt, path):
-    """Writes the clip of `armature` to `path` atomically; returns the path."""
+    """Writes the clip of `armature` to `path` atomically, its first frame at
+    time 0; returns the path."""
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise ValueError(f"{path}: folder '{folder}' does not exist")
     stem, ext = os.path.splitext(path)
     temp = f"{stem}.a2b-tmp{ext}"
+    temp_bin, final_bin = f"{stem}.a2b-tmp.bin", f"{stem}.bin"
     select_performer(context, armature)
+    action = armature.animation_data.action if armature.animation_data else None
     try:
-        if fmt.startswith("FBX"):
-            op = bpy.ops.export_scene.fbx
-            op(filepath=temp, **supported(op, {**FBX_COMMON, **FBX_PRESETS[fmt]}))
-        else:
-            op = bpy.ops.export_scene.gltf
-            options = {**GLTF_COMMON, "export_format": "GLB" if fmt == "GLB" else "GLTF_SEPARATE"}
-            op(filepath=temp, **supported(op, options))
+        with clip_at_time_zero(context.scene, action):
+            _write(fmt, temp)
+        if fmt == "GLTF" and os.path.exists(temp_bin):  # the separate buffer is named after the file
+            with open(temp) as f:
+                text = f.read()
+            with open(temp, "w") as f:
+                f.write(text.replace(os.path.basename(temp_bin), os.path.basename(final_bin)))
+            os.replace(temp_bin, final_bin)
         os.replace(temp, path)
-        if fmt == "GLTF":  # the separate buffer keeps the temporary stem: rename it too
-            old_bin, new_bin = f"{stem}.a2b-tmp.bin", f"{stem}.bin"
-            if os.path.exists(old_bin):
-                os.replace(old_bin, new_bin)
-                with open(path) as f:
-                    text = f.read()
-                with open(path, "w") as f:
-                    f.write(text.replace(os.path.basename(old_bin), os.path.basename(new_bin)))
     finally:
-        for leftover in (temp, f"{stem}.a2b-tmp.bin"):
+        for leftover in (temp, temp_bin):
             if os.path.exists(leftover):
                 os.remove(leftover)
     return path

@@ -1,0 +1,89 @@
+"""Exported clips re-import in a fresh Blender with the same bones and the same
+hand and finger joints, frame for frame: FBX (Unity preset) and GLB, from
+Debian's Blender 3.4 and the bpy 5.0 module."""
+import json
+import sys
+import textwrap
+
+import pytest
+
+from a2b_paths import ROOT
+from blender_run import run_in_blender
+
+sys.path.insert(0, str(ROOT / "tests" / "python"))
+
+FRAMES = [1, 50, 100, 150, 200]
+HAND_BONES = ["hand.L", "hand.R", "f_index.03.L", "f_middle.02.R", "thumb.03.L", "f_pinky.01.R", "forearm.L"]
+
+
+@pytest.fixture(scope="module")
+def tiny_model(tmp_path_factory, a2b_module):
+    from model_tools import write_random_model
+
+    return str(write_random_model(tmp_path_factory.mktemp("export") / "tiny.safetensors", a2b_module, seed=9))
+
+
+def heads(obj_expr):
+    return textwrap.dedent(f"""
+        def heads(arm, names, frames):
+            out = {{}}
+            for f in frames:
+                bpy.context.scene.frame_set(f)
+                graph = bpy.context.evaluated_depsgraph_get()
+                ev = arm.evaluated_get(graph)
+                out[f] = {{n: list(ev.matrix_world @ ev.pose.bones[n].head) for n in names if n in ev.pose.bones}}
+            return out
+        arm = {obj_expr}
+    """)
+
+
+@pytest.mark.parametrize("runner", ["blender-3.4", "bpy-5.0"])
+@pytest.mark.parametrize("fmt, ext", [("FBX_UNITY", "fbx"), ("GLB", "glb")])
+def test_export_reimports_with_the_same_joints(runner, fmt, ext, tmp_path, tiny_model):
+    out = tmp_path / f"clip.{ext}"
+    baked = run_in_blender(textwrap.dedent(f"""
+        import a2b_blender
+        a2b_blender.register()
+        scene = bpy.context.scene
+        settings = scene.a2b
+        settings.instrument = "violin"
+        settings.model_path = {tiny_model!r}
+        settings.audio_path = {str(ROOT / "examples" / "piano_phrase.flac")!r}
+        bpy.ops.a2b.add_performer()
+        bpy.ops.a2b.bake_performance()
+        settings.export_format = {fmt!r}
+        settings.export_path = {str(out)!r}
+        bpy.ops.a2b.export_clip()
+    """) + heads("settings.target") + textwrap.dedent(f"""
+        result({{"bones": len(arm.data.bones), "heads": heads(arm, {HAND_BONES!r}, {FRAMES!r})}})
+    """), tmp_path, runner=runner)
+    assert out.exists()
+    # The exported clip starts at time 0 (the bake's start frame, 1, is moved
+    # to 0 for the export). The FBX importer puts time 0 at frame 1 (its
+    # default animation offset), the glTF importer at frame 0. Debian's 3.4
+    # glTF importer still uses numpy.bool, gone from Debian's numpy 1.24.
+    time_zero = 1 if ext == "fbx" else 0
+    importer = ("bpy.ops.import_scene.fbx(filepath=path)" if ext == "fbx" else
+                "import numpy\nif not hasattr(numpy, 'bool'): numpy.bool = bool\nbpy.ops.import_scene.gltf(filepath=path)")
+    back = run_in_blender(textwrap.dedent(f"""
+        path = {str(out)!r}
+        IMPORTER
+        arms = [o for o in bpy.data.objects if o.type == "ARMATURE"]
+        assert len(arms) == 1, [o.name for o in bpy.data.objects]
+        scene = bpy.context.scene
+        action = arms[0].animation_data.action if arms[0].animation_data else None
+        from a2b_blender.anim.keys import action_fcurves
+        first_key = min(fc.keyframe_points[0].co[0] for fc in action_fcurves(action)) if action else None
+    """).replace("IMPORTER", importer) + heads("arms[0]") + textwrap.dedent(f"""
+        result({{"bones": len(arm.data.bones), "heads": heads(arm, {HAND_BONES!r}, [f - 1 + {time_zero} for f in {FRAMES!r}]), "first_key": first_key}})
+    """), tmp_path, runner=runner)
+    assert back["bones"] == baked["bones"]
+    worst, where = 0.0, None
+    for frame in FRAMES:
+        for name, head in baked["heads"][str(frame)].items():
+            other = back["heads"][str(frame - 1 + time_zero)][name]
+            d = max(abs(a - b) for a, b in zip(head, other))
+            if d > worst:
+                worst, where = d, (frame, name)
+    assert worst <= 1e-3, f"joints differ by up to {worst:.2e} m at {where} after the {fmt} round trip"
+    assert back["first_key"] == time_zero, "the exported clip must start at time 0"

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -65,6 +66,7 @@ int main(int argc, char** argv) {
   o.output = out;
   o.fps = 24;
   o.threads = 1;
+  if (const char* k = std::getenv("A2B_BENCH_KEYPOINTS_OUT")) o.keypoints_out = k;  // for profiling the IK alone
   const auto t0 = std::chrono::steady_clock::now();
   const a2b::BakeResult r = a2b::bake(o);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

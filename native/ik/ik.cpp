@@ -18,8 +18,13 @@ constexpr double kKeyMargin = 0.005;
 
 // The smallest rotation taking direction `from` to `to`; identity when either is ~0.
 Quat swing(const Vec3& from, const Vec3& to) {
-  if (from.squaredNorm() < kEps * kEps || to.squaredNorm() < kEps * kEps) return Quat::Identity();
-  return Quat::FromTwoVectors(from, to).normalized();
+  const double nf = from.squaredNorm(), nt = to.squaredNorm();
+  if (nf < kEps * kEps || nt < kEps * kEps) return Quat::Identity();
+  // q = (|a||b| + a·b, a × b), normalised: the half-angle rotation, no trigonometry.
+  const double w = std::sqrt(nf * nt) + from.dot(to);
+  if (w < 1e-9 * std::sqrt(nf * nt)) return Quat::FromTwoVectors(from, to).normalized();  // opposite: any axis
+  const Vec3 c = from.cross(to);
+  return Quat(w, c.x(), c.y(), c.z()).normalized();
 }
 
 double angle_of(const Quat& q) { return 2 * std::acos(std::min(1.0, std::fabs(q.w()))); }
@@ -129,7 +134,7 @@ int solve_hinge(const HingeFrame& F, double ax, double az, const HingeLimits& li
     const double e = err(a, 0.0);
     if (e < be) be = e, ba = a, bp = 0;
   }
-  for (int it = 0; it < 5; ++it) {
+  for (int it = 0; it < 3; ++it) {
     const double ca = std::cos(ba), sa = std::sin(ba), cp = std::cos(bp), sp = std::sin(bp);
     const Vec3 d = cp * (F.p * ca + F.q * sa) + sp * F.h;
     const Vec3 da = cp * (F.q * ca - F.p * sa);
@@ -341,9 +346,11 @@ Solver::Solver(const rig::Rig& rig, const Camera& camera, const SolverOptions& o
   if (!(camera_.scale > 0) || !std::isfinite(camera_.scale)) throw InvalidInput("camera scale must be positive");
   const Pose rest = rest_pose(rig);
   rest_ = rest;
-  limit_cos_.resize(rig.bones.size());
-  for (size_t b = 0; b < rig.bones.size(); ++b)
-    limit_cos_[b] = std::cos(0.5 * std::min(rig.bones[b].max_swing, rig.bones[b].max_twist));
+  limit_cos_.resize(2 * rig.bones.size());
+  for (size_t b = 0; b < rig.bones.size(); ++b) {
+    limit_cos_[2 * b] = std::cos(0.5 * std::min(M_PI, rig.bones[b].max_swing));
+    limit_cos_[2 * b + 1] = std::sin(0.5 * std::min(M_PI, rig.bones[b].max_twist));
+  }
   hinge_local_.assign(rig.bones.size(), Vec3::Zero());
   hinge_limits_.resize(rig.bones.size());
   for (size_t b = 0; b < rig.bones.size(); ++b) {
@@ -411,7 +418,11 @@ Pose Solver::solve(const float* kp) const {
     const Quat parent = bone.parent >= 0 ? pose.rot[bone.parent] : Quat::Identity();
     const Quat unposed = (parent * bone.local_rest).normalized();
     const Quat local = (unposed.conjugate() * q).normalized();
-    pose.local[b] = std::fabs(local.w()) >= limit_cos_[b] ? local : clamp_rotation(local, bone.max_swing, bone.max_twist);
+    // Within the limits (no trigonometry): the twist about Y is (w, 0, y, 0)/t with
+    // t = √(w² + y²), and the remaining swing's w is t.
+    const double t = std::sqrt(local.w() * local.w() + local.y() * local.y());
+    const bool within = t >= limit_cos_[2 * b] && std::fabs(local.y()) <= limit_cos_[2 * b + 1] * t;
+    pose.local[b] = within ? local : clamp_rotation(local, bone.max_swing, bone.max_twist);
   };
   auto fk_bone = [&](int b) {
     const rig::Bone& bone = rig.bones[b];
@@ -419,7 +430,8 @@ Pose Solver::solve(const float* kp) const {
       pose.rot[b] = (bone.local_rest * pose.local[b]).normalized();
       pose.head[b] = bone.local_head;
     } else {
-      pose.rot[b] = (pose.rot[bone.parent] * bone.local_rest * pose.local[b]).normalized();
+      // Products of unit quaternions: no renormalising (forward_kinematics() does, once, at the end).
+      pose.rot[b] = pose.rot[bone.parent] * (bone.local_rest * pose.local[b]);
       pose.head[b] = pose.head[bone.parent] + pose.rot[bone.parent] * bone.local_head;
     }
   };
@@ -709,7 +721,7 @@ Pose Solver::solve(const float* kp) const {
     for (int i = 0; i < std::min(nc, 2); ++i) {
       pose.local[hb] = Quat::Identity();
       set_global(hb, cand[i].R * unposed);
-      fk_subtree(hb);
+      fk_bone(hb);  // the knuckles' frames follow in finger_candidates
       // The knuckles' reach within their limits (first bones only) tells the mirror images apart.
       double r = 0;
       for (int f = 0; f < 5; ++f) {
@@ -737,9 +749,12 @@ Pose Solver::solve(const float* kp) const {
       const int ke = s == 0 ? 3 : 6, base = s == 0 ? 8 : 29;
       if (!arm_done[s]) continue;
       for (int pass = 0; pass < 3; ++pass) {
-        if (pass == 1) {  // after a shift: each finger's depth choices keep its tip over the keys
+        if (pass == 1) {  // after a shift: a finger still off the keys takes the depths that keep its tip on them
           tip_lo = lo, tip_hi = hi;
-          solve_fingers(s);
+          for (int f = 0; f < 5; ++f) {
+            const double y = keypoint(rig, pose, base + 4 + 4 * f).y();
+            if (y < lo - 2e-4 || y > hi + 2e-4) solve_chain(s, f);
+          }
           tip_lo = -1e300, tip_hi = 1e300;
         }
         double ymin = 1e300, ymax = -1e300;

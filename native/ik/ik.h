@@ -14,6 +14,23 @@
 // sign is chosen per joint, closest to the unposed position (or, on the piano,
 // the keyboard's depth for the wrists), among the choices that bend no joint
 // the wrong way. All arithmetic is double; outputs are checked finite.
+//
+// Fingers (not the thumb) bend on hinges with the rig's flexion range (limits
+// "flex", measured from the parent bone about the hinge, positive toward the
+// palm) and a small sideways "spread": of a bone's two exact depths the one
+// within the limits is taken (both: the smaller turn from rest, unless the next
+// bone then reprojects worse); neither: the nearest reprojection the limits
+// allow. So a joint never bends backwards past its range, whatever the input;
+// the 2D error gives way instead. The hand's two mirror images are told apart
+// by how well the knuckles reproject within their limits, then the palm rule.
+//
+// Piano (SolverOptions::keyboard_depth): depth is free in this camera, so the
+// fingertips are held within the keys' depth (5 mm inside the front and back
+// edges): the hand moves in depth (the wrist by two-bone IK, the elbow as near
+// its 2D point as the arm allows; beyond reach the wrist's 2D gives way); a
+// finger still off the keys takes the depths that keep its tip on them; then
+// the wrist pitches, then the knuckle bends, within their limits. Along the
+// keys (keyboard_clamp) the hand is brought back over the keyboard's ends.
 #pragma once
 
 #include <cstdint>
@@ -71,7 +88,7 @@ void place_props(const rig::Rig& rig, Pose& pose);
 Vec3 hinge_axis(const rig::Rig& rig, const Pose& pose, int bone);
 
 struct SolverOptions {
-  bool keyboard_depth = true;   // piano rigs: wrists' depth from the keyboard
+  bool keyboard_depth = true;   // piano rigs: fingertips held within the keys' depth (see above)
   bool keyboard_clamp = true;   // piano rigs: keep the hands over the keyboard's extent
 };
 
@@ -99,7 +116,7 @@ class Solver {
   std::vector<std::vector<int>> subtree_;  // per bone, itself and its descendants in rig order
   Pose rest_;                      // the rest pose (its FK), the start of every solve
   std::vector<HingeLimits> hinge_limits_;  // per bone, its flexion range with sines and cosines
-  std::vector<double> limit_cos_;  // per bone, cos(½ · its smaller limit): a rotation with |w| above is within both
+  std::vector<double> limit_cos_;  // per bone, cos(½ max swing) and sin(½ max twist): the limits without trigonometry
   int spine_[3], neck_[3], shoulder_[2], upper_[2], fore_[2], hand_[2];
   int finger_[2][5][3];
 };

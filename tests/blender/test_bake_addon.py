@@ -164,3 +164,75 @@ def test_bad_input_cancels_and_changes_nothing(blender, inputs, case, words):
     assert message is not None and words in message, message
     assert len(message.strip().splitlines()) == 1
     assert info["same"]
+
+
+def test_bake_from_a_trimmed_sound_strip_at_29_97_fps(blender, inputs):
+    """The strip's start and trims and an NTSC rate are respected: keys cover
+    exactly the strip's visible frames, and frame f is posed for recording
+    time (f − strip start) / 29.97 s (checked against _a2b.bake_poses)."""
+    info = blender(SETUP.format(fps=30, **inputs) + textwrap.dedent("""
+        import numpy as np
+        scene.render.fps_base = 1.001
+        bpy.ops.a2b.add_performer()
+        from a2b_blender.scene import sound
+        strip = sound.add_sound_strip(scene, "take", settings.audio_path, 100)
+        strip.frame_offset_start = 30          # trims the first 30 frames (1.001 s)
+        strip.frame_offset_end = 60
+        scene.sequence_editor.active_strip = strip
+        settings.source = "STRIP"
+        before = len(sound.strips(scene))
+        outcome = call(bpy.ops.a2b.bake_performance)
+        arm = settings.target
+        curves = action_fcurves(arm.animation_data.action)
+        fc = next(c for c in curves if c.data_path == 'pose.bones["hand.L"].rotation_quaternion' and c.array_index == 0)
+        frames = [k.co[0] for k in fc.keyframe_points]
+        values = [k.co[1] for k in fc.keyframe_points]
+        from a2b_blender.core import native
+        from a2b_blender.scene.bake import rig_file
+        fps = 30 / 1.001
+        times = [(f - 100) / fps for f in frames]
+        ref = native.load().bake_poses(rig_file("violin"), times, audio=settings.audio_path, model=settings.model_path)
+        index = ref["bones"].index("hand.L")
+        result({"outcome": outcome, "first": frames[0], "last": frames[-1],
+                "strip": [strip.frame_final_start, strip.frame_final_end], "strips_added": len(sound.strips(scene)) - before,
+                "worst": float(np.abs(np.array(values) - ref["rotations"][:, index, 0]).max()),
+                "range": [scene.frame_start, scene.frame_end]})
+    """))
+    assert info["outcome"][0] == ["FINISHED"], info
+    assert info["strip"] == [130, 100 + int(round(20 * 30 / 1.001)) - 60] or info["strip"][0] == 130
+    assert info["first"] == 130 and info["last"] == info["strip"][1] - 1
+    assert info["range"] == [130, info["strip"][1] - 1]
+    assert info["strips_added"] == 0  # the strip is the source: no second sound
+    assert info["worst"] < 1e-5
+
+
+def test_nla_tweak_mode_and_linked_rigs_are_refused(blender, inputs, tmp_path):
+    library = tmp_path / "library.blend"
+    info = blender(SETUP.format(fps=FPS, **inputs) + textwrap.dedent(f"""
+        bpy.ops.a2b.add_performer()
+        arm = settings.target
+        # NLA tweak mode: a strip being edited.
+        action = bpy.data.actions.new("user take")
+        arm.animation_data_create()
+        track = arm.animation_data.nla_tracks.new()
+        track.strips.new("user take", 1, action)
+        track.strips[0].select = True
+        arm.animation_data.use_tweak_mode = True
+        before = fingerprint()
+        tweak = call(bpy.ops.a2b.bake_performance)
+        same_tweak = before == fingerprint()
+        arm.animation_data.use_tweak_mode = False
+        # A linked armature (not a library override).
+        bpy.data.libraries.write({str(library)!r}, {{arm.data, arm}})
+        with bpy.data.libraries.load({str(library)!r}, link=True) as (data_from, data_to):
+            data_to.objects = [name for name in data_from.objects if name == arm.name]
+        linked = data_to.objects[0]
+        scene.collection.objects.link(linked)
+        settings.target = linked
+        before = fingerprint()
+        link = call(bpy.ops.a2b.bake_performance)
+        result({{"tweak": tweak, "same_tweak": same_tweak, "link": link, "same_link": before == fingerprint()}})
+    """))
+    assert info["tweak"][0] == ["CANCELLED"] and "NLA tweak mode" in info["tweak"][1]
+    assert info["link"][0] == ["CANCELLED"] and "is linked from" in info["link"][1]
+    assert info["same_tweak"] and info["same_link"]

@@ -84,11 +84,10 @@ struct HingeFrame {
 
 // The (flexion, spread) candidates for a bone seen at 2D offset (ax, az) (in
 // bone lengths, x and z) from its head, within [lo, hi] × [−smax, smax]: the
-// exact solutions (depth ±) that are feasible, nearest (a0, phi0) first; when
-// neither is, the one feasible direction whose projection is nearest to (ax, az)
-// (projected Gauss–Newton from the clamped exact solutions). Returns the count.
+// exact solutions (depth ±) that are feasible, the smaller turn from the unposed
+// direction u0 first; when neither is, one feasible direction whose projection
+// is near (ax, az) (see below). Returns the count.
 int solve_hinge(const HingeFrame& F, double ax, double az, const HingeLimits& lim, const Vec3& u0, Vec3 d_out[2]) {
-  const double lo = lim.lo, hi = lim.hi, smax = lim.smax;
   const double n2 = ax * ax + az * az;
   const double tol = 1e-9;
   Vec3 exact[2];
@@ -115,49 +114,36 @@ int solve_hinge(const HingeFrame& F, double ax, double az, const HingeLimits& li
   }
   if (n == 2 && cost[1] < cost[0]) std::swap(d_out[0], d_out[1]);
   if (n > 0) return n;
-  double ea[2], ep[2];
+  // Neither is feasible: each exact solution brought into the feasible set (its
+  // spread clamped, its flexion to the nearer end of the range), and the range's
+  // ends in the hinge's plane; the one whose image is nearest. No trigonometry.
+  const double ce = std::sqrt(std::max(0.0, 1 - lim.sin_smax * lim.sin_smax));
+  auto err = [&](const Vec3& d) { return (d.x() - ax) * (d.x() - ax) + (d.z() - az) * (d.z() - az); };
+  Vec3 best_d = F.p * lim.clo + F.q * lim.slo;
+  double be = err(best_d);
+  {
+    const Vec3 d = F.p * lim.chi + F.q * lim.shi;
+    const double e = err(d);
+    if (e < be) be = e, best_d = d;
+  }
   for (int i = 0; i < ne; ++i) {
-    ea[i] = std::atan2(exact[i].dot(F.q), exact[i].dot(F.p));
-    ep[i] = std::asin(std::clamp(exact[i].dot(F.h), -1.0, 1.0));
-  }
-  // Constrained: minimise the 2D error over the feasible box.
-  auto err = [&](double a, double phi) {
-    const Vec3 d = F.dir(a, phi);
-    return (d.x() - ax) * (d.x() - ax) + (d.z() - az) * (d.z() - az);
-  };
-  double ba = 0, bp = 0, be = 1e300;
-  for (int i = 0; i < ne; ++i) {
-    const double a = std::clamp(ea[i], lo, hi), p = std::clamp(ep[i], -smax, smax), e = err(a, p);
-    if (e < be) be = e, ba = a, bp = p;
-  }
-  for (double a : {lo, hi}) {  // the ends of the range, in the hinge's plane
-    const double e = err(a, 0.0);
-    if (e < be) be = e, ba = a, bp = 0;
-  }
-  for (int it = 0; it < 3; ++it) {
-    const double ca = std::cos(ba), sa = std::sin(ba), cp = std::cos(bp), sp = std::sin(bp);
-    const Vec3 d = cp * (F.p * ca + F.q * sa) + sp * F.h;
-    const Vec3 da = cp * (F.q * ca - F.p * sa);
-    const Vec3 dp = -sp * (F.p * ca + F.q * sa) + cp * F.h;
-    const double rx = d.x() - ax, rz = d.z() - az;
-    const double j00 = da.x(), j01 = dp.x(), j10 = da.z(), j11 = dp.z();
-    const double g0 = j00 * rx + j10 * rz, g1 = j01 * rx + j11 * rz;
-    const double h00 = j00 * j00 + j10 * j10 + 1e-6, h01 = j00 * j01 + j10 * j11, h11 = j01 * j01 + j11 * j11 + 1e-6;
-    const double det = h00 * h11 - h01 * h01;
-    const double s0 = -(h11 * g0 - h01 * g1) / det, s1 = -(h00 * g1 - h01 * g0) / det;
-    double na = std::clamp(ba + s0, lo, hi), np = std::clamp(bp + s1, -smax, smax);
-    double nerr = err(na, np);
-    for (int k = 1; k <= 3 && nerr > be; ++k) {  // backtrack
-      na = std::clamp(ba + s0 / (1 << k), lo, hi);
-      np = std::clamp(bp + s1 / (1 << k), -smax, smax);
-      nerr = err(na, np);
+    const Vec3& d = exact[i];
+    double c = d.dot(F.p), sn = d.dot(F.q), z = d.dot(F.h);
+    const double r = std::hypot(c, sn);
+    if (r < 1e-12) continue;
+    c /= r, sn /= r;
+    if (lim.clo * sn - lim.slo * c < 0 || c * lim.shi - sn * lim.chi < 0) {
+      // Outside the arc: the nearer end (by the cosine of the angle to each).
+      if (c * lim.clo + sn * lim.slo >= c * lim.chi + sn * lim.shi) c = lim.clo, sn = lim.slo;
+      else c = lim.chi, sn = lim.shi;
     }
-    if (!(nerr < be)) break;
-    const bool done = be - nerr < 1e-12;
-    be = nerr, ba = na, bp = np;
-    if (done) break;
+    double rp = r;
+    if (std::fabs(z) > lim.sin_smax) z = std::copysign(lim.sin_smax, z), rp = ce;
+    const Vec3 q = (F.p * c + F.q * sn) * rp + F.h * z;
+    const double e = err(q);
+    if (e < be) be = e, best_d = q;
   }
-  d_out[0] = F.dir(ba, bp);
+  d_out[0] = best_d.normalized();
   return 1;
 }
 
@@ -582,24 +568,20 @@ Pose Solver::solve(const float* kp) const {
   double tip_lo = -1e300, tip_hi = 1e300;  // the fingertips' depth band while it is enforced
   // The candidate directions of finger bone (s, f, j) from its unposed frame
   // (its local rotation is reset): up to two, best first; 0 when its joint is missing.
-  auto finger_candidates = [&](int s, int f, int j, Vec3 cand[2]) -> int {
-    const int b = finger_[s][f][j];
-    const int kt = (s == 0 ? 8 : 29) + 1 + 4 * f + j + 1;
-    pose.local[b] = Quat::Identity();
-    fk_bone(b);
-    if (!has[kt]) return 0;
+  // The candidate directions of finger bone b (keypoint kt at its tail) from
+  // its head H and unposed orientation U, its parent pointing along pd: up to
+  // two, best first.
+  auto candidates_at = [&](int f, int b, int kt, const Vec3& H, const Quat& U, const Vec3& pd, Vec3 cand[2]) -> int {
     const rig::Bone& bone = rig.bones[b];
-    const Vec3 H = pose.head[b];
     const double L = bone.length;
-    const Vec3 u = dir_of(b);
+    const Vec3 u = U * Vec3::UnitY();
     if (f == 0 || !bone.hinge) {  // the thumb: the smaller rotation
       const Vec3 t1 = reach(H, T[kt], L, 1e9), t2 = reach(H, T[kt], L, -1e9);
       const Vec3 d1 = (t1 - H) / L, d2 = (t2 - H) / L;
       cand[0] = u.dot(d1) >= u.dot(d2) ? d1 : d2;
       return 1;
     }
-    const Vec3 h = (pose.rot[b] * hinge_local_[b]).normalized();
-    const Vec3 pd = dir_of(bone.parent);
+    const Vec3 h = (U * hinge_local_[b]).normalized();
     Vec3 pp = pd - h * pd.dot(h);
     if (pp.norm() < 1e-9) pp = u - h * u.dot(h);
     HingeFrame F;
@@ -607,6 +589,16 @@ Pose Solver::solve(const float* kp) const {
     F.p = pp.normalized();
     F.q = h.cross(F.p);
     return solve_hinge(F, (T[kt].x() - H.x()) / L, (T[kt].z() - H.z()) / L, hinge_limits_[b], u, cand);
+  };
+  // The same for finger bone (s, f, j) as posed now (its local rotation is
+  // reset); 0 when its joint is missing.
+  auto finger_candidates = [&](int s, int f, int j, Vec3 cand[2]) -> int {
+    const int b = finger_[s][f][j];
+    const int kt = (s == 0 ? 8 : 29) + 1 + 4 * f + j + 1;
+    pose.local[b] = Quat::Identity();
+    fk_bone(b);
+    if (!has[kt]) return 0;
+    return candidates_at(f, b, kt, pose.head[b], pose.rot[b], dir_of(rig.bones[b].parent), cand);
   };
   // How far direction d of bone (s, f, j) lands from its target (m, in the
   // image), plus the piano's penalty for a fingertip off the keys.
@@ -638,16 +630,25 @@ Pose Solver::solve(const float* kp) const {
             r[i] = finger_residual(s, f, j, cand[i]);
             continue;
           }
-          set_finger(s, f, j, cand[i]);
-          Vec3 next[2];
-          const int m = finger_candidates(s, f, j + 1, next);
+          // The next bone as it would hang from this choice (the limits do not
+          // bind on an exact, feasible choice).
+          const int b = finger_[s][f][j], nb = finger_[s][f][j + 1];
+          const int kn = (s == 0 ? 8 : 29) + 1 + 4 * f + j + 2;
           r[i] = 0;
-          if (m > 0) {
-            r[i] = finger_residual(s, f, j + 1, next[0]);
-            if (m == 2) r[i] = std::min(r[i], finger_residual(s, f, j + 1, next[1]));
-          }
-          pose.local[finger_[s][f][j]] = Quat::Identity();
-          fk_bone(finger_[s][f][j]);
+          if (!has[kn]) continue;
+          const Quat R = swing(dir_of(b), cand[i]) * pose.rot[b];
+          const Vec3 Hn = pose.head[b] + R * rig.bones[nb].local_head;
+          Vec3 next[2];
+          const int m = candidates_at(f, nb, kn, Hn, R * rig.bones[nb].local_rest, cand[i], next);
+          const double L = rig.bones[nb].length;
+          auto res = [&](const Vec3& d) {
+            const Vec3 tip = Hn + d * L;
+            double e = dist2d(tip, T[kn]);
+            if (j + 1 == 2) e += 10 * std::max({0.0, tip_lo - tip.y(), tip.y() - tip_hi});
+            return e;
+          };
+          r[i] = res(next[0]);
+          if (m == 2) r[i] = std::min(r[i], res(next[1]));
         }
         pick = r[1] < r[0] - 1e-4 ? 1 : 0;  // 0.1 mm
       }
@@ -658,26 +659,6 @@ Pose Solver::solve(const float* kp) const {
     for (int f = 0; f < 5; ++f) solve_chain(s, f);
   };
 
-  // The 2D distance (m) between the hand's solved keypoints and their targets, summed.
-  auto hand_residual = [&](int s) {
-    const int base = s == 0 ? 8 : 29;
-    double r = 0;
-    for (int f = 0; f < 5; ++f)
-      for (int j = 0; j < 3; ++j) {
-        const int kt = base + 1 + 4 * f + j + 1;
-        if (!has[kt]) continue;
-        const int b = finger_[s][f][j];
-        const Vec3 tip = pose.head[b] + pose.rot[b] * Vec3(0, rig.bones[b].length, 0);
-        r += dist2d(tip, T[kt]);
-      }
-    for (int f = 0; f < 5; ++f) {
-      const int kr = base + 1 + 4 * f;
-      if (!has[kr]) continue;
-      const Vec3& h = pose.head[finger_[s][f][0]];
-      r += dist2d(h, T[kr]);
-    }
-    return r;
-  };
   // 5. Hands: the palm from the index and pinky roots; the palm rule picks the
   // mirror solution (palm down or up) whose palm faces the rig's hint.
   for (int s = 0; s < 2; ++s) {
@@ -714,7 +695,8 @@ Pose Solver::solve(const float* kp) const {
         const Vec3 palm = R * (unposed * rig.hands[s].palm_normal_local);
         cand[nc++] = {dot_err * 4 - 0.5 * palm.dot(palm_hint) + 0.1 * angle_of(R) / M_PI, R};
       }
-    std::sort(cand, cand + nc, [](const Candidate& x, const Candidate& y) { return x.cost < y.cost; });
+    for (int i = 1; i < nc; ++i)  // insertion sort of ≤ 4
+      for (int k = i; k > 0 && cand[k].cost < cand[k - 1].cost; --k) std::swap(cand[k], cand[k - 1]);
     // The two most plausible are tried with their fingers (a mirror pair has equal costs).
     double best = 1e300;
     Quat bestR = cand[0].R;

@@ -730,6 +730,7 @@ Pose Solver::solve(const float* kp) const {
     for (int s = 0; s < 2; ++s) {
       const int ke = s == 0 ? 3 : 6, base = s == 0 ? 8 : 29;
       if (!arm_done[s]) continue;
+      int stuck = 0;  // the sign of the depth the arm could not reach
       for (int pass = 0; pass < 3; ++pass) {
         if (pass == 1) {  // after a shift: a finger still off the keys takes the depths that keep its tip on them
           tip_lo = lo, tip_hi = hi;
@@ -749,6 +750,7 @@ Pose Solver::solve(const float* kp) const {
         else if (ymin < lo) dy = lo - ymin;
         else if (ymax > hi) dy = hi - ymax;
         if (std::fabs(dy) < 2e-4) break;  // 0.2 mm: what the margin absorbs
+        if (dy * stuck > 0) break;        // the wrist is already as deep as the arm reaches
         const int ub = upper_[s], fb = fore_[s], hb = hand_[s];
         const Quat hand_rot = pose.rot[hb];
         const Vec3 S = pose.head[ub];
@@ -757,6 +759,7 @@ Pose Solver::solve(const float* kp) const {
         // and comes toward the shoulder in the image.
         const double R = (rig.bones[ub].length + rig.bones[fb].length) * (1 - 1e-6);
         const double ys = std::clamp(W.y() - S.y(), -0.999 * R, 0.999 * R);
+        stuck = ys != W.y() - S.y() ? (dy > 0 ? 1 : -1) : 0;
         W.y() = S.y() + ys;
         const double rho = std::sqrt(R * R - ys * ys);
         Vec3 xz(W.x() - S.x(), 0, W.z() - S.z());

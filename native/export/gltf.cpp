@@ -161,6 +161,13 @@ std::string encode_gltf(const rig::Rig& rig, const Clip& clip, bool binary) {
   check_finite(clip, rig);
   if (rig.bones.size() > 255) throw RigError(rig.path + ": more than 255 bones cannot be skinned with 8-bit joints");
   Builder g;
+  // The keys dominate the buffer: reserve them once (no regrowth of ~10 MB per
+  // 10 minutes of clip), with room for the meshes.
+  {
+    size_t animated = 0;
+    for (const rig::Prop& p : rig.props) animated += p.animated;
+    g.data().reserve(clip.frames.size() * (4 + 16 * animated_bones(rig).size() + 28 * animated) + (8u << 20));
+  }
   const size_t nb = rig.bones.size();
   const Quat C = to_gltf_basis();
 

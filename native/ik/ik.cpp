@@ -402,8 +402,8 @@ Pose Solver::solve(const float* kp) const {
   auto set_global = [&](int b, const Quat& q) {
     const rig::Bone& bone = rig.bones[b];
     const Quat parent = bone.parent >= 0 ? pose.rot[bone.parent] : Quat::Identity();
-    const Quat unposed = (parent * bone.local_rest).normalized();
-    const Quat local = (unposed.conjugate() * q).normalized();
+    // local = local_rest⁻¹ · parent⁻¹ · q: unit quaternions, renormalised once.
+    const Quat local = (bone.local_rest.conjugate() * (parent.conjugate() * q)).normalized();
     // Within the limits (no trigonometry): the twist about Y is (w, 0, y, 0)/t with
     // t = √(w² + y²), and the remaining swing's w is t.
     const double t = std::sqrt(local.w() * local.w() + local.y() * local.y());
@@ -581,7 +581,7 @@ Pose Solver::solve(const float* kp) const {
       cand[0] = u.dot(d1) >= u.dot(d2) ? d1 : d2;
       return 1;
     }
-    const Vec3 h = (U * hinge_local_[b]).normalized();
+    const Vec3 h = U * hinge_local_[b];  // unit: U and the rest hinge are
     Vec3 pp = pd - h * pd.dot(h);
     if (pp.norm() < 1e-9) pp = u - h * u.dot(h);
     HingeFrame F;

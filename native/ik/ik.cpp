@@ -509,8 +509,15 @@ Pose Solver::solve(const float* kp) const {
     if (bend.norm() > 1e-6 * rig.bones[ub].length * rig.bones[fb].length) {
       const Vec3 h = qu * elbow_hinge_[s];
       const Vec3 un = u.normalized();
-      const double tw = std::atan2(h.cross(bend.normalized()).dot(un), h.dot(bend.normalized()));
-      qu = Quat(Eigen::AngleAxisd(tw, un)) * qu;
+      // The turn about the upper arm taking h onto the bend's normal, from its
+      // cosine and sine by the half-angle formulas (no trigonometry).
+      const Vec3 bn = bend.normalized();
+      const double y = h.cross(bn).dot(un), x = h.dot(bn), r = std::sqrt(x * x + y * y);
+      if (r > 1e-12) {
+        const double c = x / r, ch = std::sqrt(std::max(0.0, 0.5 * (1 + c))),
+                     sh = std::copysign(std::sqrt(std::max(0.0, 0.5 * (1 - c))), y);
+        qu = (Quat(ch, sh * un.x(), sh * un.y(), sh * un.z()) * qu).normalized();
+      }
     }
     return qu;
   };
@@ -546,10 +553,10 @@ Pose Solver::solve(const float* kp) const {
         Vec3 W = reach(E, T[kw], l2, sw ? -1e9 : 1e9);
         const Vec3 u = E - S, f = W - E;
         const Quat qu = arm_rotation(s, E, W);
-        const double flex = std::acos(std::clamp(u.normalized().dot(f.normalized()), -1.0, 1.0));
+        const double cos_flex = u.normalized().dot(f.normalized());
         double cost = std::fabs(E.y() - E0.y()) / l1 + (piano ? 3.0 : 1.0) * std::fabs(W.y() - wrist_prior) / l2 +
                       0.3 * angle_of(Uu.conjugate() * qu) / M_PI;
-        if (flex > 150 * M_PI / 180) cost += 2;
+        if (cos_flex < -0.8660254037844386) cost += 2;  // bent beyond 150°
         if (cost < best) best = cost, best_u = qu, bestW = W;
       }
     place_arm(s, best_u, bestW);

@@ -409,6 +409,7 @@ Pose Solver::solve(const float* kp) const {
     const double t = std::sqrt(local.w() * local.w() + local.y() * local.y());
     const bool within = t >= limit_cos_[2 * b] && std::fabs(local.y()) <= limit_cos_[2 * b + 1] * t;
     pose.local[b] = within ? local : clamp_rotation(local, bone.max_swing, bone.max_twist);
+    return within;  // true: the bone's orientation is q itself
   };
   auto fk_bone = [&](int b) {
     const rig::Bone& bone = rig.bones[b];
@@ -617,10 +618,15 @@ Pose Solver::solve(const float* kp) const {
     if (j == 2) r += 10 * std::max({0.0, tip_lo - tip.y(), tip.y() - tip_hi});
     return r;
   };
+  // Bone (s, f, j), just reset to its unposed frame, turned to direction d; its
+  // head is already right, and within the limits its orientation is the target.
   auto set_finger = [&](int s, int f, int j, const Vec3& d) {
     const int b = finger_[s][f][j];
-    set_global(b, swing(dir_of(b), d) * pose.rot[b]);
-    fk_bone(b);
+    const Quat R = (swing(dir_of(b), d) * pose.rot[b]).normalized();
+    if (set_global(b, R))
+      pose.rot[b] = R;
+    else
+      fk_bone(b);
   };
   // One finger, bone by bone; where two depths reproject exactly, the one
   // whose next bone reprojects better (ties: nearest the rest pose).

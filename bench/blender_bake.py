@@ -90,3 +90,5 @@ def main():
 
 if __name__ == "__main__":
     main()
+    sys.stdout.flush()
+    os._exit(0)  # the bpy 4.5 module can deadlock in its exit handlers after using sound

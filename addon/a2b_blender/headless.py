@@ -126,5 +126,17 @@ def main():
         print(f"a2b: rendered {args.render}", flush=True)
 
 
+def running_as_bpy_module():
+    import bpy
+
+    return not bpy.app.binary_path or not os.path.basename(bpy.app.binary_path).startswith("blender")
+
+
 if __name__ == "__main__":
     main()
+    if running_as_bpy_module():
+        # The bpy 4.5 module can deadlock in its exit handlers once the sound
+        # system has been used: everything is written, so leave without them.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(0)

@@ -43,6 +43,11 @@ def run_in_blender(code, tmp_path, runner="blender-3.4", timeout=600):
     hand a JSON-able object back. Raises with Blender's output when it fails."""
     script = pathlib.Path(tmp_path) / f"script_{runner}.py"
     source = PREAMBLE + textwrap.dedent(code)
+    if runner != "blender-3.4":
+        # The bpy 4.5 module can deadlock in its exit handlers once the sound
+        # system has been used (GlobalState's destructor waits on its audio
+        # close thread): leave without them, output flushed.
+        source += "\nsys.stdout.flush(); sys.stderr.flush()\nimport os; os._exit(0)\n"
     compile(source, str(script), "exec")  # Blender 3.4 exits 0 on a script's syntax error
     script.write_text(source)
     proc = subprocess.run(command(runner, script), capture_output=True, text=True, timeout=timeout,

@@ -48,7 +48,8 @@ settings.audio_path = {audio!r}
 settings.start_frame = 1
 
 def fingerprint():
-    strips = scene.sequence_editor and (getattr(scene.sequence_editor, "strips", None) or scene.sequence_editor.sequences)
+    from a2b_blender.scene.sound import strips as all_strips
+    strips = all_strips(scene)
     return {{
         "objects": sorted(o.name for o in bpy.data.objects),
         "actions": sorted((a.name, len(action_fcurves(a))) for a in bpy.data.actions),
@@ -80,7 +81,8 @@ def test_bake_writes_a_new_action_per_bake(blender, inputs):
         first = call(bpy.ops.a2b.bake_performance)
         action1 = arm.animation_data.action
         curves = action_fcurves(action1)
-        strips = scene.sequence_editor.strips if hasattr(scene.sequence_editor, "strips") else scene.sequence_editor.sequences
+        from a2b_blender.scene.sound import strips as all_strips
+        strips = all_strips(scene)
         second = call(bpy.ops.a2b.bake_performance)
         action2 = arm.animation_data.action
         result({

@@ -138,12 +138,14 @@ template <typename Sample>
 __attribute__((always_inline)) inline void downmix_body(const Sample* __restrict in, int64_t frames, int channels,
                                                         float scale, float* __restrict mono,
                                                         double* channel_energy, double* mix_energy) {
-  float mix = 0;
+  // The mix's energy in double: it gives the loudness, which must be exact
+  // enough that normalising the result again is a no-op.
+  double mix = 0;
   if (channels == 1) {
 #pragma omp simd reduction(+ : mix)
     for (int64_t i = 0; i < frames; ++i) {
       mono[i] = scale * static_cast<float>(in[i]);
-      mix += mono[i] * mono[i];
+      mix += double(mono[i]) * mono[i];
     }
     channel_energy[0] += mix;
   } else if (channels == 2) {
@@ -154,7 +156,7 @@ __attribute__((always_inline)) inline void downmix_body(const Sample* __restrict
       mono[i] = 0.5f * (l + r);
       left += l * l;
       right += r * r;
-      mix += mono[i] * mono[i];
+      mix += double(mono[i]) * mono[i];
     }
     channel_energy[0] += left;
     channel_energy[1] += right;
@@ -168,7 +170,7 @@ __attribute__((always_inline)) inline void downmix_body(const Sample* __restrict
         channel_energy[c] += double(scale * v) * (scale * v);
       }
       mono[i] = sum * inv;
-      mix += mono[i] * mono[i];
+      mix += double(mono[i]) * mono[i];
     }
   }
   *mix_energy += mix;
@@ -274,10 +276,11 @@ Audio load_audio(const std::string& path, const AudioOptions& options) {
                              ": the channels cancel when mixed to mono (phase opposition?); "
                              "the features see near silence");
 
-  // Measured on the 44.1 kHz mono signal in double, so that normalising the
-  // result again (as _a2b.mfcc does by default) finds the target and leaves
-  // every bit as it is.
-  audio.source_rms = rms_of(audio.samples);
+  // Measured in double, so that normalising the result again (as _a2b.mfcc
+  // does by default) finds the target and leaves every bit as it is: without
+  // resampling the downmix has summed exactly these samples; after it, the
+  // 44.1 kHz signal is measured again.
+  audio.source_rms = resampling ? rms_of(audio.samples) : std::sqrt(mix_energy / double(frames_read));
   audio.gain = apply_loudness_gain(audio.samples, options.target_rms, options.silence_rms, audio.source_rms);
   if (audio.source_rms < options.silence_rms)
     audio.warnings.push_back(path + ": is silent (RMS below -100 dBFS); features are computed unscaled");

@@ -6,34 +6,37 @@
 
 namespace a2b {
 
-PowerSpectrum::PowerSpectrum(int n) : n_(n), m_(n / 2) {
+FftPlan::FftPlan(int n_) : n(n_), m(n_ / 2) {
   assert(n >= 16 && (n & (n - 1)) == 0);
-  // Stockham passes: the sub-transform length shrinks by 4 (or 2 once) while
-  // the stride grows by the same factor.
+  // The sub-transform length shrinks by 4 (or 2 once) while the stride grows
+  // by the same factor.
   int stride = 1;
-  for (int length = m_; length > 1;) {
+  for (int length = m; length > 1;) {
     const int radix = length >= 4 ? 4 : 2;
-    passes_.push_back({length, stride, static_cast<int>(twiddle_re_.size())});
+    passes.push_back({length, stride, static_cast<int>(twiddle_re.size())});
     if (radix == 4) {
       const int quarter = length / 4;
       for (int power = 1; power <= 3; ++power)
         for (int p = 0; p < quarter; ++p) {
-          twiddle_re_.push_back(static_cast<float>(std::cos(2 * M_PI * power * p / length)));
-          twiddle_im_.push_back(static_cast<float>(-std::sin(2 * M_PI * power * p / length)));
+          twiddle_re.push_back(static_cast<float>(std::cos(2 * M_PI * power * p / length)));
+          twiddle_im.push_back(static_cast<float>(-std::sin(2 * M_PI * power * p / length)));
         }
     }
     length /= radix;
     stride *= radix;
   }
-  unpack_re_.resize(m_);
-  unpack_im_.resize(m_);
-  for (int k = 0; k < m_; ++k) {
-    unpack_re_[k] = static_cast<float>(std::cos(2 * M_PI * k / n_));
-    unpack_im_[k] = static_cast<float>(-std::sin(2 * M_PI * k / n_));
+  unpack_re.resize(m);
+  unpack_im.resize(m);
+  for (int k = 0; k < m; ++k) {
+    unpack_re[k] = static_cast<float>(std::cos(2 * M_PI * k / n));
+    unpack_im[k] = static_cast<float>(-std::sin(2 * M_PI * k / n));
   }
+}
+
+PowerSpectrum::PowerSpectrum(int n) : plan_(n) {
   for (int b = 0; b < 2; ++b) {
-    re_[b].resize(m_);
-    im_[b].resize(m_);
+    re_[b].resize(plan_.m);
+    im_[b].resize(plan_.m);
   }
 }
 
@@ -123,16 +126,16 @@ A2B_KERNEL void unpack_power(const float* __restrict re, const float* __restrict
 }  // namespace
 
 void PowerSpectrum::compute(const float* frame, float* power, int last_bin) {
-  const int m = m_;
+  const int m = plan_.m;
   // The first pass reads the frame itself: z[j] = frame[2j] + i frame[2j+1].
   const float* xr = frame;
   const float* xi = frame + 1;
   int in_stride = 2, out = 0;
-  for (const Pass& pass : passes_) {
+  for (const FftPlan::Pass& pass : plan_.passes) {
     float* yr = re_[out].data();
     float* yi = im_[out].data();
     if (pass.length >= 4) {
-      radix4_pass(xr, xi, in_stride, yr, yi, twiddle_re_.data() + pass.twiddle, twiddle_im_.data() + pass.twiddle,
+      radix4_pass(xr, xi, in_stride, yr, yi, plan_.twiddle_re.data() + pass.twiddle, plan_.twiddle_im.data() + pass.twiddle,
                   pass.length, pass.stride);
     } else if (in_stride == 1) {
       radix2_pass(xr, xi, yr, yi, pass.stride);
@@ -148,39 +151,17 @@ void PowerSpectrum::compute(const float* frame, float* power, int last_bin) {
   const float* im = xi;
   power[0] = (re[0] + im[0]) * (re[0] + im[0]);  // X[0] = Re Z[0] + Im Z[0]
   if (last_bin >= m) power[m] = (re[0] - im[0]) * (re[0] - im[0]);  // X[m] = Re Z[0] - Im Z[0]
-  unpack_power(re, im, unpack_re_.data(), unpack_im_.data(), power, m, std::min(last_bin + 1, m));
+  unpack_power(re, im, plan_.unpack_re.data(), plan_.unpack_im.data(), power, m, std::min(last_bin + 1, m));
 }
 
 // ---------------------------------------------------------------------------
 // Eight frames at once. The passes are PowerSpectrum's, with each scalar
 // replaced by the 8 lanes at [index][lane].
 
-PowerSpectrum8::PowerSpectrum8(int n) : n_(n), m_(n / 2) {
-  assert(n >= 16 && (n & (n - 1)) == 0);
-  int stride = 1;
-  for (int length = m_; length > 1;) {
-    const int radix = length >= 4 ? 4 : 2;
-    passes_.push_back({length, stride, static_cast<int>(twiddle_re_.size())});
-    if (radix == 4) {
-      const int quarter = length / 4;
-      for (int power = 1; power <= 3; ++power)
-        for (int p = 0; p < quarter; ++p) {
-          twiddle_re_.push_back(static_cast<float>(std::cos(2 * M_PI * power * p / length)));
-          twiddle_im_.push_back(static_cast<float>(-std::sin(2 * M_PI * power * p / length)));
-        }
-    }
-    length /= radix;
-    stride *= radix;
-  }
-  unpack_re_.resize(m_);
-  unpack_im_.resize(m_);
-  for (int k = 0; k < m_; ++k) {
-    unpack_re_[k] = static_cast<float>(std::cos(2 * M_PI * k / n_));
-    unpack_im_[k] = static_cast<float>(-std::sin(2 * M_PI * k / n_));
-  }
+PowerSpectrum8::PowerSpectrum8(int n) : plan_(n) {
   for (int b = 0; b < 2; ++b) {
-    re_[b].resize(static_cast<size_t>(m_) * kLanes);
-    im_[b].resize(static_cast<size_t>(m_) * kLanes);
+    re_[b].resize(static_cast<size_t>(plan_.m) * kLanes);
+    im_[b].resize(static_cast<size_t>(plan_.m) * kLanes);
   }
 }
 
@@ -256,15 +237,15 @@ A2B_KERNEL void unpack_power8(const float* __restrict re, const float* __restric
 }  // namespace
 
 void PowerSpectrum8::compute(const float* frames, float* power, int last_bin) {
-  const int m = m_;
+  const int m = plan_.m;
   const float* xr = frames;
   const float* xi = frames + L;
   int in_stride = 2, out = 0;
-  for (const Pass& pass : passes_) {
+  for (const FftPlan::Pass& pass : plan_.passes) {
     float* yr = re_[out].data();
     float* yi = im_[out].data();
     if (pass.length >= 4) {
-      radix4_pass8(xr, xi, in_stride, yr, yi, twiddle_re_.data() + pass.twiddle, twiddle_im_.data() + pass.twiddle,
+      radix4_pass8(xr, xi, in_stride, yr, yi, plan_.twiddle_re.data() + pass.twiddle, plan_.twiddle_im.data() + pass.twiddle,
                    pass.length, pass.stride);
     } else {
       assert(in_stride == 1);
@@ -279,7 +260,7 @@ void PowerSpectrum8::compute(const float* frames, float* power, int last_bin) {
     power[l] = (xr[l] + xi[l]) * (xr[l] + xi[l]);
     if (last_bin >= m) power[m * L + l] = (xr[l] - xi[l]) * (xr[l] - xi[l]);
   }
-  unpack_power8(xr, xi, unpack_re_.data(), unpack_im_.data(), power, m, std::min(last_bin + 1, m));
+  unpack_power8(xr, xi, plan_.unpack_re.data(), plan_.unpack_im.data(), power, m, std::min(last_bin + 1, m));
 }
 
 }  // namespace a2b

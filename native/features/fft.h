@@ -10,11 +10,26 @@
 
 namespace a2b {
 
+// The passes and twiddles of the Stockham FFT of a real frame of n = 2m
+// samples (an m-point complex FFT), shared by both spectrum classes.
+struct FftPlan {
+  struct Pass {
+    int length;   // sub-transform length at this pass (4, or 2 for the last one when log2 m is odd)
+    int stride;   // distance between the elements of one sub-transform
+    int twiddle;  // offset of this pass's w^p, w^2p, w^3p in the twiddle tables
+  };
+  explicit FftPlan(int n);
+  int n, m;
+  std::vector<Pass> passes;
+  std::vector<float> twiddle_re, twiddle_im;  // per pass: [w^p | w^2p | w^3p], p < length/4
+  std::vector<float> unpack_re, unpack_im;    // exp(-2 pi i k / n), k < m
+};
+
 class PowerSpectrum {
  public:
   explicit PowerSpectrum(int n);  // n: a power of two, 16 or more
-  int size() const { return n_; }
-  int num_bins() const { return n_ / 2 + 1; }
+  int size() const { return plan_.n; }
+  int num_bins() const { return plan_.n / 2 + 1; }
   // power[k] = |X[k]|^2 for k = 0 .. min(last_bin, n/2) of the real frame
   // frame[0..n) (the mel filters of the MFCC stop well below Nyquist, so
   // the bins above them are not unpacked). Not thread-safe (work arrays):
@@ -22,16 +37,8 @@ class PowerSpectrum {
   void compute(const float* frame, float* power, int last_bin = 1 << 30);
 
  private:
-  struct Pass {
-    int length;  // sub-transform length at this pass (4, or 2 for the last one when log2 m is odd)
-    int stride;  // s: distance between the elements of one sub-transform
-    int twiddle; // offset of this pass's w^p, w^2p, w^3p in the twiddle tables
-  };
-  int n_, m_;
-  std::vector<Pass> passes_;
-  std::vector<float> twiddle_re_, twiddle_im_;  // per pass: [w^p | w^2p | w^3p], p < length/4
-  std::vector<float> unpack_re_, unpack_im_;    // exp(-2 pi i k / n), k < m
-  std::vector<float> re_[2], im_[2];            // ping-pong work arrays, m entries
+  FftPlan plan_;
+  std::vector<float> re_[2], im_[2];  // ping-pong work arrays, m entries
 };
 
 }  // namespace a2b
@@ -46,19 +53,13 @@ class PowerSpectrum8 {
  public:
   static constexpr int kLanes = 8;
   explicit PowerSpectrum8(int n);
-  int size() const { return n_; }
+  int size() const { return plan_.n; }
   // frames: [n][8] (sample i of lane l at frames[8 i + l]);
   // power: [last_bin + 1][8], power[8 k + l] = |X_l[k]|^2 for k ≤ min(last_bin, n/2).
   void compute(const float* frames, float* power, int last_bin);
 
  private:
-  struct Pass {
-    int length, stride, twiddle;
-  };
-  int n_, m_;
-  std::vector<Pass> passes_;
-  std::vector<float> twiddle_re_, twiddle_im_;
-  std::vector<float> unpack_re_, unpack_im_;
+  FftPlan plan_;
   std::vector<float> re_[2], im_[2];  // [m][8] each
 };
 

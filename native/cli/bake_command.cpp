@@ -72,7 +72,7 @@ int run_bake(const std::vector<std::string>& argv) {
       o.model = find_data("models/" + instrument + ".safetensors");
       if (o.model.empty())
         throw InvalidInput("no model for the " + instrument + ": models/" + instrument +
-                           ".safetensors is not shipped yet, so pass one with --model FILE.safetensors (a2b train makes one)");
+                           ".safetensors was not found beside the working folder, the a2b program or $A2B_ROOT; pass one with --model FILE.safetensors (a2b train makes one)");
     }
   }
 

@@ -103,10 +103,23 @@ def test_bake_glb_passes_validator_and_three(cli, tiny_model, artifacts, tmp_pat
           f"screenshot {'kept' if rep.get('png') else 'NOT RENDERED (no WebGL)'}")
 
 
-def test_bake_refuses_without_model(cli, tmp_path):
-    if (ROOT / "models" / "piano.safetensors").exists():
-        pytest.skip("a shipped piano model exists, so bake without --model uses it")
-    r = cli("bake", EXAMPLE, "--instrument", "piano", "-o", tmp_path / "x.glb")
+def test_bake_refuses_without_model(tmp_path):
+    """Without --model, bake looks for models/piano.safetensors beside the
+    working folder and above the program; a copy of the program run from an
+    empty folder finds none and must say so."""
+    import os
+    import shutil
+    import subprocess
+
+    from a2b_paths import CLI
+
+    program = tmp_path / "bin" / "a2b"
+    program.parent.mkdir()
+    shutil.copy2(CLI, program)
+    env = {k: v for k, v in os.environ.items() if k != "A2B_ROOT"}
+    r = subprocess.run([str(program), "bake", str(EXAMPLE), "--instrument", "piano", "--rig",
+                        str(ROOT / "rigs" / "pianist.json"), "-o", str(tmp_path / "x.glb")],
+                       capture_output=True, text=True, cwd=tmp_path, env=env)
     assert r.returncode == 1
     assert "--model" in r.stderr and "piano.safetensors" in r.stderr
     assert not (tmp_path / "x.glb").exists()

@@ -13,11 +13,18 @@ from ..scene.export import export_clip
 from ..scene.performer import build_performer
 
 
-def _needs_native(cls, context):
+def _refuse(cls, why):
+    """poll() is False; Blender 3.0+ shows `why` on the disabled button."""
+    if hasattr(cls, "poll_message_set"):
+        cls.poll_message_set(why)
+    return False
+
+
+def _object_mode_and_native(cls, context, doing):
+    if context.mode != "OBJECT":
+        return _refuse(cls, f"Switch to Object Mode to {doing}")
     problem = native.problem()
-    if problem and hasattr(cls, "poll_message_set"):
-        cls.poll_message_set(problem)
-    return problem is None
+    return _refuse(cls, problem) if problem else True
 
 
 class A2B_OT_add_performer(bpy.types.Operator):
@@ -28,11 +35,7 @@ class A2B_OT_add_performer(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if context.mode != "OBJECT":
-            if hasattr(cls, "poll_message_set"):
-                cls.poll_message_set("Switch to Object Mode to add a performer")
-            return False
-        return _needs_native(cls, context)
+        return _object_mode_and_native(cls, context, "add a performer")
 
     def execute(self, context):
         settings = context.scene.a2b
@@ -55,11 +58,7 @@ class A2B_OT_bake_performance(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if context.mode != "OBJECT":
-            if hasattr(cls, "poll_message_set"):
-                cls.poll_message_set("Switch to Object Mode to bake")
-            return False
-        return _needs_native(cls, context)
+        return _object_mode_and_native(cls, context, "bake")
 
     def execute(self, context):
         a2b = native.load()
@@ -93,13 +92,9 @@ class A2B_OT_export_clip(bpy.types.Operator):
         settings = context.scene.a2b
         armature = settings.target
         if armature is None or armature.animation_data is None or armature.animation_data.action is None:
-            if hasattr(cls, "poll_message_set"):
-                cls.poll_message_set("Bake a performance first: the armature has no action to export")
-            return False
+            return _refuse(cls, "Bake a performance first: the armature has no action to export")
         if not settings.export_path:
-            if hasattr(cls, "poll_message_set"):
-                cls.poll_message_set("Choose a file to export to")
-            return False
+            return _refuse(cls, "Choose a file to export to")
         return True
 
     def execute(self, context):

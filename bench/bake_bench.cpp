@@ -2,6 +2,8 @@
 // 10-minute recording (44.1 kHz mono WAV) with a seeded LSTM-200 model of k = 15
 // (no shipped values), one thread; prints the real-time factor and each stage's share.
 // Usage: bake_bench [RIG.json] [MINUTES]
+#include <malloc.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +18,9 @@
 #include "model/model.h"
 
 int main(int argc, char** argv) {
+  // As the a2b CLI does (native/cli/main.cpp, keep_freed_memory).
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const std::string here = __FILE__;
   const std::string root = here.substr(0, here.rfind("/bench/"));
   const std::string rig = argc > 1 ? argv[1] : root + "/rigs/pianist.json";

@@ -2,14 +2,18 @@
 
 #include <samplerate.h>
 #include <sndfile.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <regex>
 
 #include "common/error.h"
+#include "common/limits.h"
 
 namespace a2b {
 namespace {
@@ -28,17 +32,62 @@ struct SndfileCloser {
 };
 using SndfilePtr = std::unique_ptr<SNDFILE, SndfileCloser>;
 
-SndfilePtr open_checked(const std::string& path, SF_INFO& sfinfo, const AudioLimits& limits) {
+// A file in memory, read by libsndfile through its virtual I/O.
+struct MemoryFile {
+  const unsigned char* data;
+  sf_count_t size, pos;
+};
+
+sf_count_t memory_length(void* user) { return static_cast<MemoryFile*>(user)->size; }
+
+sf_count_t memory_seek(sf_count_t offset, int whence, void* user) {
+  auto* m = static_cast<MemoryFile*>(user);
+  const sf_count_t base = whence == SEEK_CUR ? m->pos : whence == SEEK_END ? m->size : 0;
+  if (offset < -base) return -1;  // before the start; past the end is allowed, as lseek allows it
+  m->pos = base + offset;
+  return m->pos;
+}
+
+sf_count_t memory_read(void* out, sf_count_t count, void* user) {
+  auto* m = static_cast<MemoryFile*>(user);
+  const sf_count_t n = std::max<sf_count_t>(0, std::min(count, m->size - m->pos));
+  if (n > 0) std::memcpy(out, m->data + m->pos, static_cast<size_t>(n));
+  m->pos += n;
+  return n;
+}
+
+sf_count_t memory_write(const void*, sf_count_t, void*) { return 0; }  // read only
+
+sf_count_t memory_tell(void* user) { return static_cast<MemoryFile*>(user)->pos; }
+
+[[noreturn]] void not_audio(const std::string& name) {
+  throw InvalidInput(name + ": not an audio file a2b can read (libsndfile: " + sf_strerror(nullptr) + ")");
+}
+
+SndfilePtr open_path(const std::string& path, SF_INFO& sfinfo, int64_t& bytes) {
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) throw InvalidInput(path + ": no such file");
   if (S_ISDIR(st.st_mode)) throw InvalidInput(path + ": is a folder, expected an audio file");
   if (st.st_size == 0) throw InvalidInput(path + ": file is empty (0 bytes)");
+  bytes = st.st_size;
   sfinfo = SF_INFO{};
   SndfilePtr file(sf_open(path.c_str(), SFM_READ, &sfinfo));
-  if (!file) {
-    std::string reason = sf_strerror(nullptr);
-    throw InvalidInput(path + ": not an audio file a2b can read (libsndfile: " + reason + ")");
-  }
+  if (!file) not_audio(path);
+  return file;
+}
+
+SndfilePtr open_memory(MemoryFile& memory, const std::string& name, SF_INFO& sfinfo) {
+  if (memory.size == 0) throw InvalidInput(name + ": file is empty (0 bytes)");
+  static SF_VIRTUAL_IO io = {memory_length, memory_seek, memory_read, memory_write, memory_tell};
+  sfinfo = SF_INFO{};
+  SndfilePtr file(sf_open_virtual(&io, SFM_READ, &sfinfo, &memory));
+  if (!file) not_audio(name);
+  return file;
+}
+
+// The header's channels, rate and length against `limits`, before any buffer
+// is sized from them.
+void check_header(const SF_INFO& sfinfo, const std::string& path, const AudioLimits& limits) {
   if (sfinfo.channels <= 0)
     throw InvalidInput(path + ": header declares " + std::to_string(sfinfo.channels) + " channels");
   if (sfinfo.channels > limits.max_channels)
@@ -57,7 +106,17 @@ SndfilePtr open_checked(const std::string& path, SF_INFO& sfinfo, const AudioLim
                   limits.max_seconds, limits.max_seconds / 3600);
     throw InvalidInput(path + msg);
   }
-  return file;
+}
+
+AudioInfo info_of(const SF_INFO& sfinfo, const std::string& path) {
+  AudioInfo info;
+  info.path = path;
+  info.format = format_name(sfinfo.format & SF_FORMAT_TYPEMASK);
+  info.subtype = format_name(sfinfo.format & SF_FORMAT_SUBMASK);
+  info.sample_rate = sfinfo.samplerate;
+  info.channels = sfinfo.channels;
+  info.frames = sfinfo.frames;
+  return info;
 }
 
 // libsndfile accepts a WAV or AIFF whose data chunk is cut short and reads what
@@ -191,59 +250,57 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void downmix(const i
   downmix_body(in, frames, channels, 1.0f / 32768.0f, mono, channel_energy, mix_energy);
 }
 
-}  // namespace
-
-int resampler_for(double from_rate, double to_rate, double passband_hz) {
-  const double lower_nyquist = 0.5 * std::min(from_rate, to_rate);
-  if (passband_hz <= 0.80 * lower_nyquist) return SRC_SINC_FASTEST;
-  if (passband_hz <= 0.90 * lower_nyquist) return SRC_SINC_MEDIUM_QUALITY;
-  return SRC_SINC_BEST_QUALITY;
+// Reserves room for `count` samples and asks the kernel to back it with
+// transparent huge pages: an hour of audio is 600 MB, and filling it 4 KB page
+// by page costs more page faults than the MFCC's log. Only advice: where THP
+// is off it changes nothing.
+void reserve_in_huge_pages(std::vector<float>& samples, size_t count) {
+  samples.reserve(count);
+  constexpr uintptr_t kHugePage = uintptr_t(2) << 20;
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(samples.data()) + kHugePage - 1) & ~(kHugePage - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(samples.data() + count)) & ~(kHugePage - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
 
-const char* resampler_name(int converter) { return src_get_name(converter); }
-
-AudioInfo probe_audio(const std::string& path, const AudioLimits& limits) {
-  SF_INFO sfinfo;
-  SndfilePtr file = open_checked(path, sfinfo, limits);
-  AudioInfo info;
-  info.path = path;
-  info.format = format_name(sfinfo.format & SF_FORMAT_TYPEMASK);
-  info.subtype = format_name(sfinfo.format & SF_FORMAT_SUBMASK);
-  info.sample_rate = sfinfo.samplerate;
-  info.channels = sfinfo.channels;
-  info.frames = sfinfo.frames;
-  return info;
-}
-
-Audio load_audio(const std::string& path, const AudioOptions& options) {
-  SF_INFO sfinfo;
-  SndfilePtr file = open_checked(path, sfinfo, options.limits);
-  check_not_truncated(file.get(), path);
-
+// Checks the header, then decodes, downmixes, resamples and normalises an
+// open file of `file_bytes` bytes; `path` names it in messages.
+Audio decode(SNDFILE* file, const SF_INFO& sfinfo, const std::string& path, int64_t file_bytes,
+             const AudioOptions& options) {
+  check_header(sfinfo, path, options.limits);
+  check_not_truncated(file, path);
   Audio audio;
-  audio.info = probe_audio(path, options.limits);
+  audio.info = info_of(sfinfo, path);
   audio.sample_rate = options.sample_rate;
   const int channels = sfinfo.channels;
   const double ratio = options.sample_rate / sfinfo.samplerate;
-  audio.samples.reserve(static_cast<size_t>(sfinfo.frames * ratio) + 1024);
+  // The header's frame count sizes the buffer only as far as the file's size
+  // makes it plausible (limits::kTrustedFramesPerByte); past that it grows
+  // with what is decoded.
+  const int64_t trusted_frames =
+      std::min<int64_t>(sfinfo.frames, file_bytes * limits::kTrustedFramesPerByte + kBlockFrames);
+  reserve_in_huge_pages(audio.samples, static_cast<size_t>(trusted_frames * ratio) + 1024);
 
   MonoResampler resampler(sfinfo.samplerate, options.sample_rate, options.passband_hz, audio.samples);
   const bool pcm16 = (sfinfo.format & SF_FORMAT_SUBMASK) == SF_FORMAT_PCM_16;
   const bool resampling = sfinfo.samplerate != options.sample_rate;
-  // Room for every frame the header declares (a file never yields more: the
-  // read asks for at most what is left), or the resampler's output.
-  if (!resampling) audio.samples.resize(static_cast<size_t>(sfinfo.frames));
+  // Without resampling the mix goes straight into the result: room for the
+  // trusted frames now, for more when a read needs it.
+  if (!resampling) audio.samples.resize(static_cast<size_t>(trusted_frames));
   std::vector<float> block(pcm16 ? 0 : kBlockFrames * channels), mono(kBlockFrames);
   std::vector<int16_t> block16(pcm16 ? kBlockFrames * channels : 0);
   std::vector<double> channel_energy(channels, 0.0);
   double mix_energy = 0.0;
   int64_t frames_read = 0;
   for (;;) {
-    const int64_t want = resampling ? kBlockFrames : std::min<int64_t>(kBlockFrames, sfinfo.frames - frames_read);
+    // Never more than the header declares: the duration limit was checked on it.
+    const int64_t want = std::min<int64_t>(kBlockFrames, sfinfo.frames - frames_read);
+    if (!resampling && static_cast<int64_t>(audio.samples.size()) < frames_read + want)
+      audio.samples.resize(static_cast<size_t>(
+          std::min<int64_t>(sfinfo.frames, std::max<int64_t>(2 * audio.samples.size(), frames_read + want))));
     const int64_t got = want == 0 ? 0
-                        : pcm16   ? sf_readf_short(file.get(), block16.data(), want)
-                                  : sf_readf_float(file.get(), block.data(), want);
-    if (got < 0) throw InvalidInput(path + ": read error (" + sf_strerror(file.get()) + ")");
+                        : pcm16   ? sf_readf_short(file, block16.data(), want)
+                                  : sf_readf_float(file, block.data(), want);
+    if (got < 0) throw InvalidInput(path + ": read error (" + sf_strerror(file) + ")");
     // Without resampling the mix goes straight into the result.
     float* mix = resampling ? mono.data() : audio.samples.data() + frames_read;
     if (pcm16) {
@@ -285,6 +342,39 @@ Audio load_audio(const std::string& path, const AudioOptions& options) {
   if (audio.source_rms < options.silence_rms)
     audio.warnings.push_back(path + ": is silent (RMS below -100 dBFS); features are computed unscaled");
   return audio;
+}
+
+}  // namespace
+
+int resampler_for(double from_rate, double to_rate, double passband_hz) {
+  const double lower_nyquist = 0.5 * std::min(from_rate, to_rate);
+  if (passband_hz <= 0.80 * lower_nyquist) return SRC_SINC_FASTEST;
+  if (passband_hz <= 0.90 * lower_nyquist) return SRC_SINC_MEDIUM_QUALITY;
+  return SRC_SINC_BEST_QUALITY;
+}
+
+const char* resampler_name(int converter) { return src_get_name(converter); }
+
+AudioInfo probe_audio(const std::string& path, const AudioLimits& limits) {
+  SF_INFO sfinfo;
+  int64_t bytes = 0;
+  SndfilePtr file = open_path(path, sfinfo, bytes);
+  check_header(sfinfo, path, limits);
+  return info_of(sfinfo, path);
+}
+
+Audio load_audio(const std::string& path, const AudioOptions& options) {
+  SF_INFO sfinfo;
+  int64_t bytes = 0;
+  SndfilePtr file = open_path(path, sfinfo, bytes);
+  return decode(file.get(), sfinfo, path, bytes, options);
+}
+
+Audio load_audio_from_memory(const void* data, size_t size, const std::string& name, const AudioOptions& options) {
+  MemoryFile memory{static_cast<const unsigned char*>(data), static_cast<sf_count_t>(size), 0};
+  SF_INFO sfinfo;
+  SndfilePtr file = open_memory(memory, name, sfinfo);
+  return decode(file.get(), sfinfo, name, static_cast<int64_t>(size), options);
 }
 
 std::vector<float> resample(const float* samples, int64_t count, double from_rate, double to_rate,

@@ -1,6 +1,8 @@
 // The a2b command-line program: parses options, calls the core, reports
 // errors in one sentence with a non-zero exit. No computation lives here;
 // each command is a file of its own in this folder (see command.h).
+#include <malloc.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <string>
@@ -54,9 +56,22 @@ int run(int argc, char** argv) {
 }
 
 }  // namespace
+
+// One a2b command runs its stages one after another, each freeing what the
+// next no longer needs. Served from the heap and kept there, a stage's freed
+// pages are reused by the next one; glibc's default would hand each large
+// buffer back to the kernel with munmap and fault fresh zeroed pages in for
+// the next, which on a virtual machine costs a host fault per 4 KB page (the
+// 10-minute bake touched 250 MB that way, 20 % of its time).
+void keep_freed_memory() {
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
 }  // namespace a2b::cli
 
 int main(int argc, char** argv) {
+  a2b::cli::keep_freed_memory();
   try {
     return a2b::cli::run(argc, argv);
   } catch (const a2b::Error& e) {

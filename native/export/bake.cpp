@@ -41,39 +41,46 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
   tick = clock::now();
 
   report(0.0, "decode");
-  const Audio audio = load_audio(o.audio);
-  r.audio_seconds = double(audio.samples.size()) / audio.sample_rate;
-  r.clip = std::filesystem::path(o.audio).stem().string();
-  stage("decode");
-
   std::vector<float> k;
   const Mfcc mfcc;
-  if (o.keypoints_in.empty()) {
-    report(0.05, "features");
-    std::vector<float> features;
-    try {
-      features = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), o.threads);
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(o.audio + ": " + e.what());
+  {
+    // The samples (600 MB for an hour) are released as soon as the features
+    // or the steps count are known, so that the stages after reuse their memory.
+    Audio audio = load_audio(o.audio);
+    const int64_t num_samples = static_cast<int64_t>(audio.samples.size());
+    r.audio_seconds = double(num_samples) / audio.sample_rate;
+    r.clip = std::filesystem::path(o.audio).stem().string();
+    stage("decode");
+
+    if (o.keypoints_in.empty()) {
+      report(0.05, "features");
+      std::vector<float> features;
+      try {
+        features = mfcc.compute(audio.samples.data(), num_samples, o.threads);
+      } catch (const InvalidInput& e) {
+        throw InvalidInput(o.audio + ": " + e.what());
+      }
+      std::vector<float>().swap(audio.samples);
+      r.steps = static_cast<int64_t>(features.size()) / mfcc.dim();
+      stage("features");
+      report(0.15, "model");
+      InferenceOptions io;
+      io.threads = o.threads;
+      k = model.predict(features.data(), r.steps, io);
+      stage("model");
+    } else {
+      std::vector<float>().swap(audio.samples);
+      const NpyArray a = read_npy(o.keypoints_in);
+      if (a.shape.size() != 3 || a.shape[1] != 50 || a.shape[2] != 2)
+        throw InvalidInput("--keypoints " + o.keypoints_in + ": expected shape [T, 50, 2]");
+      r.steps = static_cast<int64_t>(a.shape[0]);
+      const int64_t expected = mfcc.num_frames(num_samples);
+      if (std::llabs(r.steps - expected) > 1)
+        throw InvalidInput("--keypoints " + o.keypoints_in + ": " + std::to_string(r.steps) + " steps, but " +
+                           o.audio + " lasts " + std::to_string(expected) + " steps at 96 Hz");
+      k = a.data;
+      stage("keypoints");
     }
-    r.steps = static_cast<int64_t>(features.size()) / mfcc.dim();
-    stage("features");
-    report(0.15, "model");
-    InferenceOptions io;
-    io.threads = o.threads;
-    k = model.predict(features.data(), r.steps, io);
-    stage("model");
-  } else {
-    const NpyArray a = read_npy(o.keypoints_in);
-    if (a.shape.size() != 3 || a.shape[1] != 50 || a.shape[2] != 2)
-      throw InvalidInput("--keypoints " + o.keypoints_in + ": expected shape [T, 50, 2]");
-    r.steps = static_cast<int64_t>(a.shape[0]);
-    const int64_t expected = mfcc.num_frames(static_cast<int64_t>(audio.samples.size()));
-    if (std::llabs(r.steps - expected) > 1)
-      throw InvalidInput("--keypoints " + o.keypoints_in + ": " + std::to_string(r.steps) + " steps, but " + o.audio +
-                         " lasts " + std::to_string(expected) + " steps at 96 Hz");
-    k = a.data;
-    stage("keypoints");
   }
   if (r.steps < 1) throw InvalidInput(o.audio + ": too short to bake (no 96 Hz step)");
   for (size_t i = 0; i < k.size(); ++i)

@@ -30,19 +30,15 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void log_floored(con
                                                                              float* __restrict out, int n) {
 #pragma omp simd
   for (int i = 0; i < n; ++i) {
-    const float v = in[i] > kEpsilon ? in[i] : kEpsilon;
-    int32_t bits;
-    std::memcpy(&bits, &v, 4);
-    float e = static_cast<float>(((bits >> 23) & 0xff) - 126);
-    bits = (bits & 0x007fffff) | 0x3f000000;  // mantissa in [0.5, 1)
-    float x;
-    std::memcpy(&x, &bits, 4);
-    if (x < 0.707106781186547524f) {
-      e -= 1.0f;
-      x = x + x - 1.0f;
-    } else {
-      x = x - 1.0f;
-    }
+    // Integer arithmetic only, so that GCC vectorises it: a float compare or
+    // std::memcpy counts as control flow. For positive floats the bit pattern
+    // orders like the value, so the floor is an integer max; subtracting √½'s
+    // pattern splits v = m · 2^e with m in [√½, √2).
+    constexpr int32_t kSqrtHalfBits = 0x3f3504f3;
+    const int32_t bits = std::max(__builtin_bit_cast(int32_t, in[i]), __builtin_bit_cast(int32_t, kEpsilon));
+    const int32_t offset = bits - kSqrtHalfBits;
+    const float e = static_cast<float>(offset >> 23);
+    const float x = __builtin_bit_cast(float, (offset & 0x007fffff) + kSqrtHalfBits) - 1.0f;
     const float z = x * x;
     float y = 7.0376836292e-2f;
     y = y * x - 1.1514610310e-1f;

@@ -9,14 +9,17 @@
 #include <string>
 #include <vector>
 
+#include "common/limits.h"
+
 namespace a2b {
 
-// Limits checked from the header, before anything is allocated.
+// Limits checked from the header, before anything is allocated; the defaults
+// and their reasons are in common/limits.h (docs/limits.md).
 struct AudioLimits {
-  int max_channels = 32;
-  double min_sample_rate = 4000;    // Hz
-  double max_sample_rate = 768000;  // Hz
-  double max_seconds = 4 * 3600;    // 4 hours: 2.5 GB of mono 44.1 kHz floats
+  int max_channels = limits::kMaxChannels;
+  double min_sample_rate = limits::kMinSampleRate;  // Hz
+  double max_sample_rate = limits::kMaxSampleRate;  // Hz
+  double max_seconds = limits::kMaxAudioSeconds;
 };
 
 struct AudioOptions {
@@ -62,6 +65,11 @@ AudioInfo probe_audio(const std::string& path, const AudioLimits& limits = {});
 // file for everything probe_audio refuses and for truncated data or NaN/Inf
 // samples.
 Audio load_audio(const std::string& path, const AudioOptions& options = {});
+
+// The same for a file held in memory (libsndfile's virtual I/O); `name`
+// stands for the file in messages.
+Audio load_audio_from_memory(const void* data, size_t size, const std::string& name,
+                             const AudioOptions& options = {});
 
 // Band-limited resampling of a mono signal with libsamplerate, flat up to
 // passband_hz.

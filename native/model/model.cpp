@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/limits.h"
 #include "common/version.h"
 #include "features/mfcc.h"
 #include "model/safetensors.h"
@@ -24,6 +25,17 @@ uint64_t splitmix64(uint64_t& state) {
 
 float uniform(uint64_t& state, float lo, float hi) {
   return lo + (hi - lo) * static_cast<float>((splitmix64(state) >> 40) * (1.0 / 16777216.0));
+}
+
+// [W_ih | W_hh], [4H × (I + H)]: each gate row followed by its recurrent row.
+std::vector<float> stacked_weights(const Network& n) {
+  const int I = n.input, H = n.hidden;
+  std::vector<float> w(size_t(4) * H * (I + H));
+  for (int r = 0; r < 4 * H; ++r) {
+    std::copy_n(n.w_ih.data() + size_t(r) * I, I, w.data() + size_t(r) * (I + H));
+    std::copy_n(n.w_hh.data() + size_t(r) * H, H, w.data() + size_t(r) * (I + H) + I);
+  }
+  return w;
 }
 
 }  // namespace
@@ -47,8 +59,7 @@ Network Network::random(int input, int hidden, int output, uint64_t seed) {
 }
 
 PackedNetwork::PackedNetwork(const Network& n)
-    : w_ih_t(kernels::pack(n.w_ih.data(), n.input, 4 * n.hidden, n.input, true)),
-      w_hh_t(kernels::pack(n.w_hh.data(), n.hidden, 4 * n.hidden, n.hidden, true)),
+    : w_xh_t(kernels::pack(stacked_weights(n).data(), n.input + n.hidden, 4 * n.hidden, n.input + n.hidden, true)),
       fc_w_t(kernels::pack(n.fc_w.data(), n.hidden, n.output, n.hidden, true)),
       bias(4 * n.hidden) {
   for (int j = 0; j < 4 * n.hidden; ++j) bias[j] = n.b_ih[j] + n.b_hh[j];
@@ -63,39 +74,36 @@ struct Chunk {
 };
 
 // Runs a group of chunks in lock step: at local step τ the rows of all chunks
-// form one [chunks × H] · [H × 4H] product. Steps are taken in blocks of
-// kBlock so that the input projection and the output layer are large GEMMs
-// too, and memory stays bounded for any recording length.
+// form one [chunks × (I + H)] · [(I + H) × 4H] product, row b being chunk b's
+// [x_τ | h_{τ−1}]. The hidden states of kBlock steps are kept so that the
+// output layer is one large GEMM per block; memory stays bounded for any
+// recording length.
 void run_chunks(const Network& net, const PackedNetwork& p, const float* x, const std::vector<Chunk>& chunks,
                 float* y) {
   constexpr int64_t kBlock = 32;
   const int64_t B = static_cast<int64_t>(chunks.size());
-  const int I = net.input, H = net.hidden, G = 4 * H, K = net.output;
+  const int I = net.input, H = net.hidden, G = 4 * H, K = net.output, XH = I + H;
   int64_t steps = 0;
   for (const Chunk& c : chunks) steps = std::max(steps, c.length);
-  std::vector<float> xb(kBlock * B * I), gates(kBlock * B * G), hb(kBlock * B * H), yb(kBlock * B * K);
-  std::vector<float> h(B * H, 0.0f), c(B * H, 0.0f);
+  std::vector<float> xh(B * XH, 0.0f), gates(B * G), c(B * H, 0.0f), hb(kBlock * B * H), yb(kBlock * B * K);
   for (int64_t t0 = 0; t0 < steps; t0 += kBlock) {
     const int64_t nb = std::min(kBlock, steps - t0);
-    for (int64_t s = 0; s < nb; ++s)
-      for (int64_t b = 0; b < B; ++b) {
-        float* row = xb.data() + (s * B + b) * I;
-        const int64_t tau = t0 + s;
-        if (tau < chunks[b].length)
-          std::copy(x + (chunks[b].start + tau) * I, x + (chunks[b].start + tau + 1) * I, row);
-        else
-          std::fill(row, row + I, 0.0f);  // a shorter chunk idles; its rows are discarded
-      }
-    // Input projection of the whole block: [nb·B × I] · [I × 4H] + bias.
-    for (int64_t r = 0; r < nb * B; ++r) std::copy(p.bias.begin(), p.bias.end(), gates.begin() + r * G);
-    kernels::gemm(nb * B, xb.data(), I, p.w_ih_t, gates.data(), G, true);
     for (int64_t s = 0; s < nb; ++s) {
-      float* g = gates.data() + s * B * G;
-      const float* h_prev = s == 0 ? h.data() : hb.data() + (s - 1) * B * H;
-      kernels::gemm(B, h_prev, H, p.w_hh_t, g, G, true);  // the recurrent step
-      kernels::lstm_pointwise(B, H, g, c.data(), hb.data() + s * B * H, H, false, nullptr);
+      const int64_t tau = t0 + s;
+      for (int64_t b = 0; b < B; ++b) {
+        float* row = xh.data() + b * XH;
+        if (tau < chunks[b].length)
+          std::copy_n(x + (chunks[b].start + tau) * I, I, row);
+        else
+          std::fill_n(row, I, 0.0f);  // a shorter chunk idles; its rows are discarded
+        std::copy(p.bias.begin(), p.bias.end(), gates.begin() + b * G);
+      }
+      kernels::gemm(B, xh.data(), XH, p.w_xh_t, gates.data(), G, true);
+      // h_τ goes to the block's store and, as the next step's input, into xh.
+      float* h = hb.data() + s * B * H;
+      kernels::lstm_pointwise(B, H, gates.data(), c.data(), h, H, false, nullptr);
+      for (int64_t b = 0; b < B; ++b) std::copy_n(h + b * H, H, xh.data() + b * XH + I);
     }
-    std::copy(hb.begin() + (nb - 1) * B * H, hb.begin() + nb * B * H, h.begin());
     // Output layer of the block: [nb·B × H] · [H × k] + bias.
     kernels::gemm(nb * B, hb.data(), H, p.fc_w_t, yb.data(), K, false);
     for (int64_t s = 0; s < nb; ++s)
@@ -211,6 +219,8 @@ std::string meta(const SafeTensors& f, const std::string& path, const std::strin
 
 void check_features(const std::string& path, const std::string& recorded) {
   nlohmann::json have, want = nlohmann::json::parse(current_feature_json());
+  const std::string breach = json_limit_breach(recorded, limits::kMaxSafetensorsHeaderBytes, "metadata 'features'");
+  if (!breach.empty()) fail(path, breach);
   try {
     have = nlohmann::json::parse(recorded);
   } catch (const std::exception&) {
@@ -230,10 +240,8 @@ void check_features(const std::string& path, const std::string& recorded) {
       fail(path, "the model's features have the parameter '" + it.key() + "', which this a2b does not support");
 }
 
-}  // namespace
-
-Model load_model(const std::string& path) {
-  SafeTensors f = read_safetensors(path);
+// The checks of load_model on a read container.
+Model model_from(const SafeTensors& f, const std::string& path) {
   Model m;
   m.path = path;
   m.metadata = f.metadata;
@@ -246,8 +254,11 @@ Model load_model(const std::string& path) {
   const auto whh = f.tensors.find("lstm.weight_hh_l0");
   if (whh == f.tensors.end()) fail(path, "tensor 'lstm.weight_hh_l0' is missing");
   const auto& s = whh->second.shape;
-  if (s.size() != 2 || s[1] < 1 || s[0] != 4 * s[1] || s[1] > 4096)
+  if (s.size() != 2 || s[1] < 1 || s[0] != 4 * s[1])
     fail(path, "tensor 'lstm.weight_hh_l0' has shape " + shape_string(s) + ", expected [4H, H]");
+  if (s[1] > limits::kMaxHidden)
+    fail(path, "has an LSTM of " + std::to_string(s[1]) + " hidden units; a2b runs at most " +
+                   std::to_string(limits::kMaxHidden));
   const int64_t H = s[1], I = Mfcc().dim();
   const auto fcw = f.tensors.find("fc.weight");
   if (fcw == f.tensors.end()) fail(path, "tensor 'fc.weight' is missing");
@@ -294,6 +305,14 @@ Model load_model(const std::string& path) {
   m.delay_steps = d;
   m.prepare();
   return m;
+}
+
+}  // namespace
+
+Model load_model(const std::string& path) { return model_from(read_safetensors(path), path); }
+
+Model parse_model(const std::string& bytes, const std::string& name) {
+  return model_from(parse_safetensors(bytes, name), name);
 }
 
 void save_model(const std::string& path, const Model& m) {

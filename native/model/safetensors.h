@@ -27,9 +27,12 @@ std::string shape_string(const std::vector<int64_t>& shape);
 
 // Reads and validates the container: the header length against the file size,
 // the JSON, every dtype (F32 only), shape and byte range (inside the data,
-// matching the shape, not overlapping). Checks happen before anything large is
-// allocated. Throws ModelFormatError whose message starts with `path`.
+// matching the shape, not overlapping) and the limits of common/limits.h.
+// Checks happen before anything large is allocated. Throws ModelFormatError
+// whose message starts with `path`.
 SafeTensors read_safetensors(const std::string& path);
+// The same checks on a file held in memory; `name` stands for it in messages.
+SafeTensors parse_safetensors(const std::string& bytes, const std::string& name);
 
 // Writes atomically (AtomicFile); tensors in name order, data 8-byte aligned.
 void write_safetensors(const std::string& path, const SafeTensors& file);

@@ -1,13 +1,14 @@
 // Standard MIDI File reading and writing (score.h).
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <cstdio>
+#include <deque>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/limits.h"
 #include "synth/score.h"
 
 namespace a2b::synth {
@@ -77,6 +78,9 @@ struct RawEvent {
 
 Score parse_midi(const std::string& bytes, const std::string& name, Instrument instrument, const MidiOptions& options) {
   Reader r{bytes, name, 0, bytes.size()};
+  if (bytes.size() > limits::kMaxMidiBytes)
+    throw InvalidInput(name + ": is " + std::to_string(bytes.size()) + " bytes; a2b reads MIDI files of at most " +
+                       std::to_string(limits::kMaxMidiBytes) + " bytes");
   if (bytes.size() < 4 || bytes.compare(0, 4, "MThd") != 0)
     throw InvalidInput(name + ": not a Standard MIDI File (no 'MThd' header)");
   r.pos = 4;
@@ -89,6 +93,11 @@ Score parse_midi(const std::string& bytes, const std::string& name, Instrument i
   if (format > 1) throw InvalidInput(name + ": MIDI type " + std::to_string(format) + " is not supported (only types 0 and 1)");
   if (division & 0x8000) throw InvalidInput(name + ": SMPTE time division is not supported (only ticks per quarter note)");
   if (division == 0) throw InvalidInput(name + ": the time division is 0 ticks per quarter note");
+  // Every track takes at least its 8-byte chunk header: a count the file
+  // cannot hold is refused before any track is read.
+  if (uint64_t(ntracks) * 8 > r.end - r.pos)
+    throw InvalidInput(name + ": the MIDI file is truncated (the header declares " + std::to_string(ntracks) +
+                       " tracks, but only " + std::to_string(r.end - r.pos) + " bytes follow it)");
   if (options.track >= ntracks)
     throw InvalidInput(name + ": track " + std::to_string(options.track + 1) + " was chosen but the file has " +
                        std::to_string(ntracks) + " track(s)");
@@ -116,6 +125,9 @@ Score parse_midi(const std::string& bytes, const std::string& name, Instrument i
     int status = 0;
     bool ended = false;
     while (tr.pos < tr.end && !ended) {
+      if (events.size() > limits::kMaxMidiEvents)
+        throw InvalidInput(name + ": has more than " + std::to_string(limits::kMaxMidiEvents) +
+                           " note, controller and tempo events; a2b reads at most that many");
       tick += tr.var("delta time");
       int b = tr.u8("event");
       if (b < 0x80) {
@@ -141,8 +153,12 @@ Score parse_midi(const std::string& bytes, const std::string& name, Instrument i
         tr.skip(tr.var("SysEx length"), "SysEx");
         continue;
       }
-      if (b >= 0xF0) throw InvalidInput(name + ": track " + std::to_string(t + 1) + " has the system message 0x" +
-                                        std::to_string(b) + " inside a file");
+      if (b >= 0xF0) {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "0x%02X", b);
+        throw InvalidInput(name + ": track " + std::to_string(t + 1) + " has the system message " + hex +
+                           " inside a file");
+      }
       status = b;
       const int kind = b & 0xF0, ch = b & 0x0F;
       const int d1 = tr.u8("channel message") & 0x7F;
@@ -190,7 +206,7 @@ Score parse_midi(const std::string& bytes, const std::string& name, Instrument i
   Score score;
   score.instrument = instrument;
   score.source = name;
-  std::map<std::tuple<int, int, int>, std::vector<size_t>> open;  // (track, channel, pitch) → notes
+  std::map<std::tuple<int, int, int>, std::deque<size_t>> open;  // (track, channel, pitch) → notes
   std::set<std::pair<int, int>> found;                              // (track, channel) with notes
   for (const RawEvent& e : events) {
     if (e.kind == 1) found.insert({e.track, e.channel});
@@ -206,7 +222,7 @@ Score parse_midi(const std::string& bytes, const std::string& name, Instrument i
       auto it = open.find({e.track, e.channel, e.a});
       if (it != open.end() && !it->second.empty()) {
         score.notes[it->second.front()].end = s;
-        it->second.erase(it->second.begin());
+        it->second.pop_front();
       }
     } else if (e.kind == 2 && (e.a == 64 || e.a == 1 || e.a == 11 || e.a == 7)) {
       score.controls.push_back({s, e.a, e.b});
@@ -218,6 +234,12 @@ Score parse_midi(const std::string& bytes, const std::string& name, Instrument i
     for (size_t i : list) score.notes[i].end = std::max(last, score.notes[i].start + 0.25);
   for (Note& n : score.notes)
     if (n.end <= n.start) n.end = n.start + 0.05;  // a note-off on the same tick: a very short note
+  if (score.duration() > limits::kMaxScoreSeconds) {
+    char msg[128];
+    std::snprintf(msg, sizeof msg, ": the score lasts %.0f s; a2b performs at most %.0f s (%.1f hours)",
+                  score.duration(), limits::kMaxScoreSeconds, limits::kMaxScoreSeconds / 3600);
+    throw InvalidInput(name + msg);
+  }
 
   if (score.notes.empty()) {
     std::string where;
@@ -250,23 +272,27 @@ Score parse_midi(const std::string& bytes, const std::string& name, Instrument i
       for (Note& n : score.notes) n.hand = n.pitch >= 60 ? kRightHand : kLeftHand;
     }
   } else {
-    for (Note& n : score.notes) n.hand = kRightHand;
+    // The modulation wheel (CC1) sets the vibrato of the notes from its time
+    // on: a note takes the last CC1 at or before its start (controls are in
+    // time order).
+    std::vector<Control> wheel;
     for (const Control& c : score.controls)
-      if (c.controller == 1) {  // modulation wheel: vibrato of the notes it covers
-        for (Note& n : score.notes)
-          if (n.start >= c.time - 1e-9) n.vibrato = c.value / 127.0;
-      }
+      if (c.controller == 1) wheel.push_back(c);
+    for (Note& n : score.notes) {
+      n.hand = kRightHand;
+      const auto after = std::partition_point(wheel.begin(), wheel.end(),
+                                              [&](const Control& c) { return n.start >= c.time - 1e-9; });
+      if (after != wheel.begin()) n.vibrato = std::prev(after)->value / 127.0;
+    }
   }
   score.sort();
   return score;
 }
 
 Score read_midi(const std::string& path, Instrument instrument, const MidiOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InvalidInput(path + ": cannot open the MIDI file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_midi(s.str(), path, instrument, options);
+  std::string bytes, why;
+  if (!read_whole_file(path, limits::kMaxMidiBytes, "MIDI", bytes, why)) throw InvalidInput(path + ": " + why);
+  return parse_midi(bytes, path, instrument, options);
 }
 
 namespace {

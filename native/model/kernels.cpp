@@ -118,6 +118,33 @@ A2B_KERNEL void pointwise_rows(int64_t batch, int H, float* gates, float* c, flo
   }
 }
 
+// Inference needs only the new c and h, so the gate products are formed as
+// single fractions, three divisions per unit instead of five (the divisions,
+// not the exponentials, bound this loop):
+//   f·c = c / (1 + e^−f),   i·g = (e^2g − 1) / ((1 + e^−i)(e^2g + 1)),
+//   h = o·tanh(c') = (e^2c' − 1) / ((1 + e^−o)(e^2c' + 1)).
+// A denominator that overflows to +inf gives 0, the product's limit there
+// (e^2x is clamped at e^88, so a numerator never does).
+A2B_KERNEL void pointwise_rows_inference(int64_t batch, int H, const float* gates, float* c, float* h,
+                                         int64_t ldh) {
+  for (int64_t b = 0; b < batch; ++b) {
+    const float* __restrict gi = gates + b * 4 * H;
+    const float* __restrict gf = gi + H;
+    const float* __restrict gg = gf + H;
+    const float* __restrict go = gg + H;
+    float* __restrict cb = c + b * H;
+    float* __restrict hb = h + b * ldh;
+#pragma omp simd
+    for (int j = 0; j < H; ++j) {
+      const float e2g = exp_approx(2.0f * gg[j]);
+      const float cn = cb[j] / (1.0f + exp_approx(-gf[j])) + (e2g - 1.0f) / ((1.0f + exp_approx(-gi[j])) * (e2g + 1.0f));
+      const float e2c = exp_approx(2.0f * cn);
+      cb[j] = cn;
+      hb[j] = (e2c - 1.0f) / ((1.0f + exp_approx(-go[j])) * (e2c + 1.0f));
+    }
+  }
+}
+
 }  // namespace
 
 float sigmoid(float x) { return sigmoid_approx(x); }
@@ -190,7 +217,10 @@ void transpose(const float* src, int64_t rows, int64_t cols, float* dst) {
 
 void lstm_pointwise(int64_t batch, int H, float* gates, float* c, float* h, int64_t ldh, bool keep,
                     float* tanh_c) {
-  pointwise_rows(batch, H, gates, c, h, ldh, keep, tanh_c);
+  if (keep)
+    pointwise_rows(batch, H, gates, c, h, ldh, keep, tanh_c);
+  else
+    pointwise_rows_inference(batch, H, gates, c, h, ldh);
 }
 
 }  // namespace a2b::kernels

@@ -27,6 +27,17 @@ float uniform(uint64_t& state, float lo, float hi) {
   return lo + (hi - lo) * static_cast<float>((splitmix64(state) >> 40) * (1.0 / 16777216.0));
 }
 
+// [W_ih | W_hh], [4H × (I + H)]: each gate row followed by its recurrent row.
+std::vector<float> stacked_weights(const Network& n) {
+  const int I = n.input, H = n.hidden;
+  std::vector<float> w(size_t(4) * H * (I + H));
+  for (int r = 0; r < 4 * H; ++r) {
+    std::copy_n(n.w_ih.data() + size_t(r) * I, I, w.data() + size_t(r) * (I + H));
+    std::copy_n(n.w_hh.data() + size_t(r) * H, H, w.data() + size_t(r) * (I + H) + I);
+  }
+  return w;
+}
+
 }  // namespace
 
 Network Network::random(int input, int hidden, int output, uint64_t seed) {
@@ -48,8 +59,7 @@ Network Network::random(int input, int hidden, int output, uint64_t seed) {
 }
 
 PackedNetwork::PackedNetwork(const Network& n)
-    : w_ih_t(kernels::pack(n.w_ih.data(), n.input, 4 * n.hidden, n.input, true)),
-      w_hh_t(kernels::pack(n.w_hh.data(), n.hidden, 4 * n.hidden, n.hidden, true)),
+    : w_xh_t(kernels::pack(stacked_weights(n).data(), n.input + n.hidden, 4 * n.hidden, n.input + n.hidden, true)),
       fc_w_t(kernels::pack(n.fc_w.data(), n.hidden, n.output, n.hidden, true)),
       bias(4 * n.hidden) {
   for (int j = 0; j < 4 * n.hidden; ++j) bias[j] = n.b_ih[j] + n.b_hh[j];
@@ -64,39 +74,36 @@ struct Chunk {
 };
 
 // Runs a group of chunks in lock step: at local step τ the rows of all chunks
-// form one [chunks × H] · [H × 4H] product. Steps are taken in blocks of
-// kBlock so that the input projection and the output layer are large GEMMs
-// too, and memory stays bounded for any recording length.
+// form one [chunks × (I + H)] · [(I + H) × 4H] product, row b being chunk b's
+// [x_τ | h_{τ−1}]. The hidden states of kBlock steps are kept so that the
+// output layer is one large GEMM per block; memory stays bounded for any
+// recording length.
 void run_chunks(const Network& net, const PackedNetwork& p, const float* x, const std::vector<Chunk>& chunks,
                 float* y) {
   constexpr int64_t kBlock = 32;
   const int64_t B = static_cast<int64_t>(chunks.size());
-  const int I = net.input, H = net.hidden, G = 4 * H, K = net.output;
+  const int I = net.input, H = net.hidden, G = 4 * H, K = net.output, XH = I + H;
   int64_t steps = 0;
   for (const Chunk& c : chunks) steps = std::max(steps, c.length);
-  std::vector<float> xb(kBlock * B * I), gates(kBlock * B * G), hb(kBlock * B * H), yb(kBlock * B * K);
-  std::vector<float> h(B * H, 0.0f), c(B * H, 0.0f);
+  std::vector<float> xh(B * XH, 0.0f), gates(B * G), c(B * H, 0.0f), hb(kBlock * B * H), yb(kBlock * B * K);
   for (int64_t t0 = 0; t0 < steps; t0 += kBlock) {
     const int64_t nb = std::min(kBlock, steps - t0);
-    for (int64_t s = 0; s < nb; ++s)
-      for (int64_t b = 0; b < B; ++b) {
-        float* row = xb.data() + (s * B + b) * I;
-        const int64_t tau = t0 + s;
-        if (tau < chunks[b].length)
-          std::copy(x + (chunks[b].start + tau) * I, x + (chunks[b].start + tau + 1) * I, row);
-        else
-          std::fill(row, row + I, 0.0f);  // a shorter chunk idles; its rows are discarded
-      }
-    // Input projection of the whole block: [nb·B × I] · [I × 4H] + bias.
-    for (int64_t r = 0; r < nb * B; ++r) std::copy(p.bias.begin(), p.bias.end(), gates.begin() + r * G);
-    kernels::gemm(nb * B, xb.data(), I, p.w_ih_t, gates.data(), G, true);
     for (int64_t s = 0; s < nb; ++s) {
-      float* g = gates.data() + s * B * G;
-      const float* h_prev = s == 0 ? h.data() : hb.data() + (s - 1) * B * H;
-      kernels::gemm(B, h_prev, H, p.w_hh_t, g, G, true);  // the recurrent step
-      kernels::lstm_pointwise(B, H, g, c.data(), hb.data() + s * B * H, H, false, nullptr);
+      const int64_t tau = t0 + s;
+      for (int64_t b = 0; b < B; ++b) {
+        float* row = xh.data() + b * XH;
+        if (tau < chunks[b].length)
+          std::copy_n(x + (chunks[b].start + tau) * I, I, row);
+        else
+          std::fill_n(row, I, 0.0f);  // a shorter chunk idles; its rows are discarded
+        std::copy(p.bias.begin(), p.bias.end(), gates.begin() + b * G);
+      }
+      kernels::gemm(B, xh.data(), XH, p.w_xh_t, gates.data(), G, true);
+      // h_τ goes to the block's store and, as the next step's input, into xh.
+      float* h = hb.data() + s * B * H;
+      kernels::lstm_pointwise(B, H, gates.data(), c.data(), h, H, false, nullptr);
+      for (int64_t b = 0; b < B; ++b) std::copy_n(h + b * H, H, xh.data() + b * XH + I);
     }
-    std::copy(hb.begin() + (nb - 1) * B * H, hb.begin() + nb * B * H, h.begin());
     // Output layer of the block: [nb·B × H] · [H × k] + bias.
     kernels::gemm(nb * B, hb.data(), H, p.fc_w_t, yb.data(), K, false);
     for (int64_t s = 0; s < nb; ++s)

@@ -42,7 +42,10 @@ struct Network {
 
 // The network with its operands packed for kernels::gemm.
 struct PackedNetwork {
-  kernels::PackedB w_ih_t, w_hh_t, fc_w_t;
+  // [W_ih | W_hh]ᵀ stacked, [(I + H) × 4H]: a step's gates are one product
+  // [x_t | h_{t−1}] · w_xh_t, so nothing of a block's input projection has to
+  // wait in memory for its step.
+  kernels::PackedB w_xh_t, fc_w_t;
   std::vector<float> bias;  // b_ih + b_hh, [4H]
   explicit PackedNetwork(const Network& net);
 };

@@ -10,6 +10,7 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "export/bake.h"
 
@@ -88,6 +89,7 @@ int run_bake(const std::vector<std::string>& argv) {
                  pct, stage);
     std::fflush(stderr);
   };
+  remove_stale_temp_files(o.output);  // a killed bake's partial GLB
   const BakeResult r = bake(o, progress);
   if (tty) std::fprintf(stderr, "\n");
   std::fprintf(stderr, "a2b: %s: %.2f s, %lld steps at 96 Hz -> %lld frames at %.3f fps, clip '%s' -> %s\n",

@@ -6,6 +6,7 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "common/error.h"
+#include "train/checkpoint.h"
 #include "train/dataset.h"
 #include "train/trainer.h"
 
@@ -13,7 +14,7 @@ namespace a2b::cli {
 namespace {
 
 int run_train(const std::vector<std::string>& argv) {
-  Args args(argv, {"--quiet"},
+  Args args(argv, {"--quiet", "--restart"},
             {"-o", "--output", "--instrument", "--hidden", "--seq-len", "--batch", "--lr", "--dropout", "--delay-ms",
              "--pca-k", "--pca-variance", "--seed", "--clip", "--patience", "--epochs", "--curve", "--val-fraction"});
   if (args.positional().size() != 1)
@@ -43,6 +44,8 @@ int run_train(const std::vector<std::string>& argv) {
   if (stem.size() > 12 && stem.substr(stem.size() - 12) == ".safetensors") stem.resize(stem.size() - 12);
   o.curve = args.get("--curve", stem + ".curve");
   o.verbose = !args.has("--quiet");
+  o.checkpoint = train::checkpoint_path_for(o.output);
+  o.restart = args.has("--restart");
   o.command = "a2b train";
   for (const std::string& a : argv) o.command += " " + a;
 
@@ -57,9 +60,10 @@ int run_train(const std::vector<std::string>& argv) {
 const Command train_command{
     "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--epochs N] [--patience N] [--pca-k K | "
              "--pca-variance F] [--hidden N] [--seq-len N] [--batch N] [--lr X] [--dropout X] [--delay-ms X] "
-             "[--seed N] [--clip X] [--curve PREFIX] [--quiet]",
+             "[--seed N] [--clip X] [--curve PREFIX] [--restart] [--quiet]",
     "trains the LSTM on a dataset folder (index.json + .npy pairs); writes the best-on-validation model and the "
-    "loss curve (CSV, PNG)",
+    "loss curve (CSV, PNG); a checkpoint after every epoch (MODEL.checkpoint.safetensors) lets the same command "
+    "resume a killed run, --restart ignores it",
     &run_train};
 
 }  // namespace

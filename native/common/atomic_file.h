@@ -32,4 +32,11 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+// Removes the temporary files that killed runs left for `final_path`
+// (".<name>.tmp-<pid>-<n>" whose process no longer exists); a live writer's
+// file is left alone. Commands call it for their main outputs before writing,
+// so that a kill leaves at most one stale temporary per output, until the
+// next run. Returns how many were removed.
+int remove_stale_temp_files(const std::string& final_path);
+
 }  // namespace a2b

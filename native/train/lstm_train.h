@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "model/kernels.h"
@@ -58,6 +59,13 @@ class Adam {
   Adam(const Network& shape, double lr);
   void step(Network& net, const Network& grad);
   double lr;
+
+  // The optimiser's state, for training checkpoints: the first and second
+  // moment estimates and the number of steps taken.
+  const Network& first_moment() const { return m_; }
+  const Network& second_moment() const { return v_; }
+  int64_t steps() const { return t_; }
+  void restore(Network m, Network v, int64_t steps) { m_ = std::move(m), v_ = std::move(v), t_ = steps; }
 
  private:
   Network m_, v_;

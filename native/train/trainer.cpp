@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include <Eigen/Dense>
 
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "train/checkpoint.h"
 #include "train/lstm_train.h"
 #include "train/plot.h"
 
@@ -239,17 +241,43 @@ TrainResult train(const Dataset& data, TrainOptions o) {
     mm.metadata["validation_error_px"] = fmt("%.4f", r.val_px);
   };
 
-  std::string csv = "epoch,train_loss,val_loss,train_px,val_px,seconds\n";
   Network best = m.net, grad;
   double best_loss = INFINITY;
   int since_best = 0;
-  const auto t_start = std::chrono::steady_clock::now();
   std::vector<size_t> order(tr.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  // Each epoch shuffles the previous epoch's order with its own seed.
+  auto shuffle_for_epoch = [&](int epoch) { shuffle(order, o.seed * 1000003 + epoch); };
+
+  const std::map<std::string, std::string> run = {
+      {"dataset_hash", data.hash}, {"instrument", o.instrument}, {"hidden", std::to_string(H)},
+      {"seq_len", std::to_string(L)}, {"batch", std::to_string(o.batch)}, {"lr", fmt("%.17g", o.lr)},
+      {"dropout", fmt("%.17g", o.dropout)}, {"delay_steps", std::to_string(d)}, {"pca_k", std::to_string(K)},
+      {"val_fraction", fmt("%.17g", o.val_fraction)}, {"seed", std::to_string(o.seed)}, {"clip", fmt("%.17g", o.clip)}};
+  for (const std::string* out : {&o.output, &o.checkpoint})
+    if (!out->empty()) remove_stale_temp_files(*out);
+  int first_epoch = 1;
+  std::error_code exists_ec;
+  if (!o.checkpoint.empty() && !o.restart && std::filesystem::exists(o.checkpoint, exists_ec)) {
+    Checkpoint c = read_checkpoint(o.checkpoint, run, H, K);
+    m.net = std::move(c.current), best = std::move(c.best);
+    adam.restore(std::move(c.adam_m), std::move(c.adam_v), c.adam_steps);
+    best_loss = c.best_loss, since_best = c.since_best;
+    result.best_epoch = c.best_epoch, result.best_val_loss = c.best_loss, result.best_val_px = c.best_px;
+    result.curve = std::move(c.curve);
+    for (int e = 1; e <= c.epoch; ++e) shuffle_for_epoch(e);
+    first_epoch = c.epoch + 1;
+    result.resumed_after = c.epoch;
+    if (o.verbose)
+      std::fprintf(stderr, "a2b: train: resuming from %s after epoch %d (best epoch %d, validation %.5f)\n",
+                   o.checkpoint.c_str(), c.epoch, c.best_epoch, c.best_loss);
+  }
+  const bool stopped_already = since_best >= o.patience;
+  const auto t_start = std::chrono::steady_clock::now();
   Batch b;
-  for (int epoch = 1; epoch <= o.max_epochs; ++epoch) {
+  for (int epoch = first_epoch; epoch <= o.max_epochs && !stopped_already; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
-    shuffle(order, o.seed * 1000003 + epoch);
+    shuffle_for_epoch(epoch);
     std::vector<ChunkRef> shuffled(tr.size());
     for (size_t i = 0; i < order.size(); ++i) shuffled[i] = tr[order[i]];
     double tl = 0, tp = 0;
@@ -283,9 +311,11 @@ TrainResult train(const Dataset& data, TrainOptions o) {
     } else {
       ++since_best;
     }
-    csv += std::to_string(epoch) + "," + fmt("%.6g", r.train_loss) + "," + fmt("%.6g", r.val_loss) + "," +
-           fmt("%.4f", r.train_px) + "," + fmt("%.4f", r.val_px) + "," + fmt("%.3f", r.seconds) + "\n";
     if (!o.curve.empty()) {
+      std::string csv = "epoch,train_loss,val_loss,train_px,val_px,seconds\n";
+      for (const EpochReport& e : result.curve)
+        csv += std::to_string(e.epoch) + "," + fmt("%.6g", e.train_loss) + "," + fmt("%.6g", e.val_loss) + "," +
+               fmt("%.4f", e.train_px) + "," + fmt("%.4f", e.val_px) + "," + fmt("%.3f", e.seconds) + "\n";
       AtomicFile f(o.curve + ".csv");
       f.write(csv);
       f.commit();
@@ -294,13 +324,23 @@ TrainResult train(const Dataset& data, TrainOptions o) {
       for (const EpochReport& e : result.curve) s[0].values.push_back(e.train_loss), s[1].values.push_back(e.val_loss);
       write_curve_png(o.curve + ".png", s);
     }
+    if (!o.checkpoint.empty()) {
+      // Written last: the model and the curve above never run ahead of it, so
+      // a run killed anywhere in this epoch redoes the epoch from here.
+      Checkpoint c;
+      c.run = run, c.epoch = epoch, c.current = m.net, c.best = best;
+      c.adam_m = adam.first_moment(), c.adam_v = adam.second_moment(), c.adam_steps = adam.steps();
+      c.best_epoch = result.best_epoch, c.best_loss = best_loss, c.best_px = result.best_val_px;
+      c.since_best = since_best, c.curve = result.curve;
+      write_checkpoint(o.checkpoint, c);
+    }
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     const int left = std::min(o.max_epochs - epoch, o.patience - since_best);
     if (o.verbose)
       std::fprintf(stderr,
                    "epoch %3d  train %.5f (%.2f px)  val %.5f (%.2f px)%s  %.2f s  ETA ≤ %.0f s\n", epoch,
                    r.train_loss, r.train_px, r.val_loss, r.val_px, improved ? " *" : "  ", r.seconds,
-                   elapsed / epoch * std::max(0, left));
+                   elapsed / (epoch - first_epoch + 1) * std::max(0, left));
     if (since_best >= o.patience) break;
   }
   m.net = best;
@@ -324,6 +364,9 @@ TrainResult train(const Dataset& data, TrainOptions o) {
     if (o.verbose) std::fprintf(stderr, "a2b: train: test error %.3f px over %.0f frames\n", result.test_px, tframes);
   }
   if (!o.output.empty()) save_model(o.output, m);
+  // The run is complete: its checkpoint has served (running the command
+  // again trains again, from scratch).
+  if (!o.checkpoint.empty()) std::filesystem::remove(o.checkpoint, exists_ec);
   result.model = std::move(m);
   return result;
 }

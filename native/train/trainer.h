@@ -3,7 +3,8 @@
 // fixed seed, targets delayed by d steps (the first d steps of each chunk
 // masked out of the loss, as in the original code), Adam on mini-batches of
 // 100, dropout on the LSTM output, gradient-norm clipping, early stopping on
-// the validation loss, and the best-on-validation model written atomically.
+// the validation loss, and the best-on-validation model written atomically;
+// a checkpoint after every epoch lets a killed run resume (train/checkpoint.h).
 #pragma once
 
 #include <cstdint>
@@ -32,6 +33,11 @@ struct TrainOptions {
   int patience = 10;                 // stop after this many epochs without a better validation loss
   int max_epochs = 200;
   std::string output;                // model file (best-on-validation checkpoint); empty = none
+  // Training checkpoint (train/checkpoint.h), written after every epoch and
+  // removed when the run ends; empty = none. When the file exists and
+  // belongs to this run, training resumes after its epoch, unless `restart`.
+  std::string checkpoint;
+  bool restart = false;
   std::string curve;                 // prefix for <curve>.csv and <curve>.png; empty = none
   std::string command;               // recorded in the metadata
   bool verbose = true;               // one line per epoch on stderr
@@ -52,6 +58,7 @@ struct TrainResult {
   double constant_val_loss = 0;  // the constant-mean predictor's validation loss
   double test_px = -1;           // < 0: no test sequences
   int train_chunks = 0, val_chunks = 0;
+  int resumed_after = 0;  // > 0: the epoch of the checkpoint this run resumed from
 };
 
 // Steps of delay for a delay in milliseconds: round(ms · 96 / 1000).

@@ -2,27 +2,53 @@
 #include "rig/rig.h"
 
 #include <cmath>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/limits.h"
 
 namespace a2b::rig {
 namespace {
 
 using nlohmann::json;
 
-json read_json(const std::string& path, const char* what) {
-  std::ifstream in(path);
-  if (!in) throw RigError(path + ": cannot open the " + what + " file");
+// Parses a rig or bone map's text after the limits on its size and nesting.
+json parse_json(const std::string& text, const std::string& path, const char* what, uint64_t max_bytes) {
+  const std::string breach = json_limit_breach(text, max_bytes, what);
+  if (!breach.empty()) throw RigError(path + ": " + breach);
   try {
-    return json::parse(in);
+    return json::parse(text);
   } catch (const json::exception& e) {
     throw RigError(path + ": not valid JSON (" + e.what() + ")");
   }
+}
+
+std::string read_text(const std::string& path, const char* what, uint64_t max_bytes) {
+  std::string text, why;
+  if (!read_whole_file(path, max_bytes, what, text, why)) throw RigError(path + ": " + why);
+  return text;
+}
+
+// A whole number in [lo, hi] (checked before it is converted, as a JSON
+// number may be 1e300), or `fallback` when the key is absent.
+int whole_number(const json& j, const char* key, int fallback, int lo, int hi, const std::string& path,
+                 const std::string& field) {
+  if (!j.contains(key)) return fallback;
+  const json& v = j[key];
+  if (!v.is_number() || v.get<double>() != std::floor(v.get<double>()) || v.get<double>() < lo || v.get<double>() > hi)
+    throw RigError(path + ": " + field + " must be a whole number in [" + std::to_string(lo) + ", " +
+                   std::to_string(hi) + "], found " + v.dump());
+  return static_cast<int>(v.get<double>());
+}
+
+// An array of the rig with at most `max` entries.
+const json& bounded(const json& a, size_t max, const std::string& path, const std::string& what) {
+  if (a.size() > max)
+    throw RigError(path + ": " + what + " has " + std::to_string(a.size()) + " entries; a2b reads at most " +
+                   std::to_string(max));
+  return a;
 }
 
 Vec3 vec3(const json& j, const std::string& path, const std::string& field) {
@@ -175,16 +201,10 @@ Shape parse_shape(const json& s, const std::string& path, const std::string& whe
 
 }  // namespace
 
-Rig load_rig(const std::string& path) { return parse_rig_json(read_json(path, "rig"), path); }
+Rig load_rig(const std::string& path) { return parse_rig(read_text(path, "rig", limits::kMaxRigBytes), path); }
 
 Rig parse_rig(const std::string& text, const std::string& path) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw RigError(path + ": not valid JSON (" + e.what() + ")");
-  }
-  return parse_rig_json(j, path);
+  return parse_rig_json(parse_json(text, path, "rig", limits::kMaxRigBytes), path);
 }
 
 Rig parse_rig_json(const nlohmann::json& j, const std::string& path) {
@@ -192,14 +212,15 @@ Rig parse_rig_json(const nlohmann::json& j, const std::string& path) {
   rig.path = path;
   try {
     if (j.value("format", "") != "a2b-rig") throw RigError(path + ": not an a2b rig (format must be \"a2b-rig\")");
-    if (j.value("format_version", 0) != 1)
-      throw RigError(path + ": rig format_version " + std::to_string(j.value("format_version", 0)) + ", expected 1");
+    const int version = whole_number(j, "format_version", 0, 0, 1 << 30, path, "format_version");
+    if (version != 1) throw RigError(path + ": rig format_version " + std::to_string(version) + ", expected 1");
     rig.name = j.value("name", "");
     rig.instrument = j.value("instrument", "");
     if (rig.instrument != "piano" && rig.instrument != "violin")
       throw RigError(path + ": instrument '" + rig.instrument + "', expected piano or violin");
 
-    for (const json& jb : need(j, "bones", path, "the rig")) {
+    size_t shapes = 0;  // of the mesh and the props together
+    for (const json& jb : bounded(need(j, "bones", path, "the rig"), limits::kMaxRigBones, path, "bones")) {
       Bone b;
       b.name = need(jb, "name", path, "a bone").get<std::string>();
       if (rig.index.count(b.name)) throw RigError(path + ": bone '" + b.name + "' is defined twice");
@@ -291,7 +312,8 @@ Rig parse_rig_json(const nlohmann::json& j, const std::string& path) {
       hand.palm_normal_local = hb.rest.conjugate() * n;
     }
 
-    for (const json& s : need(j, "mesh", path, "the rig")) {
+    for (const json& s : bounded(need(j, "mesh", path, "the rig"), limits::kMaxRigShapes, path, "mesh")) {
+      ++shapes;
       const std::string bone = need(s, "bone", path, "a mesh shape").get<std::string>();
       Shape sh = parse_shape(s, path, "mesh shape of '" + bone + "'");
       sh.bone = rig.bone(bone);
@@ -305,8 +327,10 @@ Rig parse_rig_json(const nlohmann::json& j, const std::string& path) {
     if (j.contains("keyboard")) {
       const json& k = j["keyboard"];
       Keyboard kb;
-      kb.keys = k.value("keys", 88);
-      kb.lowest_midi = k.value("lowest_midi", 21);
+      kb.keys = whole_number(k, "keys", 88, 1, 128, path, "keyboard.keys");
+      kb.lowest_midi = whole_number(k, "lowest_midi", 21, 0, 127, path, "keyboard.lowest_midi");
+      if (kb.lowest_midi + kb.keys > 128)
+        throw RigError(path + ": keyboard.lowest_midi + keyboard.keys must be at most 128 (MIDI notes end at 127)");
       kb.white_width = k.value("white_width", kb.white_width);
       kb.white_length = k.value("white_length", kb.white_length);
       kb.white_height = k.value("white_height", kb.white_height);
@@ -315,20 +339,23 @@ Rig parse_rig_json(const nlohmann::json& j, const std::string& path) {
       kb.black_height = k.value("black_height", kb.black_height);
       kb.wrist_height = k.value("wrist_height", kb.wrist_height);
       kb.origin = vec3(need(k, "origin", path, "keyboard"), path, "keyboard.origin");
-      if (kb.keys < 1 || kb.keys > 128) throw RigError(path + ": keyboard.keys must be in [1, 128]");
       rig.keyboard = kb;
     }
     if (rig.instrument == "piano" && !rig.keyboard)
       throw RigError(path + ": a piano rig needs a 'keyboard' (its key positions)");
 
-    for (const json& jp : need(j, "props", path, "the rig")) {
+    for (const json& jp : bounded(need(j, "props", path, "the rig"), limits::kMaxRigProps, path, "props")) {
       Prop p;
       p.name = need(jp, "name", path, "a prop").get<std::string>();
       const std::string where = "prop '" + p.name + "'";
       p.animated = jp.value("animated", false);
       int n = 0;
-      for (const json& s : need(jp, "shapes", path, where))
+      for (const json& s : need(jp, "shapes", path, where)) {
+        if (++shapes > limits::kMaxRigShapes)
+          throw RigError(path + ": the mesh and the props have more than " + std::to_string(limits::kMaxRigShapes) +
+                         " shapes; a2b reads at most that many");
         p.shapes.push_back(parse_shape(s, path, where + " shape " + std::to_string(n++)));
+      }
       if (jp.contains("points"))
         for (const auto& [name, v] : jp["points"].items()) p.points[name] = vec3(v, path, where + ".points." + name);
       if (p.animated) {
@@ -390,16 +417,21 @@ std::string BoneMap::find_target(const std::string& a2b_name, const std::vector<
 }
 
 BoneMap load_bone_map(const std::string& path) {
-  const json j = read_json(path, "bone map");
+  return parse_bone_map(read_text(path, "bone map", limits::kMaxBoneMapBytes), path);
+}
+
+BoneMap parse_bone_map(const std::string& text, const std::string& path) {
+  const json j = parse_json(text, path, "bone map", limits::kMaxBoneMapBytes);
   BoneMap m;
   m.path = path;
   try {
     if (j.value("format", "") != "a2b-bone-map")
       throw RigError(path + ": not an a2b bone map (format must be \"a2b-bone-map\")");
     m.target = j.value("target", "");
-    if (j.contains("prefixes")) m.prefixes = j["prefixes"].get<std::vector<std::string>>();
+    if (j.contains("prefixes"))
+      m.prefixes = bounded(j["prefixes"], limits::kMaxBoneMapPrefixes, path, "prefixes").get<std::vector<std::string>>();
     std::set<std::string> seen;
-    for (const auto& [src, dst] : need(j, "bones", path, "the bone map").items()) {
+    for (const auto& [src, dst] : bounded(need(j, "bones", path, "the bone map"), limits::kMaxRigBones, path, "bones").items()) {
       const std::string d = dst.is_null() ? "" : dst.get<std::string>();
       if (!d.empty() && !seen.insert(d).second)
         throw RigError(path + ": target bone '" + d + "' is mapped from two a2b bones");

@@ -121,7 +121,7 @@ struct Rig {
 };
 
 // Reads and checks a rig file; throws RigError with one sentence naming the file
-// and the bone or field that is wrong.
+// and the bone or field that is wrong, or the limit (common/limits.h) it exceeds.
 Rig load_rig(const std::string& path);
 // The same from JSON text; `path` names it in messages.
 Rig parse_rig(const std::string& json_text, const std::string& path);
@@ -144,6 +144,8 @@ struct BoneMap {
   std::string find_target(const std::string& a2b_name, const std::vector<std::string>& target_bones) const;
 };
 BoneMap load_bone_map(const std::string& path);
+// The same from JSON text; `path` names it in messages.
+BoneMap parse_bone_map(const std::string& json_text, const std::string& path);
 
 // Blender's bone rest orientation from head, tail and roll (vec_roll_to_mat3).
 Quat bone_rest_orientation(const Vec3& head, const Vec3& tail, double roll);

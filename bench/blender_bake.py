@@ -4,6 +4,7 @@ same keys take through keyframe_insert, in one run.
 
     blender -b --factory-startup --python-exit-code 1 -P bench/blender_bake.py -- [--minutes 10] [--model M]
     build/venvs/bpy-5.0.1/bin/python bench/blender_bake.py -- [--minutes 10]
+    ... bench/blender_bake.py -- --target mixamo   # a Mixamo-like character through the bone map (the retarget)
 
 Target: the bake ≤ 5 s on this machine.
 """
@@ -26,6 +27,9 @@ def main():
     parser.add_argument("--insert-seconds", type=float, default=60,
                         help="how much of the clip to key through keyframe_insert (it is ~200x slower); "
                              "its rate is extrapolated to the whole clip")
+    parser.add_argument("--target", choices=["a2b", "mixamo"], default="a2b",
+                        help="bake onto the a2b violinist, or onto tests/blender/mixamo_like.py's character through "
+                             "the Mixamo bone map (no keyframe_insert comparison then)")
     args = parser.parse_args(argv)
 
     import bpy
@@ -50,6 +54,12 @@ def main():
     settings.audio_path = audio
     bpy.ops.a2b.add_performer()
     arm = settings.target
+    if args.target == "mixamo":
+        sys.path.insert(0, os.path.join(ROOT, "tests", "blender"))
+        import mixamo_like
+
+        arm = settings.target = mixamo_like.build(bpy.context, "dancer", location=(2.0, 0.0, 0.0))
+        settings.bone_map = "mixamo"
 
     start = time.perf_counter()
     bpy.ops.a2b.bake_performance()
@@ -57,6 +67,11 @@ def main():
     curves = action_fcurves(arm.animation_data.action)
     keys = sum(len(fc.keyframe_points) for fc in curves)
     frames = scene.frame_end - scene.frame_start + 1
+    if args.target == "mixamo":
+        print(f"\nbake of {args.minutes:g} min at 24 fps onto a Mixamo-like character (retargeted) in Blender "
+              f"{bpy.app.version_string}: {frames} frames, {len(curves)} F-curves, {keys} keys in "
+              f"{bake_seconds:.2f} s\n\ntarget: bake <= 5 s ({'met' if bake_seconds <= 5 else 'NOT met'})")
+        return
 
     # The same keys through keyframe_insert, into a fresh action.
     values = {}

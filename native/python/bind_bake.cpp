@@ -45,6 +45,7 @@ py::dict load_rig_dict(const std::string& path) {
     bone["head"] = vec3(b.head);
     bone["tail"] = vec3(b.tail);
     bone["roll"] = b.roll;
+    bone["rest"] = py::cast(std::vector<double>{b.rest.w(), b.rest.x(), b.rest.y(), b.rest.z()});  // armature space
     bones.append(bone);
   }
   d["bones"] = bones;
@@ -176,7 +177,8 @@ py::dict bake_poses(const std::string& rig_path, std::vector<double> times, cons
 
 void bind_bake(py::module_& m) {
   m.def("load_rig", &load_rig_dict, py::arg("path"),
-        "A performer rig (rigs/*.json) as a dict: bones (name, parent, head, tail, roll; metres, Blender axes), "
+        "A performer rig (rigs/*.json) as a dict: bones (name, parent, head, tail, roll; metres, Blender axes; rest: "
+        "the rest orientation in armature space as a quaternion w, x, y, z), "
         "the bones a bake animates, and the props with their attachment and look-at points. Raises InvalidInput.");
   m.def("rig_meshes", &rig_meshes, py::arg("path"),
         "The mannequin and prop meshes of a rig: {object: {material: {positions, normals, joints, indices}}}.");

@@ -7,9 +7,10 @@ import os
 
 import bpy
 import numpy as np
+from mathutils import Vector
 
 from ..anim.keys import ActionWriter, check_finite
-from ..core import timing
+from ..core import retarget, timing
 from . import sound
 
 
@@ -50,26 +51,33 @@ def load_bone_map(kind):
         return json.load(f)
 
 
+def find_target(available, name, bone_map):
+    """The target bone that a2b bone `name` drives, among `available`, or None."""
+    if bone_map is None:
+        return name if name in available else None
+    wanted = bone_map["bones"].get(name)
+    if wanted is None:
+        return None
+    candidates = [wanted] + [prefix + wanted for prefix in bone_map.get("prefixes", [])]
+    return next((c for c in candidates if c in available), None)
+
+
 def resolve_bones(armature, names, bone_map):
     """{a2b bone: target pose bone name}; raises BakeError naming what is missing."""
     available = set(armature.pose.bones.keys())
     resolved, missing = {}, []
     for name in names:
-        if bone_map is None:
-            target = name if name in available else None
-        else:
-            wanted = bone_map["bones"].get(name)
-            if wanted is None:
-                continue  # the target rig has no such bone: its rotation is not baked
-            candidates = [wanted] + [prefix + wanted for prefix in bone_map.get("prefixes", [])]
-            target = next((c for c in candidates if c in available), None)
+        if bone_map is not None and bone_map["bones"].get(name) is None:
+            continue  # the target rig has no such bone: its rotation is not baked
+        target = find_target(available, name, bone_map)
         if target is None:
             missing.append(name if bone_map is None else bone_map["bones"][name])
         else:
             resolved[name] = target
     if missing:
         shown = ", ".join(missing[:6]) + (f" and {len(missing) - 6} more" if len(missing) > 6 else "")
-        raise BakeError(f"armature '{armature.name}' lacks bones the bake needs: {shown}")
+        raise BakeError(f"armature '{armature.name}' lacks bones the bake needs: {shown} (untick the parts it "
+                        "lacks under Bake, or choose another bone map)")
     return resolved
 
 
@@ -86,7 +94,7 @@ class BakeRequest:
             strip = active_sound_strip(scene)
             if strip is None:
                 raise BakeError("no active sound strip: select one in the Sequencer, or bake from a file")
-            self.audio, offset = sound.strip_source(scene, strip)
+            self.audio, offset, self.clip, self.temporary = sound.strip_source(scene, strip)
             self.strip = strip
             self.start = int(strip.frame_final_start)
             end = int(strip.frame_final_end)
@@ -97,11 +105,26 @@ class BakeRequest:
             if not settings.audio_path:
                 raise BakeError("no audio file: choose one under Source")
             self.audio = os.path.normpath(bpy.path.abspath(settings.audio_path))
+            self.clip = os.path.splitext(os.path.basename(self.audio))[0]
+            self.temporary = False
             self.strip = None
             self.start = settings.start_frame
             self.zero_frame = self.start
             self.offset = 0.0
             frames = None
+        try:
+            self._check(context, settings, a2b, models_folder, frames)
+        except BaseException:
+            self.remove_temporary()
+            raise
+
+    def remove_temporary(self):
+        """Removes the packed sound's temporary copy, if the bake made one."""
+        if self.temporary and os.path.exists(self.audio):
+            os.remove(self.audio)
+
+    def _check(self, context, settings, a2b, models_folder, frames):
+        """The rest of the checks (the packed sound's copy is removed if one fails)."""
         if not os.path.isfile(self.audio):
             raise BakeError(f"{self.audio}: no such file")
         try:
@@ -141,39 +164,90 @@ class BakeRequest:
             raise BakeError("nothing to bake: tick at least one of Body, Arms, Hands, Fingers")
         self.bone_map = load_bone_map(settings.bone_map)
         self.smoothing = settings.smoothing_hz
-        self.clip = os.path.splitext(os.path.basename(self.audio))[0]
 
 
 def compute(request, a2b, progress=None):
-    """The poses, from the core (no scene change)."""
+    """The poses, from the core (no scene change); with a bone map also the
+    a2b rig itself, which the retarget starts from."""
     try:
         result = a2b.bake_poses(request.rig, request.times.tolist(), audio=request.audio, model=request.model,
                                 smoothing_hz=request.smoothing, progress=progress)
+        if request.bone_map is not None:
+            result["rig"] = a2b.load_rig(request.rig)
     except (a2b.InvalidInput, a2b.Error) as error:
         raise BakeError(str(error)) from None
+    finally:
+        request.remove_temporary()  # the core has read the audio
     check_finite("the baked rotations", result["rotations"])
     return result
 
 
+def a2b_channels(request, result):
+    """{pose bone: {property: values [F, n]}} for an a2b rig: the core's pose rotations as they are."""
+    names = [b for b in result["bones"] if part_of(b) in request.parts]
+    resolve_bones(request.armature, names, None)
+    index = {b: i for i, b in enumerate(result["bones"])}
+    return {b: {"rotation_quaternion": result["rotations"][:, index[b], :]} for b in names}
+
+
+def target_rig(armature):
+    """The target armature's bones for the retarget (core/retarget.py), parents first."""
+    bones = []
+    for bone in sorted(armature.data.bones, key=lambda b: len(b.parent_recursive)):
+        bones.append({
+            "name": bone.name,
+            # A bone that does not inherit rotation turns from its own rest in armature space.
+            "parent": bone.parent.name if bone.parent is not None and bone.use_inherit_rotation else None,
+            "rest": tuple(bone.matrix_local.to_quaternion()),
+            "head": tuple(bone.head_local),
+            "tail": tuple(bone.tail_local),
+            "basis": tuple(armature.pose.bones[bone.name].matrix_basis.to_quaternion()),
+        })
+    return retarget.Rig(bones)
+
+
+def retargeted_channels(request, result):
+    """{pose bone: {property: values [F, n]}} for a user's rig through the bone
+    map: the rest-pose retarget (core/retarget.py) of every mapped bone the rig
+    has, keyed for the parts asked for; the hips' location with the body."""
+    armature, bone_map = request.armature, request.bone_map
+    ticked = [b for b in result["bones"] if part_of(b) in request.parts]
+    required = resolve_bones(armature, ticked, bone_map)  # a missing bone of a ticked part is an error
+    source = retarget.Rig(result["rig"]["bones"])
+    available = set(armature.pose.bones.keys())
+    pairs = {name: t for name in source.order if (t := find_target(available, name, bone_map)) is not None}
+    keyed = set(required.values()) | {pairs[b] for b in pairs if b not in result["bones"]
+                                      and part_of(b) in request.parts}  # the legs: posed as a2b's rest
+    local = {b: result["rotations"][:, i, :] for i, b in enumerate(result["bones"])}
+    up = armature.matrix_world.to_3x3().inverted_safe() @ Vector((0.0, 0.0, 1.0))
+    try:
+        bases, placement = retarget.retarget(source, target_rig(armature), pairs, local, tuple(up))
+    except retarget.RetargetError as error:
+        raise BakeError(f"armature '{armature.name}': {error}") from None
+    channels = {t: {"rotation_quaternion": bases[t]} for t in pairs.values() if t in keyed}
+    if placement is not None and "bake_body" in request.parts:
+        hips, location = placement
+        channels.setdefault(hips, {})["location"] = np.tile(location, (len(request.frames), 1))
+    return channels
+
+
 def apply(request, result):
     """Writes the bake into the scene; returns the new Action."""
-    names = [b for b in result["bones"] if part_of(b) in request.parts]
-    resolved = resolve_bones(request.armature, names, request.bone_map)
-    rotations = result["rotations"]
-    index = {b: i for i, b in enumerate(result["bones"])}
+    channels = (a2b_channels if request.bone_map is None else retargeted_channels)(request, result)
     writer = ActionWriter(request.armature, request.clip)
     try:
         frames = request.frames.astype(np.float32)
-        for bone, target in resolved.items():
-            path = f'pose.bones["{target}"].rotation_quaternion'
-            q = rotations[:, index[bone], :]
-            for c in range(4):
-                writer.add_channel(path, c, frames, q[:, c], group=target)
+        for bone, properties in channels.items():
+            for name, values in properties.items():
+                path = f'pose.bones["{bone}"].{name}'
+                for c in range(values.shape[1]):
+                    writer.add_channel(path, c, frames, values[:, c], group=bone)
     except Exception:
         writer.discard()
         raise
-    for target in resolved.values():
-        request.armature.pose.bones[target].rotation_mode = "QUATERNION"
+    for bone, properties in channels.items():
+        if "rotation_quaternion" in properties:
+            request.armature.pose.bones[bone].rotation_mode = "QUATERNION"
     action = writer.assign()
     scene = request.scene
     if request.strip is None:

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <limits>
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -12,6 +12,7 @@
 
 #include "audio/audio.h"
 #include "common/error.h"
+#include "common/limits.h"
 #include "features/mfcc.h"
 #include "model/model.h"
 
@@ -22,13 +23,6 @@ using nlohmann::json;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InvalidInput(p.string() + ": cannot open the file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 bool read_points(const json& a, int count, float* xy, float* c, int stride_out_offset, std::string& why,
                  const char* what) {
@@ -47,11 +41,13 @@ bool read_points(const json& a, int count, float* xy, float* c, int stride_out_o
         why = std::string(what) + " holds a value that is not a number";
         return false;
       }
-    const float x = a[3 * i].get<float>(), y = a[3 * i + 1].get<float>(), conf = a[3 * i + 2].get<float>();
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(conf)) {
-      why = std::string(what) + " holds a non-finite value";
-      return false;
-    }
+    // Read as double and checked before narrowing: a float cannot hold 1e300.
+    const double x = a[3 * i].get<double>(), y = a[3 * i + 1].get<double>(), conf = a[3 * i + 2].get<double>();
+    for (double v : {x, y, conf})
+      if (!(std::abs(v) <= std::numeric_limits<float>::max())) {
+        why = std::string(what) + " holds a value beyond float range";
+        return false;
+      }
     xy[2 * (stride_out_offset + i)] = x, xy[2 * (stride_out_offset + i) + 1] = y, c[stride_out_offset + i] = conf;
   }
   return true;
@@ -71,46 +67,15 @@ int64_t frame_number(const std::string& name) {
   return std::stoll(s.substr(i));
 }
 
-struct Sidecar {
-  fs::path dir;
-  int width = 0, height = 0;
-  double fps = 24;
-  fs::path audio, keypoints;
-  std::string instrument, scale = "pixels", split = "train";
-};
-
 Sidecar read_sidecar(const fs::path& dir) {
   const fs::path p = dir / "take.json";
   if (!fs::is_regular_file(p))
     throw InvalidInput(p.string() + ": the take has no sidecar; write one with image_width, image_height, fps and "
                        "audio (OpenPose JSON alone gives neither the image size nor the sound)");
-  json j;
-  try {
-    j = json::parse(slurp(p));
-  } catch (const json::exception&) {
-    throw InvalidInput(p.string() + ": the sidecar is not valid JSON");
-  }
-  Sidecar s;
-  s.dir = dir;
-  auto need_number = [&](const char* key) {
-    if (!j.is_object() || !j.contains(key) || !j[key].is_number())
-      throw InvalidInput(p.string() + ": the sidecar needs a number \"" + key + "\"");
-    return j[key].get<double>();
-  };
-  s.width = static_cast<int>(need_number("image_width"));
-  s.height = static_cast<int>(need_number("image_height"));
-  s.fps = need_number("fps");
-  if (s.width < 16 || s.height < 16 || !(s.fps > 1 && s.fps < 1000))
-    throw InvalidInput(p.string() + ": image size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
-                       " or fps " + std::to_string(s.fps) + " is out of range");
-  if (!j.contains("audio") || !j["audio"].is_string()) throw InvalidInput(p.string() + ": the sidecar needs \"audio\", the recording's file name");
-  s.audio = dir / j["audio"].get<std::string>();
-  s.keypoints = dir / j.value("keypoints", "pose");
-  s.instrument = j.value("instrument", "");
-  s.scale = j.value("keypoint_scale", "pixels");
-  if (s.scale != "pixels" && s.scale != "unit" && s.scale != "signed")
-    throw InvalidInput(p.string() + ": keypoint_scale '" + s.scale + "' is not one of pixels, unit, signed");
-  s.split = j.value("split", "train");
+  std::string text, why;
+  if (!read_whole_file(p.string(), limits::kMaxSidecarBytes, "sidecar", text, why))
+    throw InvalidInput(p.string() + ": " + why);
+  Sidecar s = parse_sidecar(text, dir.string());
   if (!fs::is_directory(s.keypoints)) throw InvalidInput(s.keypoints.string() + ": the keypoint folder does not exist");
   return s;
 }
@@ -153,7 +118,9 @@ Frames read_frames(const Sidecar& side, const IngestOptions& o) {
     if (!numbered) files[i].first = static_cast<int64_t>(i);
     n = std::max(n, files[i].first + 1);
   }
-  if (n > 50'000'000) throw InvalidInput(side.keypoints.string() + ": frame numbers reach " + std::to_string(n) + ", too many");
+  if (n > limits::kMaxTakeFrames)
+    throw InvalidInput(side.keypoints.string() + ": frame numbers reach " + std::to_string(n - 1) + "; a2b reads at most " +
+                       std::to_string(limits::kMaxTakeFrames) + " frames per take");
   Frames fr;
   fr.side = side;
   fr.chosen.assign(n, Detection{});
@@ -162,13 +129,8 @@ Frames read_frames(const Sidecar& side, const IngestOptions& o) {
   bool any_large = false;
   for (const auto& [k, path] : files) {
     std::string why, text;
-    try {
-      text = slurp(path);
-    } catch (const InvalidInput&) {
-      fr.drop[k] = "malformed";
-      continue;
-    }
-    if (!parse_openpose(text, people[k], why)) {
+    if (!read_whole_file(path.string(), limits::kMaxOpenPoseFrameBytes, "OpenPose", text, why) ||
+        !parse_openpose(text, people[k], why)) {
       fr.drop[k] = "malformed";
       continue;
     }
@@ -278,8 +240,50 @@ Frames read_frames(const Sidecar& side, const IngestOptions& o) {
 
 }  // namespace
 
+Sidecar parse_sidecar(const std::string& text, const std::string& take_dir) {
+  const std::string p = (fs::path(take_dir) / "take.json").string();
+  const std::string breach = json_limit_breach(text, limits::kMaxSidecarBytes, "sidecar");
+  if (!breach.empty()) throw InvalidInput(p + ": " + breach);
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw InvalidInput(p + ": the sidecar is not valid JSON");
+  if (!j.is_object()) throw InvalidInput(p + ": the sidecar is not a JSON object");
+  auto need_number = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_number())
+      throw InvalidInput(p + ": the sidecar needs a number \"" + key + "\"");
+    return j[key].get<double>();
+  };
+  auto optional_string = [&](const char* key, const char* fallback) {
+    if (!j.contains(key)) return std::string(fallback);
+    if (!j[key].is_string()) throw InvalidInput(p + ": the sidecar's \"" + key + "\" is not a string");
+    return j[key].get<std::string>();
+  };
+  // Range-checked as numbers, before they become ints.
+  const double width = need_number("image_width"), height = need_number("image_height"), fps = need_number("fps");
+  if (!(width >= 16 && width <= 65536 && height >= 16 && height <= 65536 && fps > 1 && fps < 1000)) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, ": image size %gx%g or fps %g is out of range (16-65536 pixels, 1-1000 fps)", width,
+                  height, fps);
+    throw InvalidInput(p + msg);
+  }
+  Sidecar s;
+  s.dir = take_dir;
+  s.width = static_cast<int>(width), s.height = static_cast<int>(height), s.fps = fps;
+  if (!j.contains("audio") || !j["audio"].is_string())
+    throw InvalidInput(p + ": the sidecar needs \"audio\", the recording's file name");
+  s.audio = s.dir / j["audio"].get<std::string>();
+  s.keypoints = s.dir / optional_string("keypoints", "pose");
+  s.instrument = optional_string("instrument", "");
+  s.scale = optional_string("keypoint_scale", "pixels");
+  if (s.scale != "pixels" && s.scale != "unit" && s.scale != "signed")
+    throw InvalidInput(p + ": keypoint_scale '" + s.scale + "' is not one of pixels, unit, signed");
+  s.split = optional_string("split", "train");
+  return s;
+}
+
 bool parse_openpose(const std::string& text, std::vector<Detection>& people, std::string& why) {
   people.clear();
+  why = json_limit_breach(text, limits::kMaxOpenPoseFrameBytes, "frame");
+  if (!why.empty()) return false;
   json j = json::parse(text, nullptr, false);
   if (j.is_discarded()) {
     why = "not valid JSON";
@@ -287,6 +291,11 @@ bool parse_openpose(const std::string& text, std::vector<Detection>& people, std
   }
   if (!j.is_object() || !j.contains("people") || !j["people"].is_array()) {
     why = "no \"people\" array";
+    return false;
+  }
+  if (j["people"].size() > limits::kMaxPeoplePerFrame) {
+    why = "the frame has " + std::to_string(j["people"].size()) + " people; a2b reads at most " +
+          std::to_string(limits::kMaxPeoplePerFrame);
     return false;
   }
   for (const json& p : j["people"]) {

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -32,8 +33,22 @@ struct Detection {
 // Parses one OpenPose JSON document. BODY_25 (75 numbers) and COCO-18 (54)
 // poses are told apart by length (their points 0–7 agree); hands must be 63
 // numbers or empty (a hand not seen). Returns false with `why` set for a
-// document that is not OpenPose output (bad JSON, wrong lengths, non-numbers).
+// document that is not OpenPose output (bad JSON, wrong lengths, non-numbers)
+// or is beyond the limits of common/limits.h (size, depth, people).
 bool parse_openpose(const std::string& text, std::vector<Detection>& people, std::string& why);
+
+// A take's sidecar (synth/take.h describes the fields); paths are inside the take folder.
+struct Sidecar {
+  std::filesystem::path dir;
+  int width = 0, height = 0;
+  double fps = 24;
+  std::filesystem::path audio, keypoints;
+  std::string instrument, scale = "pixels", split = "train";
+};
+
+// Parses and checks the text of `take_dir`/take.json (the files it names are
+// not looked at). Throws InvalidInput naming the sidecar.
+Sidecar parse_sidecar(const std::string& text, const std::string& take_dir);
 
 struct IngestOptions {
   bool filter = true;               // false: keep every frame as detected ("frames not dropped")

@@ -44,21 +44,32 @@ def set_fps(scene, fps):
     fail(f"--fps {fps:g} is not a whole number of frames per second, nor an NTSC rate")
 
 
-def add_camera(scene, armature):
+# Camera (location, aim) relative to the performer, per instrument: the
+# pianist seen from the right side and above, so the upright piano does not
+# hide the hands; the violinist from the front, a little to the violin's side.
+CAMERA_VIEWS = {
+    "piano": ((-3.6, -1.3, 2.9), (0.0, -0.25, 0.8)),
+    "violin": ((1.0, -4.0, 1.6), (0.05, -0.3, 1.05)),
+}
+
+
+def add_camera(scene, armature, instrument):
     import bpy
     from mathutils import Vector
 
     camera = bpy.data.objects.new("a2b camera", bpy.data.cameras.new("a2b camera"))
     scene.collection.objects.link(camera)
-    # In front of the performer (who faces −Y), at chest height, looking back at them.
-    target = armature.matrix_world.translation + Vector((0.0, -0.5, 1.0))
-    camera.location = target + Vector((0.0, -4.2, 0.4))
-    direction = target - camera.location
-    camera.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
+    offset, aim = CAMERA_VIEWS[instrument]
+    base = armature.matrix_world.translation
+    camera.location = base + Vector(offset)
+    camera.rotation_euler = (base + Vector(aim) - camera.location).to_track_quat("-Z", "Y").to_euler()
     scene.camera = camera
     light = bpy.data.objects.new("a2b light", bpy.data.lights.new("a2b light", "SUN"))
     scene.collection.objects.link(light)
     light.rotation_euler = (0.8, 0.2, 0.4)
+    world = bpy.data.worlds.new("a2b world")  # Workbench renders the world colour as the background
+    world.color = (0.62, 0.64, 0.68)
+    scene.world = world
 
 
 def main():
@@ -117,7 +128,7 @@ def main():
             print(f"a2b: exported {path}", flush=True)
 
     if args.render:
-        add_camera(scene, armature)
+        add_camera(scene, armature, args.instrument)
         scene.render.engine = "BLENDER_WORKBENCH"
         scene.render.resolution_x, scene.render.resolution_y = 960, 540
         scene.frame_set((scene.frame_start + scene.frame_end) // 2)

@@ -7,6 +7,7 @@ import traceback
 import bpy
 
 from ..core import native
+from ..panels import active_sound_strip
 from ..properties import models_folder
 from ..scene import bake as baking
 from ..scene.export import export_clip
@@ -58,7 +59,18 @@ class A2B_OT_bake_performance(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return _object_mode_and_native(cls, context, "bake")
+        if not _object_mode_and_native(cls, context, "bake"):
+            return False
+        # The cheap checks only (poll runs on every redraw); BakeRequest checks everything.
+        settings = context.scene.a2b
+        if settings.source == "FILE" and not settings.audio_path:
+            return _refuse(cls, "Choose an audio file under Source")
+        if settings.source == "STRIP" and active_sound_strip(context.scene) is None:
+            return _refuse(cls, "Select a sound strip in the Sequencer, or bake from an audio file")
+        target = settings.target or context.active_object
+        if target is None or target.type != "ARMATURE":
+            return _refuse(cls, "Add a performer, or choose an armature under Performer")
+        return True
 
     def execute(self, context):
         a2b = native.load()

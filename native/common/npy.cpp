@@ -7,6 +7,7 @@
 
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/limits.h"
 
 namespace a2b {
 
@@ -36,53 +37,123 @@ void write_npy(const std::string& path, const float* data, const std::vector<siz
   out.commit();
 }
 
-NpyArray read_npy(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InvalidInput(path + ": cannot open the file");
-  char magic[8];
-  if (!in.read(magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0)
-    throw InvalidInput(path + ": not a .npy file");
-  uint32_t header_len = 0;
-  if (magic[6] == 1) {
-    unsigned char b[2];
-    if (!in.read(reinterpret_cast<char*>(b), 2)) throw InvalidInput(path + ": truncated .npy header");
-    header_len = b[0] | (b[1] << 8);
-  } else {
-    unsigned char b[4];
-    if (!in.read(reinterpret_cast<char*>(b), 4)) throw InvalidInput(path + ": truncated .npy header");
-    header_len = b[0] | (b[1] << 8) | (b[2] << 16) | (uint32_t(b[3]) << 24);
-  }
-  if (header_len > (1u << 20)) throw InvalidInput(path + ": .npy header is too long");
-  std::string header(header_len, '\0');
-  if (!in.read(header.data(), header_len)) throw InvalidInput(path + ": truncated .npy header");
+namespace {
 
+// The header's dtype and shape, checked against the `data_bytes` that follow it.
+struct NpyLayout {
+  std::vector<size_t> shape;
+  bool is_double = false;
+  size_t count = 1;
+};
+
+// The header's length from the bytes after the magic string (version 1: two
+// bytes, versions 2 and 3: four). `prefix` holds the file's first
+// min(available, 12) bytes; `start` is set to where the header begins.
+uint32_t header_length(const unsigned char* prefix, uint64_t available, const std::string& path, size_t& start) {
+  if (available < 10 || std::memcmp(prefix, "\x93NUMPY", 6) != 0) throw InvalidInput(path + ": not a .npy file");
+  const bool short_length = prefix[6] == 1;
+  start = short_length ? 10 : 12;
+  if (available < start) throw InvalidInput(path + ": truncated .npy header");
+  const uint32_t len = short_length ? prefix[8] | (prefix[9] << 8)
+                                    : prefix[8] | (prefix[9] << 8) | (prefix[10] << 16) | (uint32_t(prefix[11]) << 24);
+  if (len > limits::kMaxNpyHeaderBytes)
+    throw InvalidInput(path + ": .npy header is " + std::to_string(len) + " bytes; a2b reads at most " +
+                       std::to_string(limits::kMaxNpyHeaderBytes));
+  if (len > available - start) throw InvalidInput(path + ": truncated .npy header");
+  return len;
+}
+
+NpyLayout parse_header(const std::string& header, uint64_t data_bytes, const std::string& path) {
   std::smatch m;
   if (!std::regex_search(header, m, std::regex("'descr':\\s*'([<>|=]?)([fi])(\\d)'")))
     throw InvalidInput(path + ": .npy dtype is not a float type");
-  const bool is_double = m[3] == "8";
+  NpyLayout out;
+  out.is_double = m[3] == "8";
   if (m[2] != "f" || !(m[3] == "4" || m[3] == "8") || m[1] == ">")
     throw InvalidInput(path + ": .npy dtype must be little-endian float32 or float64");
   if (std::regex_search(header, std::regex("'fortran_order':\\s*True")))
     throw InvalidInput(path + ": .npy array is in Fortran order; save it C-ordered");
   if (!std::regex_search(header, m, std::regex("'shape':\\s*\\(([^)]*)\\)")))
     throw InvalidInput(path + ": .npy header has no shape");
-  NpyArray array;
-  std::string dims = m[1];
-  std::regex number("\\d+");
-  size_t count = 1;
+  const std::string dims = m[1];
+  const std::regex number("\\d+");
+  // The non-zero dimensions' product times the item size stays within the
+  // data as it is formed (each factor is checked by division first), so it
+  // cannot overflow; a zero dimension makes an empty array.
+  uint64_t nonzero = 1;
+  bool empty = false;
+  const uint64_t item = out.is_double ? 8 : 4;
   for (auto it = std::sregex_iterator(dims.begin(), dims.end(), number); it != std::sregex_iterator(); ++it) {
-    array.shape.push_back(std::stoull(it->str()));
-    count *= array.shape.back();
+    if (out.shape.size() == limits::kMaxNpyRank)
+      throw InvalidInput(path + ": .npy array has more than " + std::to_string(limits::kMaxNpyRank) +
+                         " dimensions; a2b reads at most that many");
+    const std::string digits = it->str();
+    const uint64_t d = digits.size() > 18 ? UINT64_MAX : std::stoull(digits);
+    if (d == 0) empty = true;
+    else if (d > data_bytes / (nonzero * item))
+      throw InvalidInput(path + ": .npy shape (" + dims + ") needs more than the " + std::to_string(data_bytes) +
+                         " bytes of data the file holds");
+    else nonzero *= d;
+    out.shape.push_back(static_cast<size_t>(d));
   }
-  array.data.resize(count);
-  if (is_double) {
-    std::vector<double> tmp(count);
-    if (!in.read(reinterpret_cast<char*>(tmp.data()), count * 8))
+  out.count = empty ? 0 : static_cast<size_t>(nonzero);
+  if (out.count * item > data_bytes) throw InvalidInput(path + ": .npy data is truncated");
+  return out;
+}
+
+// The array from data in memory (float64 is converted, as numpy would).
+void to_floats(const NpyLayout& layout, const char* data, NpyArray& array) {
+  array.shape = layout.shape;
+  array.data.resize(layout.count);
+  if (layout.count == 0) return;
+  if (!layout.is_double) {
+    std::memcpy(array.data.data(), data, layout.count * 4);
+    return;
+  }
+  for (size_t i = 0; i < layout.count; ++i) {
+    double v;
+    std::memcpy(&v, data + 8 * i, 8);
+    array.data[i] = static_cast<float>(v);
+  }
+}
+
+}  // namespace
+
+NpyArray read_npy(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw InvalidInput(path + ": cannot open the file");
+  const auto file_size = static_cast<uint64_t>(in.tellg());
+  in.seekg(0);
+  unsigned char prefix[12] = {0};
+  in.read(reinterpret_cast<char*>(prefix), 12);
+  size_t start = 0;
+  const uint32_t header_len = header_length(prefix, file_size, path, start);
+  std::string header(header_len, '\0');
+  in.seekg(static_cast<std::streamoff>(start));
+  if (!in.read(header.data(), header_len)) throw InvalidInput(path + ": truncated .npy header");
+  const NpyLayout layout = parse_header(header, file_size - start - header_len, path);
+  // The data's size is checked against the file: now read it.
+  NpyArray array;
+  array.shape = layout.shape;
+  array.data.resize(layout.count);
+  if (layout.is_double) {
+    std::vector<double> tmp(layout.count);
+    if (!in.read(reinterpret_cast<char*>(tmp.data()), static_cast<std::streamsize>(layout.count * 8)))
       throw InvalidInput(path + ": .npy data is truncated");
-    for (size_t i = 0; i < count; ++i) array.data[i] = static_cast<float>(tmp[i]);
-  } else if (!in.read(reinterpret_cast<char*>(array.data.data()), count * 4)) {
+    for (size_t i = 0; i < layout.count; ++i) array.data[i] = static_cast<float>(tmp[i]);
+  } else if (!in.read(reinterpret_cast<char*>(array.data.data()), static_cast<std::streamsize>(layout.count * 4))) {
     throw InvalidInput(path + ": .npy data is truncated");
   }
+  return array;
+}
+
+NpyArray parse_npy(const std::string& bytes, const std::string& name) {
+  size_t start = 0;
+  const auto* prefix = reinterpret_cast<const unsigned char*>(bytes.data());
+  const uint32_t header_len = header_length(prefix, bytes.size(), name, start);
+  const NpyLayout layout = parse_header(bytes.substr(start, header_len), bytes.size() - start - header_len, name);
+  NpyArray array;
+  to_floats(layout, bytes.data() + start + header_len, array);
   return array;
 }
 

@@ -17,6 +17,9 @@ struct NpyArray {
 
 // Reads a float32 (or float64, converted) C-order .npy file; throws InvalidInput
 // naming the file when it is not one.
+// The shape's size is checked against the file's before anything is allocated.
 NpyArray read_npy(const std::string& path);
+// The same for a file held in memory; `name` stands for it in messages.
+NpyArray parse_npy(const std::string& bytes, const std::string& name);
 
 }  // namespace a2b

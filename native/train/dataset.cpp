@@ -10,6 +10,7 @@
 
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/limits.h"
 #include "common/npy.h"
 #include "model/model.h"
 
@@ -35,20 +36,22 @@ Dataset read_dataset(const std::string& folder) {
   namespace fs = std::filesystem;
   const std::string index = (fs::path(folder) / "index.json").string();
   if (!fs::is_directory(folder)) throw InvalidInput(folder + ": the dataset folder does not exist");
-  const std::string text = slurp(index);
+  std::string text, why;
+  if (!read_whole_file(index, limits::kMaxDatasetIndexBytes, "dataset index", text, why))
+    throw InvalidInput(index + ": " + why);
   uint64_t h = 0xcbf29ce484222325ull;
   fnv1a(h, text);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const std::exception&) {
-    throw InvalidInput(index + ": not valid JSON");
-  }
-  if (!j.is_object() || j.value("format", "") != "a2b-dataset")
+  why = json_limit_breach(text, limits::kMaxDatasetIndexBytes, "dataset index");
+  if (!why.empty()) throw InvalidInput(index + ": " + why);
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw InvalidInput(index + ": not valid JSON");
+  if (!j.is_object() || !j.contains("format") || j["format"] != "a2b-dataset")
     throw InvalidInput(index + ": not an a2b dataset index (\"format\" must be \"a2b-dataset\")");
-  if (j.value("version", 0) != 1) throw InvalidInput(index + ": unknown dataset version " + j["version"].dump());
-  if (j.value("frame_rate", 0.0) != 96.0)
-    throw InvalidInput(index + ": frame_rate is " + j["frame_rate"].dump() + ", expected 96");
+  if (!j.contains("version") || j["version"] != 1)
+    throw InvalidInput(index + ": unknown dataset version " + (j.contains("version") ? j["version"].dump() : "(none)"));
+  if (!j.contains("frame_rate") || j["frame_rate"] != 96)
+    throw InvalidInput(index + ": frame_rate is " + (j.contains("frame_rate") ? j["frame_rate"].dump() : "(none)") +
+                       ", expected 96");
   if (j.contains("features")) {
     const auto want = nlohmann::json::parse(current_feature_json());
     if (j["features"] != want)
@@ -56,35 +59,39 @@ Dataset read_dataset(const std::string& folder) {
   }
   Dataset d;
   d.path = folder;
-  d.instrument = j.value("instrument", "");
-  if (!j.contains("sequences") || !j["sequences"].is_array() || j["sequences"].empty())
-    throw InvalidInput(index + ": \"sequences\" must be a non-empty list");
-  for (const auto& s : j["sequences"]) {
-    Sequence q;
-    q.name = s.value("name", "");
-    const std::string split = s.value("split", "train");
-    if (split != "train" && split != "test")
-      throw InvalidInput(index + ": sequence '" + q.name + "' has split '" + split + "', expected train or test");
-    q.test = split == "test";
-    const std::string fp = (fs::path(folder) / s.value("features", "")).string();
-    const std::string kp = (fs::path(folder) / s.value("keypoints", "")).string();
-    NpyArray f = read_npy(fp), k = read_npy(kp);
-    if (f.shape.size() != 2 || f.shape[1] != 28)
-      throw InvalidInput(fp + ": features must be [T, 28], got " + std::to_string(f.shape.size()) + "-D");
-    if (k.shape.size() != 3 || k.shape[1] != 50 || k.shape[2] != 2)
-      throw InvalidInput(kp + ": keypoints must be [T, 50, 2]");
-    if (k.shape[0] != f.shape[0])
-      throw InvalidInput(kp + ": has " + std::to_string(k.shape[0]) + " steps but the features have " +
-                         std::to_string(f.shape[0]));
-    for (const NpyArray* a : {&f, &k})
-      for (float v : a->data)
-        if (!std::isfinite(v)) throw InvalidInput((a == &f ? fp : kp) + ": contains NaN or Inf");
-    fnv1a(h, slurp(fp));
-    fnv1a(h, slurp(kp));
-    q.steps = static_cast<int64_t>(f.shape[0]);
-    q.features = std::move(f.data);
-    q.keypoints = std::move(k.data);
-    d.sequences.push_back(std::move(q));
+  try {
+    d.instrument = j.value("instrument", "");
+    if (!j.contains("sequences") || !j["sequences"].is_array() || j["sequences"].empty())
+      throw InvalidInput(index + ": \"sequences\" must be a non-empty list");
+    for (const auto& s : j["sequences"]) {
+      Sequence q;
+      q.name = s.value("name", "");
+      const std::string split = s.value("split", "train");
+      if (split != "train" && split != "test")
+        throw InvalidInput(index + ": sequence '" + q.name + "' has split '" + split + "', expected train or test");
+      q.test = split == "test";
+      const std::string fp = (fs::path(folder) / s.value("features", "")).string();
+      const std::string kp = (fs::path(folder) / s.value("keypoints", "")).string();
+      NpyArray f = read_npy(fp), k = read_npy(kp);
+      if (f.shape.size() != 2 || f.shape[1] != 28)
+        throw InvalidInput(fp + ": features must be [T, 28], got " + std::to_string(f.shape.size()) + "-D");
+      if (k.shape.size() != 3 || k.shape[1] != 50 || k.shape[2] != 2)
+        throw InvalidInput(kp + ": keypoints must be [T, 50, 2]");
+      if (k.shape[0] != f.shape[0])
+        throw InvalidInput(kp + ": has " + std::to_string(k.shape[0]) + " steps but the features have " +
+                           std::to_string(f.shape[0]));
+      for (const NpyArray* a : {&f, &k})
+        for (float v : a->data)
+          if (!std::isfinite(v)) throw InvalidInput((a == &f ? fp : kp) + ": contains NaN or Inf");
+      fnv1a(h, slurp(fp));
+      fnv1a(h, slurp(kp));
+      q.steps = static_cast<int64_t>(f.shape[0]);
+      q.features = std::move(f.data);
+      q.keypoints = std::move(k.data);
+      d.sequences.push_back(std::move(q));
+    }
+  } catch (const nlohmann::json::exception& e) {  // a field of the wrong type
+    throw InvalidInput(index + ": " + e.what());
   }
   char buf[32];
   std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));

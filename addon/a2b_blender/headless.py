@@ -46,10 +46,11 @@ def set_fps(scene, fps):
 
 # Camera (location, aim) relative to the performer, per instrument: the
 # pianist seen from the right side and above, so the upright piano does not
-# hide the hands; the violinist from the front, a little to the violin's side.
+# hide the hands; the violinist from the front, a little to the violin's side,
+# from the hips up.
 CAMERA_VIEWS = {
     "piano": ((-3.6, -1.3, 2.9), (0.0, -0.25, 0.8)),
-    "violin": ((1.0, -4.0, 1.6), (0.05, -0.3, 1.05)),
+    "violin": ((0.8, -3.0, 1.5), (0.05, -0.3, 1.2)),
 }
 
 
@@ -70,6 +71,27 @@ def add_camera(scene, armature, instrument):
     world = bpy.data.worlds.new("a2b world")  # Workbench renders the world colour as the background
     world.color = (0.62, 0.64, 0.68)
     scene.world = world
+
+
+def save_blend(bpy, path):
+    """Saves a copy of the session to `path` through a temporary name beside
+    it, renamed when complete: a failure or a kill never leaves a partial
+    .blend under the final name. The temporary of a killed run is removed
+    first (Blender would otherwise keep it as a .blend1 backup)."""
+    temp = os.path.join(os.path.dirname(path), "." + os.path.basename(path) + ".a2b-tmp.blend")
+    leftovers = (temp, temp + "1", temp + "@")  # Blender writes name@, then renames it; name1 is its backup
+    for leftover in leftovers:
+        if os.path.exists(leftover):
+            os.remove(leftover)
+    try:
+        bpy.ops.wm.save_as_mainfile(filepath=temp, copy=True)
+        os.replace(temp, path)
+    except (RuntimeError, OSError) as error:
+        fail(f"--out {path}: could not save the .blend ({error})")
+    finally:
+        for leftover in leftovers:
+            if os.path.exists(leftover):
+                os.remove(leftover)
 
 
 def main():
@@ -115,9 +137,7 @@ def main():
     print(f"a2b: baked {scene.frame_end - scene.frame_start + 1} frames into '{armature.animation_data.action.name}'",
           flush=True)
 
-    temp = os.path.join(out_folder, "." + os.path.basename(args.out) + ".a2b-tmp.blend")
-    bpy.ops.wm.save_as_mainfile(filepath=temp, copy=True)
-    os.replace(temp, os.path.abspath(args.out))
+    save_blend(bpy, os.path.abspath(args.out))
     print(f"a2b: saved {args.out}", flush=True)
 
     for path, fmt in ((args.fbx, "FBX_UNITY" if args.fbx_preset == "unity" else "FBX_UNREAL"), (args.glb, "GLB")):

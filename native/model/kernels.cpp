@@ -176,6 +176,8 @@ void gemm(int64_t M, const float* A, int64_t lda, const PackedB& B, float* C, in
   const int panels = (N + kPanel - 1) / kPanel;
   alignas(64) float out[kRows * kPanel];
   static const float zeros[kKc] = {};
+  if (K == 0 && !accumulate)  // an empty sum: C = 0 (the loop below never runs)
+    for (int64_t i = 0; i < M; ++i) std::fill_n(C + i * ldc, N, 0.0f);
   for (int k0 = 0; k0 < K; k0 += kKc) {
     const int kc = std::min(kKc, K - k0);
     const bool add = accumulate || k0 > 0;

@@ -42,7 +42,7 @@ TEST(Kernels, GemmMatchesNaiveProductOnOddSizes) {
 TEST(Kernels, GemmEveryTilePathMatchesNaiveProduct) {
   std::mt19937 rng(2);
   std::uniform_real_distribution<float> u(-1, 1);
-  for (auto [M, K, N] : {std::tuple{6, 1, 32}, {1, 28, 1}, {5, 3, 31}, {12, 257, 64}, {127, 530, 70}, {6, 200, 800}})
+  for (auto [M, K, N] : {std::tuple{6, 1, 32}, {1, 28, 1}, {3, 0, 40}, {5, 3, 31}, {12, 257, 64}, {127, 530, 70}, {6, 200, 800}})
     for (bool accumulate : {false, true}) {
       std::vector<float> A(size_t(M) * K), W(size_t(N) * K), C(size_t(M) * N);
       for (float& v : A) v = u(rng);

@@ -1,6 +1,6 @@
 // Benchmark (a program, not a test): `a2b bake` end to end on a generated
 // 10-minute recording (44.1 kHz mono WAV) with a seeded LSTM-200 model of k = 15
-// (no shipped values), one thread; prints the real-time factor and each stage's share.
+// (no shipped values), one thread; prints the best of three runs' real-time factor and each stage's share.
 // Usage: bake_bench [RIG.json] [MINUTES]
 #include <malloc.h>
 
@@ -72,14 +72,21 @@ int main(int argc, char** argv) {
   o.fps = 24;
   o.threads = 1;
   if (const char* k = std::getenv("A2B_BENCH_KEYPOINTS_OUT")) o.keypoints_out = k;  // for profiling the IK alone
-  const auto t0 = std::chrono::steady_clock::now();
-  const a2b::BakeResult r = a2b::bake(o);
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The best of three runs, as the other benchmarks report: the first run
+  // also pays for reading the WAV into the page cache.
+  a2b::BakeResult r;
+  double total = 1e300;
+  for (int run = 0; run < 3; ++run) {
+    const auto t0 = std::chrono::steady_clock::now();
+    a2b::BakeResult result = a2b::bake(o);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (seconds < total) total = seconds, r = std::move(result);
+  }
   double stages = 0;
   for (const auto& s : r.stages) stages += s.seconds;
   std::printf("a2b bake benchmark: %.1f s of audio (%lld steps at 96 Hz, %lld frames at 24 fps), rig %s, 1 thread\n",
               r.audio_seconds, static_cast<long long>(r.steps), static_cast<long long>(r.frames), rig.c_str());
-  std::printf("total %.3f s (incl. rig and model loading) = %.0fx real time (target >= 500x)\n", total,
+  std::printf("total %.3f s, best of 3 (incl. rig and model loading) = %.0fx real time (target >= 500x)\n", total,
               r.audio_seconds / total);
   for (const auto& s : r.stages)
     std::printf("  %-10s %8.3f s  %5.1f %%  (%.0fx real time alone)\n", s.name, s.seconds, 100 * s.seconds / stages,

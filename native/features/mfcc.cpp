@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "common/error.h"
+#include "common/splitmix64.h"
 
 namespace a2b {
 namespace {
@@ -202,10 +203,7 @@ Mfcc::Mfcc(const MfccOptions& options) : options_(options) {
 std::vector<float> dither_table(int fft_size) {
   std::vector<float> table(kDitherPeriod + fft_size);
   for (size_t k = 0; k < table.size(); ++k) {
-    uint64_t z = k + 0x9E3779B97F4A7C15ull;
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
+    const uint64_t z = splitmix64_mix(k + kSplitmix64Increment);  // splitmix64 seeded 0, k-th number
     const double u1 = double(z >> 40) / 16777216.0, u2 = double((z >> 16) & 0xFFFFFF) / 16777216.0;
     table[k] = static_cast<float>(u1 + u2 - 1.0);
   }

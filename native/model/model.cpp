@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "common/limits.h"
+#include "common/splitmix64.h"
 #include "common/version.h"
 #include "features/mfcc.h"
 #include "model/safetensors.h"
@@ -15,13 +16,6 @@
 namespace a2b {
 
 namespace {
-
-uint64_t splitmix64(uint64_t& state) {
-  uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 float uniform(uint64_t& state, float lo, float hi) {
   return lo + (hi - lo) * static_cast<float>((splitmix64(state) >> 40) * (1.0 / 16777216.0));

@@ -5,14 +5,11 @@
 #include <functional>
 #include <string>
 
+#include "common/splitmix64.h"
+
 namespace a2b::synth {
 
-uint64_t Rng::next() {
-  uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+uint64_t Rng::next() { return splitmix64(state_); }
 
 double Rng::uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }
 

@@ -10,6 +10,7 @@
 
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/splitmix64.h"
 #include "train/checkpoint.h"
 #include "train/lstm_train.h"
 #include "train/plot.h"
@@ -17,13 +18,6 @@
 namespace a2b::train {
 
 namespace {
-
-uint64_t splitmix64(uint64_t& state) {
-  uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 template <class T>
 void shuffle(std::vector<T>& v, uint64_t seed) {

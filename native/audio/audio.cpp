@@ -60,7 +60,37 @@ sf_count_t memory_write(const void*, sf_count_t, void*) { return 0; }  // read o
 
 sf_count_t memory_tell(void* user) { return static_cast<MemoryFile*>(user)->pos; }
 
-[[noreturn]] void not_audio(const std::string& name) {
+// The container or codec that the first bytes of a file libsndfile refused
+// name, when a2b knows it cannot decode it ("" otherwise), so that the
+// message says what the file is rather than libsndfile's "Malformed chunk".
+std::string unsupported_codec(const unsigned char* head, size_t n) {
+  auto at = [&](size_t offset, const char* magic, size_t length) {
+    return n >= offset + length && std::memcmp(head + offset, magic, length) == 0;
+  };
+  if (at(4, "ftyp", 4)) return "an MP4/M4A container (AAC or ALAC audio)";
+  if (at(0, "\x30\x26\xB2\x75\x8E\x66\xCF\x11", 8)) return "a Windows Media (ASF/WMA) file";
+  if (at(0, "wvpk", 4)) return "WavPack";
+  if (at(0, "MAC ", 4)) return "Monkey's Audio (APE)";
+  if (at(0, "RIFF", 4) && at(8, "WAVE", 4) && at(12, "fmt ", 4) && n >= 22) {
+    const unsigned tag = head[20] | unsigned(head[21]) << 8;
+    // Format tags libsndfile decodes in WAV: PCM, ADPCM (MS, IMA), IEEE float,
+    // A-law, µ-law, GSM 6.10, G.721, MPEG Layer 3, WAVE_FORMAT_EXTENSIBLE.
+    for (unsigned known : {0x0001u, 0x0002u, 0x0003u, 0x0006u, 0x0007u, 0x0011u, 0x0031u, 0x0040u, 0x0055u, 0xFFFEu})
+      if (tag == known) return "";
+    const char* name = tag == 0x00FF || tag == 0x1610 ? " (AAC)" : tag == 0x0161 || tag == 0x0162 ? " (WMA)"
+                       : tag == 0x2000                 ? " (AC-3)" : tag == 0x2001 ? " (DTS)" : "";
+    char what[96];
+    std::snprintf(what, sizeof what, "a WAV file with codec tag 0x%04X%s", tag, name);
+    return what;
+  }
+  return "";
+}
+
+[[noreturn]] void not_audio(const std::string& name, const unsigned char* head, size_t n) {
+  const std::string codec = unsupported_codec(head, n);
+  if (!codec.empty())
+    throw InvalidInput(name + ": is " + codec + ", which a2b cannot decode; convert it to PCM WAV or FLAC first "
+                       "(for example: ffmpeg -i IN OUT.flac)");
   throw InvalidInput(name + ": not an audio file a2b can read (libsndfile: " + sf_strerror(nullptr) + ")");
 }
 
@@ -72,7 +102,15 @@ SndfilePtr open_path(const std::string& path, SF_INFO& sfinfo, int64_t& bytes) {
   bytes = st.st_size;
   sfinfo = SF_INFO{};
   SndfilePtr file(sf_open(path.c_str(), SFM_READ, &sfinfo));
-  if (!file) not_audio(path);
+  if (!file) {
+    unsigned char head[64] = {0};
+    size_t n = 0;
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+      n = std::fread(head, 1, sizeof head, f);
+      std::fclose(f);
+    }
+    not_audio(path, head, n);
+  }
   return file;
 }
 
@@ -81,7 +119,7 @@ SndfilePtr open_memory(MemoryFile& memory, const std::string& name, SF_INFO& sfi
   static SF_VIRTUAL_IO io = {memory_length, memory_seek, memory_read, memory_write, memory_tell};
   sfinfo = SF_INFO{};
   SndfilePtr file(sf_open_virtual(&io, SFM_READ, &sfinfo, &memory));
-  if (!file) not_audio(name);
+  if (!file) not_audio(name, memory.data, static_cast<size_t>(std::min<sf_count_t>(memory.size, 64)));
   return file;
 }
 

@@ -92,6 +92,7 @@ int run_bake(const std::vector<std::string>& argv) {
   remove_stale_temp_files(o.output);  // a killed bake's partial GLB
   const BakeResult r = bake(o, progress);
   if (tty) std::fprintf(stderr, "\n");
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
   std::fprintf(stderr, "a2b: %s: %.2f s, %lld steps at 96 Hz -> %lld frames at %.3f fps, clip '%s' -> %s\n",
                o.audio.c_str(), r.audio_seconds, static_cast<long long>(r.steps), static_cast<long long>(r.frames), o.fps,
                r.clip.c_str(), o.output.c_str());

@@ -57,6 +57,10 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
+void check_output_path(const std::string& final_path) {
+  AtomicFile probe(final_path);  // opens the temporary; dropped uncommitted, it is removed
+}
+
 int remove_stale_temp_files(const std::string& final_path) {
   const fs::path dest(final_path);
   const fs::path dir = dest.parent_path().empty() ? fs::path(".") : dest.parent_path();

@@ -32,6 +32,11 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+// Throws what AtomicFile(final_path) would (a missing folder, a folder in
+// the way, a place that cannot be written), without leaving a file: for
+// commands that must refuse a bad output before hours of work.
+void check_output_path(const std::string& final_path);
+
 // Removes the temporary files that killed runs left for `final_path`
 // (".<name>.tmp-<pid>-<n>" whose process no longer exists); a live writer's
 // file is left alone. Commands call it for their main outputs before writing,

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "audio/audio.h"
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/npy.h"
 #include "features/mfcc.h"
@@ -37,7 +38,9 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
   if (!o.output.empty()) {
     const std::string ext = std::filesystem::path(o.output).extension().string();
     if (ext != ".glb" && ext != ".gltf") throw InvalidInput("-o " + o.output + ": the output must end in .glb or .gltf");
+    check_output_path(o.output);
   }
+  if (!o.keypoints_out.empty()) check_output_path(o.keypoints_out);
   tick = clock::now();
 
   report(0.0, "decode");
@@ -50,6 +53,7 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
     const int64_t num_samples = static_cast<int64_t>(audio.samples.size());
     r.audio_seconds = double(num_samples) / audio.sample_rate;
     r.clip = std::filesystem::path(o.audio).stem().string();
+    r.warnings = audio.warnings;
     stage("decode");
 
     if (o.keypoints_in.empty()) {
@@ -96,6 +100,7 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
   stage("smoothing");
 
   const std::vector<float> frames = motion::resample(k, r.steps, 100, fps);
+  std::vector<float>().swap(k);  // 415 MB for 3 hours; the IK reads the frames
   r.frames = motion::frame_count(r.steps, fps);
   r.clip_seconds = fps.time(r.frames - 1);
   stage("resample");
@@ -107,7 +112,13 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
   r.animation.fps = fps;
   r.animation.frames.reserve(static_cast<size_t>(r.frames));
   for (int64_t f = 0; f < r.frames; ++f) {
-    r.animation.frames.push_back(solver.solve(frames.data() + f * 100));
+    ik::Pose pose = solver.solve(frames.data() + f * 100);
+    // The clip keeps what the export reads, the local rotations and the
+    // props: the armature-space rotations and heads are 60 % of a pose
+    // (0.7 GB of a 3-hour clip).
+    std::vector<rig::Quat>().swap(pose.rot);
+    std::vector<rig::Vec3>().swap(pose.head);
+    r.animation.frames.push_back(std::move(pose));
     if (progress && (f & 255) == 0) report(0.55 + 0.4 * double(f) / double(r.frames), "ik");
   }
   stage("ik");

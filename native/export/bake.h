@@ -36,7 +36,8 @@ struct BakeResult {
   double audio_seconds = 0;
   double clip_seconds = 0;     // time of the last key
   std::vector<BakeStage> stages;
-  exporter::Clip animation;    // the baked frames (kept for tests and the add-on)
+  std::vector<std::string> warnings;  // from the audio: silence, channels in phase opposition
+  exporter::Clip animation;    // the baked frames: local rotations and props only (pose.rot, pose.head empty)
 };
 
 // `progress(fraction, stage)` is called now and then (fraction in [0, 1]).

@@ -156,7 +156,45 @@ std::vector<int> animated_bones(const rig::Rig& rig) {
   return out;
 }
 
+namespace {
+
+// Hands tinygltf's output straight to the temporary file, so the bytes of a
+// long clip are not held twice more (a string stream and its copy: 0.4 GB
+// for 3 hours). AtomicFile's errors propagate through the stream (badbit).
+class AtomicFileBuffer : public std::streambuf {
+ public:
+  explicit AtomicFileBuffer(AtomicFile& file) : file_(file) {}
+
+ protected:
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    file_.write(s, static_cast<size_t>(n));
+    return n;
+  }
+  int_type overflow(int_type c) override {
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      const char ch = traits_type::to_char_type(c);
+      file_.write(&ch, 1);
+    }
+    return traits_type::not_eof(c);
+  }
+
+ private:
+  AtomicFile& file_;
+};
+
+void encode_gltf_to(const rig::Rig& rig, const Clip& clip, bool binary, std::ostream& out);
+
+}  // namespace
+
 std::string encode_gltf(const rig::Rig& rig, const Clip& clip, bool binary) {
+  std::ostringstream out;
+  encode_gltf_to(rig, clip, binary, out);
+  return out.str();
+}
+
+namespace {
+
+void encode_gltf_to(const rig::Rig& rig, const Clip& clip, bool binary, std::ostream& out) {
   if (clip.frames.empty()) throw InvalidInput("nothing to export: the clip has no frames");
   check_finite(clip, rig);
   if (rig.bones.size() > 255) throw RigError(rig.path + ": more than 255 bones cannot be skinned with 8-bit joints");
@@ -296,10 +334,11 @@ std::string encode_gltf(const rig::Rig& rig, const Clip& clip, bool binary) {
   g.model.buffers[0].data.resize((g.model.buffers[0].data.size() + 3) / 4 * 4, 0);
 
   tinygltf::TinyGLTF writer;
-  std::ostringstream out;
-  if (!writer.WriteGltfSceneToStream(&g.model, out, false, binary)) throw Error("tinygltf could not encode the glTF");
-  return out.str();
+  if (!writer.WriteGltfSceneToStream(&g.model, out, false, binary) || !out)
+    throw Error("tinygltf could not encode the glTF");
 }
+
+}  // namespace
 
 void write_gltf(const std::string& path, const rig::Rig& rig, const Clip& clip) {
   auto ends = [&](const char* s) {
@@ -313,10 +352,12 @@ void write_gltf(const std::string& path, const rig::Rig& rig, const Clip& clip) 
     binary = false;
   else
     throw InvalidInput("-o " + path + ": the output must end in .glb or .gltf");
-  const std::string bytes = encode_gltf(rig, clip, binary);
-  AtomicFile out(path);
-  out.write(bytes);
-  out.commit();
+  AtomicFile file(path);
+  AtomicFileBuffer buffer(file);
+  std::ostream out(&buffer);
+  out.exceptions(std::ios::badbit);
+  encode_gltf_to(rig, clip, binary, out);
+  file.commit();
 }
 
 }  // namespace a2b::exporter

@@ -46,6 +46,7 @@ PoseResult poses_at_times(const rig::Rig& rig, const std::vector<double>& times,
     report(0.0);
     const Audio audio = load_audio(o.audio);
     r.audio_seconds = double(audio.samples.size()) / audio.sample_rate;
+    r.warnings = audio.warnings;
     const Mfcc mfcc;
     std::vector<float> features;
     try {

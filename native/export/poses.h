@@ -28,6 +28,7 @@ struct PoseResult {
   double audio_seconds = 0;
   std::vector<float> keypoints;    // the smoothed stream [steps × 100]
   std::vector<ik::Pose> poses;     // one per requested time
+  std::vector<std::string> warnings;  // from the audio: silence, channels in phase opposition
 };
 
 // Linear interpolation of a [T × dim] stream at `rate` Hz at each time (s);

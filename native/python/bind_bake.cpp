@@ -170,6 +170,16 @@ py::dict bake_poses(const std::string& rig_path, std::vector<double> times, cons
   d["prop_rotations"] = to_numpy(std::move(prop_rot), {F, P, 4});
   d["keypoints"] = to_numpy(std::move(result.keypoints), {static_cast<py::ssize_t>(result.steps), 50, 2});
   d["audio_seconds"] = result.audio_seconds;
+  // The audio's warnings (silence, channels that cancel in the mix) go both
+  // ways: as Python warnings, as load_audio gives them, and in the result,
+  // for a host such as the Blender add-on to report.
+  py::list warnings;
+  auto warn = py::module_::import("warnings").attr("warn");
+  for (const std::string& w : result.warnings) {
+    warnings.append(w);
+    warn(w);
+  }
+  d["warnings"] = warnings;
   return d;
 }
 
@@ -188,7 +198,8 @@ void bind_bake(py::module_& m) {
         "Poses of the rig at `times` (seconds of the recording): audio + model (or a [T, 50, 2] keypoint stream "
         "at 96 Hz) → features → model → smoothing → IK. Returns bones, rotations [F, B, 4] (w, x, y, z: each "
         "bone's pose rotation, Blender's rotation_quaternion), props, prop_locations [F, P, 3], prop_rotations "
-        "[F, P, 4] (armature space), keypoints, audio_seconds. Raises InvalidInput.");
+        "[F, P, 4] (armature space), keypoints, audio_seconds, warnings (also issued as Python warnings: a silent "
+        "recording, channels that cancel in the mono mix). Raises InvalidInput.");
 }
 
 }  // namespace a2b::python

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <tiny_gltf.h>
@@ -61,6 +62,11 @@ TEST(ExportGlb, RoundTripThroughTinygltf) {
     const a2b::exporter::Clip clip = make_clip(rig, 25, fps);
     const std::string path = ::testing::TempDir() + "/a2b_export_" + name + ".glb";
     a2b::exporter::write_gltf(path, rig, clip);
+    {  // the file, streamed into its temporary, holds exactly the encoded bytes
+      std::ifstream in(path, std::ios::binary);
+      const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      EXPECT_EQ(file, a2b::exporter::encode_gltf(rig, clip, true)) << name;
+    }
 
     tinygltf::TinyGLTF loader;
     tinygltf::Model m;

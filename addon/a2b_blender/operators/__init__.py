@@ -89,6 +89,8 @@ class A2B_OT_bake_performance(bpy.types.Operator):
             return {"CANCELLED"}
         finally:
             wm.progress_end()
+        for warning in result.get("warnings", []):  # a silent recording, channels that cancel in the mix
+            self.report({"WARNING"}, warning)
         self.report({"INFO"}, f"Baked {len(request.frames)} frames into action '{action.name}'")
         return {"FINISHED"}
 

@@ -231,9 +231,58 @@ def retargeted_channels(request, result):
     return channels
 
 
+class SceneChanges:
+    """What apply() changes, remembered first, so that a failure anywhere in
+    it puts the scene back as it was: the armature's action (and slot), the
+    previous action's fake user, the bones' rotation modes, the sound strip
+    (and the sequence editor, when the bake made it), the frame range."""
+
+    def __init__(self, request, bones):
+        armature, scene = request.armature, request.scene
+        self.request = request
+        data = armature.animation_data
+        self.had_animation_data = data is not None
+        self.action = data.action if data is not None else None
+        self.slot = getattr(data, "action_slot", None) if data is not None else None
+        self.fake_user = self.action.use_fake_user if self.action is not None else None
+        # Changing a bone's rotation mode converts its rotation: keep the values too.
+        self.modes = {b: (armature.pose.bones[b].rotation_mode, tuple(armature.pose.bones[b].rotation_quaternion),
+                          tuple(armature.pose.bones[b].rotation_euler), tuple(armature.pose.bones[b].rotation_axis_angle))
+                      for b in bones}
+        self.had_editor = scene.sequence_editor is not None
+        self.range = (scene.frame_start, scene.frame_end)
+        self.strip = None
+
+    def restore(self):
+        armature, scene = self.request.armature, self.request.scene
+        if self.strip is not None:
+            strip_sound = self.strip.sound
+            sound.strips(scene).remove(self.strip)
+            if strip_sound is not None and strip_sound.users == 0:
+                bpy.data.sounds.remove(strip_sound)
+        if not self.had_editor and scene.sequence_editor is not None:
+            scene.sequence_editor_clear()
+        if not self.had_animation_data:
+            armature.animation_data_clear()
+        elif armature.animation_data.action != self.action:
+            armature.animation_data.action = self.action
+            if self.slot is not None:
+                armature.animation_data.action_slot = self.slot
+        if self.action is not None:
+            self.action.use_fake_user = self.fake_user
+        for bone, (mode, quaternion, euler, axis_angle) in self.modes.items():
+            pose_bone = armature.pose.bones[bone]
+            pose_bone.rotation_mode = mode
+            pose_bone.rotation_quaternion, pose_bone.rotation_euler = quaternion, euler
+            pose_bone.rotation_axis_angle = axis_angle
+        scene.frame_start, scene.frame_end = self.range
+
+
 def apply(request, result):
-    """Writes the bake into the scene; returns the new Action."""
+    """Writes the bake into the scene; returns the new Action. On any failure
+    the scene is put back as it was (SceneChanges) and the error raised."""
     channels = (a2b_channels if request.bone_map is None else retargeted_channels)(request, result)
+    changes = SceneChanges(request, [b for b, p in channels.items() if "rotation_quaternion" in p])
     writer = ActionWriter(request.armature, request.clip)
     try:
         frames = request.frames.astype(np.float32)
@@ -242,16 +291,16 @@ def apply(request, result):
                 path = f'pose.bones["{bone}"].{name}'
                 for c in range(values.shape[1]):
                     writer.add_channel(path, c, frames, values[:, c], group=bone)
-    except Exception:
+        for bone in changes.modes:
+            request.armature.pose.bones[bone].rotation_mode = "QUATERNION"
+        action = writer.assign()
+        scene = request.scene
+        if request.strip is None:
+            changes.strip = sound.add_sound_strip(scene, request.clip, request.audio, request.start)
+        scene.frame_start = int(request.frames[0])
+        scene.frame_end = int(request.frames[-1])
+    except BaseException:  # also KeyboardInterrupt: Ctrl+C in a background Blender's console
+        changes.restore()
         writer.discard()
         raise
-    for bone, properties in channels.items():
-        if "rotation_quaternion" in properties:
-            request.armature.pose.bones[bone].rotation_mode = "QUATERNION"
-    action = writer.assign()
-    scene = request.scene
-    if request.strip is None:
-        sound.add_sound_strip(scene, request.clip, request.audio, request.start)
-    scene.frame_start = int(request.frames[0])
-    scene.frame_end = int(request.frames[-1])
     return action

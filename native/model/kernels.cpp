@@ -7,8 +7,8 @@
 namespace a2b::kernels {
 
 // -Wpsabi warns that a 64-byte vector is passed and returned differently with
-// and without AVX-512 (in a zmm register vs. in memory). That is harmless only
-// because the v16 helpers below never exist as calls: see A2B_V16_HELPER.
+// and without AVX-512 (in a zmm register vs. in memory). The v16 helpers below
+// therefore take their vector by reference, never by value: see A2B_V16_HELPER.
 #pragma GCC diagnostic ignored "-Wpsabi"
 #define A2B_KERNEL __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 // The v16 helpers are compiled once, for the baseline ISA, where a v16 is
@@ -20,7 +20,9 @@ namespace a2b::kernels {
 // zmm0. always_inline makes each clone get its own copy at every optimisation
 // level, and a helper that cannot be inlined becomes a compile error instead
 // of a silent ABI mismatch. Optimised builds already inlined them, so the
-// Release code does not change.
+// Release code does not change. The vector goes by reference as well: clang
+// refuses a v16 argument or result in a function without AVX-512 even when
+// the call is inlined (the fuzzing build, tests/fuzz, compiles with clang).
 #define A2B_V16_HELPER inline __attribute__((always_inline))
 
 namespace {
@@ -28,12 +30,8 @@ namespace {
 // 16 floats; compiles to one zmm register on AVX-512, two ymm on AVX2.
 typedef float v16 __attribute__((vector_size(64)));
 
-A2B_V16_HELPER v16 load16(const float* p) {
-  v16 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-A2B_V16_HELPER void store16(float* p, v16 v) { std::memcpy(p, &v, sizeof v); }
+A2B_V16_HELPER void load16(v16& v, const float* p) { std::memcpy(&v, p, sizeof v); }
+A2B_V16_HELPER void store16(float* p, const v16& v) { std::memcpy(p, &v, sizeof v); }
 
 // out[r][0..32) = Σ_k a[r][k] · panel[k][0..32) for kRows rows: 12
 // accumulators stay in registers, each k costs two loads of the panel and six
@@ -44,7 +42,8 @@ A2B_KERNEL void micro_kernel(int K, const float* a0, const float* a1, const floa
   v16 c00 = {}, c01 = {}, c10 = {}, c11 = {}, c20 = {}, c21 = {}, c30 = {}, c31 = {}, c40 = {}, c41 = {},
       c50 = {}, c51 = {};
   for (int k = 0; k < K; ++k) {
-    const v16 b0 = load16(panel + k * kPanel), b1 = load16(panel + k * kPanel + 16);
+    v16 b0, b1;
+    load16(b0, panel + k * kPanel), load16(b1, panel + k * kPanel + 16);
     const float x0 = a0[k], x1 = a1[k], x2 = a2[k], x3 = a3[k], x4 = a4[k], x5 = a5[k];
     c00 += x0 * b0, c01 += x0 * b1;
     c10 += x1 * b0, c11 += x1 * b1;
@@ -58,7 +57,13 @@ A2B_KERNEL void micro_kernel(int K, const float* a0, const float* a1, const floa
     for (int r = 0; r < kRows; ++r)
       for (int h = 0; h < 2; ++h) {
         float* c = C + r * ldc + 16 * h;
-        store16(c, add ? load16(c) + acc[2 * r + h] : acc[2 * r + h]);
+        v16 sum = acc[2 * r + h];
+        if (add) {
+          v16 old;
+          load16(old, c);
+          sum += old;
+        }
+        store16(c, sum);
       }
     return;
   }

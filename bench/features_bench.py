@@ -20,26 +20,25 @@ import subprocess
 import sys
 import tempfile
 import time
-import wave
 
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 BUILD = pathlib.Path(os.environ.get("A2B_BUILD", ROOT / "build"))
 sys.path.insert(0, str(BUILD / "addon" / "a2b_blender"))
+sys.path.insert(0, str(ROOT / "tests" / "python"))
+
+from audio_tools import write_long_stereo_wav16  # noqa: E402
 
 
 def write_test_wav(path, minutes, rate=44100):
     rng = np.random.default_rng(0)
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(2)
-        w.setsampwidth(2)
-        w.setframerate(rate)
-        t = np.arange(rate * 60) / rate
-        for minute in range(minutes):
-            notes = 0.2 * np.sin(2 * np.pi * (220 * 2 ** (minute % 12 / 12)) * t) * (1 + np.sin(2 * np.pi * 2 * t))
-            stereo = np.stack([notes, 0.8 * notes], 1) + 0.01 * rng.standard_normal((len(t), 2))
-            w.writeframes((np.clip(stereo, -1, 1) * 32767).astype("<i2").tobytes())
+
+    def minute(m, t):
+        notes = 0.2 * np.sin(2 * np.pi * (220 * 2 ** (m % 12 / 12)) * t) * (1 + np.sin(2 * np.pi * 2 * t))
+        return np.stack([notes, 0.8 * notes], 1) + 0.01 * rng.standard_normal((len(t), 2))
+
+    write_long_stereo_wav16(path, minutes, rate, minute)
 
 
 def best_of(fn, repeats=3):

@@ -39,6 +39,20 @@ def write_wav16(path, samples, rate):
     return path
 
 
+def write_long_stereo_wav16(path, minutes, rate, minute):
+    """A long 16-bit stereo WAV written a minute at a time, so that making it
+    takes little memory: minute(m, t) gives minute m's [n, 2] float samples
+    at the times t (seconds within the minute)."""
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(2)
+        w.setsampwidth(2)
+        w.setframerate(int(rate))
+        t = np.arange(int(rate) * 60) / rate
+        for m in range(minutes):
+            w.writeframes((np.clip(minute(m, t), -1, 1) * 32767).astype("<i2").tobytes())
+    return path
+
+
 def render_piano_phrase(path, rate=44100):
     subprocess.run(["fluidsynth", "-ni", "-q", "-g", "0.7", "-r", str(rate), "-F", str(path), SOUNDFONT,
                     str(EXAMPLE_MIDI)], check=True, capture_output=True)

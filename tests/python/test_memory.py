@@ -3,26 +3,18 @@ turned into features with peak memory under 1 GB (the mono 44.1 kHz signal
 it keeps is 635 MB; the decoded stereo 48 kHz file would be 1.4 GB)."""
 import subprocess
 import sys
-import wave
 
 import numpy as np
 
-from audio_tools import write_wav16  # noqa: F401  (same helpers as the other suites)
+from audio_tools import write_long_stereo_wav16
 
 PEAK_LIMIT_BYTES = 1 << 30
 
 
 def write_long_stereo(path, minutes, rate=48000):
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(2)
-        w.setsampwidth(2)
-        w.setframerate(rate)
-        t = np.arange(rate * 60) / rate
-        for minute in range(minutes):
-            left = 0.3 * np.sin(2 * np.pi * (220 + 10 * minute) * t)
-            right = 0.3 * np.sin(2 * np.pi * (330 + 10 * minute) * t)
-            pcm = (np.stack([left, right], 1) * 32767).astype("<i2")
-            w.writeframes(pcm.tobytes())
+    def minute(m, t):
+        return 0.3 * np.stack([np.sin(2 * np.pi * (220 + 10 * m) * t), np.sin(2 * np.pi * (330 + 10 * m) * t)], 1)
+    return write_long_stereo_wav16(path, minutes, rate, minute)
 
 
 def peak_rss_of(command):

@@ -6,10 +6,9 @@ every action (users, fake user, each F-curve's path, index and keys), every
 sound, the scene's frame range and current frame, and its sequencer strips.
 
 Runs inside Blender: the tests prepend this file's source to the code they
-hand to blender_run.run_in_blender or to a window driver."""
+hand to blender_run.run_in_blender or to a window driver; state_difference
+also runs outside Blender."""
 import hashlib
-
-import bpy
 
 
 def _rounded(values, digits=6):
@@ -54,6 +53,8 @@ def _constraints(owner):
 
 
 def scene_state():
+    import bpy
+
     scene = bpy.context.scene
     bpy.context.view_layer.update()  # evaluated transforms (constraints), not whatever was last drawn
     objects = {}

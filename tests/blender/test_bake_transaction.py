@@ -16,8 +16,15 @@ part 4), and Blender's memory stays flat over many bakes (part 3).
 The add-on's operator runs synchronously (execute, no modal): Blender
 offers no cancel button during it, so "cancelled" means failed, or a
 KeyboardInterrupt (Ctrl+C in a background Blender's console), which apply()
-handles like any failure. Undo is tested in test_undo_window.py: it needs a
-window (in --background, bpy.ops.ed.undo.poll() fails: no undo stack)."""
+handles like any failure.
+
+- One undo step removes a successful bake, in every runner: --background
+  starts without an undo system ("Undo disabled at startup in
+  background-mode"), which bpy.ops.ed.undo_push() initialises, and an
+  operator called from Python pushes its undo step only when given the
+  positional `undo` argument, as a button press does. test_undo_window.py
+  does the same in Blender 3.4 with a window, where nothing needs
+  initialising."""
 import pathlib
 import subprocess
 import textwrap
@@ -149,6 +156,26 @@ def test_a_failed_bake_leaves_the_scene_exactly_as_it_was(runner, inputs, tmp_pa
         assert differences[case] is None, f"{case}: the scene changed at {differences[case]}"
     assert outcomes["succeeds"][0] == ["FINISHED"] and differences["succeeds"] is not None
     assert "take" in info["actions"] and "take.001" not in info["actions"], info["actions"]
+
+
+@pytest.mark.parametrize("runner", RUNNERS)
+def test_one_undo_step_removes_a_bake(runner, inputs, tmp_path):
+    code = setup_code(**inputs) + textwrap.dedent("""
+        bpy.ops.ed.undo_push(message="start")  # initialises the undo system in background mode
+        bpy.ops.a2b.add_performer("EXEC_DEFAULT", True)
+        before = scene_state()
+        outcome = sorted(bpy.ops.a2b.bake_performance("EXEC_DEFAULT", True))
+        baked = scene_state()
+        undo = sorted(bpy.ops.ed.undo())
+        undone = scene_state()
+        result({"outcome": outcome, "undo": undo, "baked": state_difference(before, baked),
+                "undone": state_difference(before, undone), "performer": "violinist" in undone["objects"]})
+    """)
+    info = run_in_blender(code, tmp_path, runner=runner)
+    assert info["outcome"] == ["FINISHED"] and info["undo"] == ["FINISHED"]
+    assert info["baked"] is not None, "the bake changed the scene"
+    assert info["undone"] is None, f"one undo left {info['undone']}"
+    assert info["performer"], "one step only: the performer added before the bake stays"
 
 
 def rss_bytes():

@@ -1,7 +1,8 @@
 """One undo step removes a successful bake (issue 7, part 4), in Debian's
-Blender 3.4 with a window on a virtual screen (xvfb-run): Blender keeps no
-undo stack in --background, where bpy.ops.ed.undo.poll() fails, so the undo
-is exercised where an animator presses Ctrl+Z. After Bake Performance, one
+Blender 3.4 with a window on a virtual screen (xvfb-run), where an animator
+presses Ctrl+Z and the undo system runs from startup (in --background it
+must first be initialised with ed.undo_push(): test_bake_transaction.py
+tests undo that way in every runner). After Bake Performance, one
 ed.undo gives back exactly the scene before the bake (scene_state.py: the
 performer is still there, no new action, strip or sound, the frame range as
 it was), and ed.redo brings the bake back."""

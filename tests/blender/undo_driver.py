@@ -1,5 +1,5 @@
-"""Runs inside Debian's Blender with a window (xvfb-run, not --background:
-there Blender keeps no undo stack and bpy.ops.ed.undo.poll() fails), started
+"""Runs inside Debian's Blender with a window (xvfb-run, not --background,
+where the undo system is off until ed.undo_push() initialises it), started
 by test_undo_window.py. From bpy.app.timers, once the window is up: enable
 the add-on, add a performer, bake through the operator as the Bake button
 does (with its undo push), then undo once and redo once; hand back the scene's state

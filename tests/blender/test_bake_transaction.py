@@ -7,6 +7,9 @@ part 4), and Blender's memory stays flat over many bakes (part 3).
   with a NaN 12 s in (the header is fine; the decode fails mid-way), a key
   write that fails after 30 channels, and a sound strip that cannot be added
   after the action was assigned (the last step of a bake).
+- A silent recording and one whose channels cancel in the mix bake, and the
+  operator reports each warning (Blender prints reports on stdout in
+  background mode).
 - 200 consecutive bakes of a 2-second clip in one Blender session, each
   bake's action, sound strip and sound deleted before the next as a user
   re-baking would (kept, they are data the user asked for: 0.5 MB of keys
@@ -34,7 +37,7 @@ import numpy as np
 import pytest
 
 from a2b_paths import ROOT
-from blender_run import RUNNERS, run_in_blender
+from blender_run import PREAMBLE, RUNNERS, command, run_in_blender
 
 HERE = pathlib.Path(__file__).resolve().parent
 STATE = (HERE / "scene_state.py").read_text()
@@ -176,6 +179,35 @@ def test_one_undo_step_removes_a_bake(runner, inputs, tmp_path):
     assert info["baked"] is not None, "the bake changed the scene"
     assert info["undone"] is None, f"one undo left {info['undone']}"
     assert info["performer"], "one step only: the performer added before the bake stays"
+
+
+def test_silence_and_phase_opposition_are_reported_as_warnings(inputs, tmp_path):
+    """The audio's warnings reach the animator: the bake succeeds and the
+    operator reports each one as a WARNING (the status bar and Info log)."""
+    rate = 44100
+    x = (0.5 * np.sin(2 * np.pi * 330 * np.arange(rate * 2) / rate))
+    for name, channels in (("silence", [np.zeros_like(x)]), ("opposed", [x, -0.99 * x])):
+        with wave.open(str(tmp_path / f"{name}.wav"), "wb") as w:
+            w.setnchannels(len(channels))
+            w.setsampwidth(2)
+            w.setframerate(rate)
+            w.writeframes((np.stack(channels, 1) * 32767).astype("<i2").tobytes())
+    code = setup_code(**inputs) + textwrap.dedent(f"""
+        bpy.ops.a2b.add_performer()
+        for name in ("silence", "opposed"):
+            settings.audio_path = {str(tmp_path)!r} + f"/{{name}}.wav"
+            print(f"A2B-BAKE {{name}}", call(bpy.ops.a2b.bake_performance)[0], flush=True)
+    """)
+    # Blender prints an operator's reports on stdout in background mode ("Warning: …"), as
+    # its Info editor lists them in a window.
+    script = tmp_path / "warnings.py"
+    script.write_text(PREAMBLE + code)
+    out = subprocess.run(command("blender-3.4", script), capture_output=True, text=True, timeout=600).stdout
+    for name, words in (("silence", "is silent (RMS below -100 dBFS)"),
+                        ("opposed", "the channels cancel when mixed to mono")):
+        assert f"A2B-BAKE {name} ['FINISHED']" in out, out[-3000:]
+        warnings = [line for line in out.splitlines() if line.startswith("Warning: ") and words in line]
+        assert len(warnings) == 1 and warnings[0].startswith(f"Warning: {tmp_path / name}.wav: "), out[-3000:]
 
 
 def rss_bytes():

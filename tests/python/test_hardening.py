@@ -135,7 +135,7 @@ def test_model_header_length_that_overflows(cli, tmp_path):
     out = tmp_path / "out"
     out.mkdir()
     line = one_error_line(cli("bake", EXAMPLE, "--instrument", "piano", "--model", path, "-o", out / "b.glb"), path)
-    assert "header" in line
+    assert "header length 9223372036854775816, expected 1 to" in line
     assert nothing_in(out)
 
 
@@ -148,7 +148,7 @@ def test_keypoint_stream_whose_shape_overflows(cli, model, tmp_path):
     out.mkdir()
     r = cli("bake", EXAMPLE, "--instrument", "piano", "--keypoints", path, "-o", out / "b.glb")
     assert r.returncode == 1 and len(r.stderr.strip().splitlines()) == 1, r.stderr
-    assert str(path) in r.stderr
+    assert f"{path}: .npy shape (4611686018427387904, 50, 2) needs more than the 400 bytes" in r.stderr
     assert nothing_in(out)
 
 

@@ -7,9 +7,9 @@ after a checkpoint resumes from it and ends with exactly the weights of a run
 that was never stopped.
 
 The kills use real timing, no test hook: the test watches the output folder
-and kills the moment the writer's temporary file appears, so the kill lands
-while the bytes are being written (the temporary is still there afterwards:
-that is how the test knows it hit the window). A kill that came too late
+and kills the moment the writer's temporary file holds bytes, so the kill
+lands while they are being written (the partial temporary is still there
+afterwards: that is how the test knows it hit the window). A kill that came too late
 (the rename won the race) is retried with a fresh run."""
 import os
 import signal
@@ -31,6 +31,18 @@ DEADLINE_S = 300  # a run that shows no checkpoint by then is a failure, not a w
 
 def temporaries(folder, name):
     return sorted(p.name for p in folder.iterdir() if p.name.startswith(f".{name}.tmp-"))
+
+
+def writing(folder, name):
+    """True while a temporary for `name` holds bytes: the write itself (not
+    a2b bake's empty probe of the output folder at its start)."""
+    for temp in temporaries(folder, name):
+        try:
+            if (folder / temp).stat().st_size > 0:
+                return True
+        except FileNotFoundError:
+            pass
+    return False
 
 
 def start(args, cwd):
@@ -55,10 +67,10 @@ def kill_when_writing(proc, folder, name):
             if os.stat(final).st_ino != seen[0]:
                 seen = None  # replaced while being read: take the next one
             continue
-        if seen is not None and temporaries(folder, name):
+        if seen is not None and writing(folder, name):
             os.kill(proc.pid, signal.SIGKILL)
             proc.wait()
-            hit = bool(temporaries(folder, name)) and final.stat().st_ino == seen[0]
+            hit = writing(folder, name) and final.stat().st_ino == seen[0]
             return seen[1], hit
         time.sleep(0.0005)
     if proc.poll() is None:

@@ -5,8 +5,10 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -34,6 +36,27 @@ struct Row {
   double px = 0;
   std::map<std::string, double> piece_px;
 };
+
+// What a model was trained with, from its metadata: "k 15, seq_len 60, lr
+// 0.002, dropout 0.15, delay_ms 24; data DATASET; epoch 9".
+std::string setting_of(const Model& m) {
+  auto meta = [&](const std::string& key) {
+    const auto it = m.metadata.find(key);
+    return it == m.metadata.end() ? std::string() : it->second;
+  };
+  std::string out = "k " + std::to_string(m.k());
+  const std::string hp = meta("hyperparameters");  // "hidden=200 seq_len=60 batch=100 lr=… dropout=… … delay_ms=24"
+  for (const char* key : {"seq_len", "lr", "dropout", "delay_ms"}) {
+    const size_t at = hp.find(std::string(key) + "=");
+    if (at == std::string::npos) continue;
+    const size_t from = at + std::strlen(key) + 1;
+    out += ", " + std::string(key) + " " + hp.substr(from, hp.find(' ', from) - from);
+  }
+  const std::string data = meta("dataset");
+  if (!data.empty()) out += "; data " + std::filesystem::path(data).filename().string();
+  if (!meta("epoch").empty()) out += "; epoch " + meta("epoch");
+  return out;
+}
 
 // Features [T × 28] of `src`, repeated or cut to T steps.
 std::vector<float> fit_features(const train::Sequence& src, int64_t T) {
@@ -78,9 +101,17 @@ int run_eval(const std::vector<std::string>& argv) {
     Row r;
     r.name = eq == std::string::npos ? a : a.substr(0, eq);
     r.path = eq == std::string::npos ? a : a.substr(eq + 1);
+    if (r.name.empty() || r.path.empty()) throw InvalidInput("a2b eval: '" + a + "' is not NAME=MODEL.safetensors");
     r.model = load_model(r.path);
+    const auto inst = r.model.metadata.find("instrument");
+    if (!data.instrument.empty() && inst != r.model.metadata.end() && inst->second != data.instrument)
+      throw InvalidInput(r.path + ": a " + inst->second + " model cannot be evaluated on the " + data.instrument +
+                         " dataset " + test);
     rows.push_back(std::move(r));
   }
+  if (std::set<std::string>(piece.begin(), piece.end()).size() < 2)
+    throw InvalidInput(test + ": the test dataset holds one piece ('" + piece.front() +
+                       "'); the other-piece baseline needs at least two");
   namespace fs = std::filesystem;
   fs::create_directories(out);
   const size_t n = data.sequences.size();
@@ -168,17 +199,42 @@ int run_eval(const std::vector<std::string>& argv) {
         std::to_string(per.size()) + " pieces, " + f2(total / 96.0 / 60) + " min at 96 Hz). Error: the paper's, per frame " +
         "the RMS over the 100 keypoint coordinates in pixels of the 1920 x 1080 frame, averaged over frames.\n\n";
   if (args.has("--note")) md += args.get("--note") + "\n\n";
-  md += "## Test error (paper Tables 1-2)\n\n| model | test error, px | file |\n|---|---:|---|\n";
-  for (const Row& r : rows) md += "| " + r.name + " | " + f2(r.px) + " | `" + fs::path(r.path).filename().string() + "` |\n";
-  md += "| baseline: mean pose | " + f2(mean_px) + " | |\n| baseline: another piece's audio | " + f2(other_px) + " | |\n\n";
-  md += "Final model: " + f2(rows[0].px) + " px = " + f2(rows[0].px / mean_px) + " x the mean-pose baseline (target <= 0.6) and " +
-        f2(rows[0].px / other_px) + " x the other-piece baseline (target < 1): " +
-        (rows[0].px <= 0.6 * mean_px && rows[0].px < other_px ? "**met**" : "**not met**") + ".\n\n";
+  // Summary: every target of issue 4 with its value, named when not met.
+  struct Check {
+    std::string what, value, target;
+    bool met;
+  };
+  const double sync_ms = peak * 1000.0 / 96;
+  const std::vector<Check> checks = {
+      {"test error / mean-pose baseline", f2(rows[0].px / mean_px), "<= 0.60", rows[0].px <= 0.6 * mean_px},
+      {"test error / other-piece baseline", f2(rows[0].px / other_px), "< 1", rows[0].px < other_px},
+      {"noise / music output std (Fig. 7)", f2(noise_std / real_std), "<= 0.10", noise_std <= 0.1 * real_std},
+      {"sync peak (Fig. 8)", f2(sync_ms) + " ms", "within +-100 ms", std::abs(sync_ms) <= 100},
+  };
+  md += "## Summary\n\nFinal model `" + fs::path(rows[0].path).filename().string() + "`: " + f2(rows[0].px) +
+        " px on the held-out pieces.\n\n| check | value | target | |\n|---|---:|---|---|\n";
+  std::string missed;
+  for (const Check& c : checks) {
+    md += "| " + c.what + " | " + c.value + " | " + c.target + " | " + (c.met ? "met" : "**not met**") + " |\n";
+    if (!c.met) missed += (missed.empty() ? "" : "; ") + c.what + " " + c.value + " (target " + c.target + ")";
+  }
+  md += "\n" + (missed.empty() ? std::string("All targets met.") : "Not met: " + missed + ".") + "\n\n";
+
+  md += "## Test error (paper Tables 1-2)\n\n| model | test error, px | x mean pose | x other piece | trained with | file |\n"
+        "|---|---:|---:|---:|---|---|\n";
+  for (const Row& r : rows)
+    md += "| " + r.name + " | " + f2(r.px) + " | " + f2(r.px / mean_px) + " | " + f2(r.px / other_px) + " | " +
+          setting_of(r.model) + " | `" + fs::path(r.path).filename().string() + "` |\n";
+  md += "| baseline: mean pose | " + f2(mean_px) + " | 1.00 | " + f2(mean_px / other_px) + " | the final model's PCA mean | |\n"
+        "| baseline: another piece's audio | " + f2(other_px) + " | " + f2(other_px / mean_px) + " | 1.00 | the final model | |\n\n";
+  md += "The baselines: the final model's mean pose (its PCA mean) held still, and the final model fed the audio of the "
+        "next test piece (repeated or cut to length) instead of the piece's own.\n\n";
   md += "## Per piece (final model)\n\n| piece | minutes | model, px | mean pose, px | other piece, px |\n|---|---:|---:|---:|---:|\n";
   for (auto& [k, a] : per)
     md += "| " + k + " | " + f2(a[3] / 96 / 60) + " | " + f2(a[0] / a[3]) + " | " + f2(a[1] / a[3]) + " | " + f2(a[2] / a[3]) + " |\n";
-  md += "\n## Fig. 7: random-noise input\n\nStandard deviation over time of the predicted keypoints (mean over coordinates): music " +
-        f2(real_std) + " px, white noise " + f2(noise_std) + " px, ratio " + f2(noise_std / real_std) + " (target <= 0.10: " +
+  md += "\n## Fig. 7: random-noise input\n\nThe final model fed 60 s of white Gaussian noise, RMS-normalised as any input is. Standard deviation over time "
+        "of the predicted keypoints (mean over coordinates): on the test pieces' audio " +
+        f2(real_std) + " px, on the noise " + f2(noise_std) + " px, ratio " + f2(noise_std / real_std) + " (target <= 0.10: " +
         (noise_std <= 0.1 * real_std ? "**met**" : "**not met**") + ").\n\n![noise](fig7_noise.png)\n\n";
   md += std::string("## Fig. 8: sync\n\nCorrelation of the prediction with the truth as the prediction is shifted against the audio (+-500 ms, ") +
         "shaded: the +-100 ms acceptable band). Peak at " + f2(peak * 1000.0 / 96) + " ms, r = " + f2(corr[peak + 48]) +

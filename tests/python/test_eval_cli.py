@@ -1,0 +1,172 @@
+"""a2b eval end to end: a tiny learnable dataset, a short training, and the
+report (its sections, the final model's error recomputed here from the
+model's own predictions, the mean-pose baseline, the summary's verdicts
+against their values, the plots and the video); bad input ends in one clear
+sentence and writes no report."""
+import json
+import re
+import shutil
+import struct
+
+import numpy as np
+import pytest
+
+from model_tools import read_safetensors
+
+
+def write_pieces(folder, a2b_module, names, split, seed, steps=1200, instrument="piano"):
+    """Sequences whose keypoints follow a smoothed mix of their features two
+    steps back (the delay), so a small LSTM can learn them."""
+    rng = np.random.default_rng(seed)
+    mix = np.random.default_rng(0).normal(0, 30, (100, 4))  # one mapping for every piece
+    folder.mkdir()
+    entries = []
+    for name in names:
+        x = np.zeros((steps, 28), np.float32)
+        for t in range(1, steps):
+            x[t] = 0.8 * x[t - 1] + rng.standard_normal(28)
+        ema = np.zeros((steps, 4))
+        for t in range(steps):
+            prev = ema[t - 1] if t else 0
+            ema[t] = prev + (x[max(t - 2, 0), :4] - prev) / 8
+        kp = (np.tile([960.0, 540.0], 50) + ema @ mix.T).astype(np.float32).reshape(steps, 50, 2)
+        np.save(folder / f"{name}.features.npy", x)
+        np.save(folder / f"{name}.keypoints.npy", kp)
+        entries.append({"name": name, "features": f"{name}.features.npy", "keypoints": f"{name}.keypoints.npy",
+                        "split": split})
+    index = {"format": "a2b-dataset", "version": 1, "frame_rate": 96, "instrument": instrument,
+             "features": a2b_module.feature_options(), "sequences": entries}
+    (folder / "index.json").write_text(json.dumps(index))
+    return folder
+
+
+def paper_error(pred, truth):
+    """Per frame the RMS over the 100 coordinates, averaged over frames."""
+    d = (pred - truth).reshape(len(truth), 100)
+    return np.sqrt((d ** 2).mean(axis=1)).mean()
+
+
+def assert_png(path):
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", path
+    w, h = struct.unpack(">II", data[16:24])
+    assert w > 100 and h > 100, (path, w, h)
+
+
+def table_row(md, first_cell):
+    """The cells of the Markdown table row that starts with `first_cell`."""
+    for line in md.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("|") and cells[0] == first_cell:
+            return cells
+    raise AssertionError(f"no table row '{first_cell}' in the report:\n{md}")
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory, a2b_module, cli):
+    """A training set, a held-out set of three pieces (one in two sequences),
+    the final model and one variant."""
+    tmp = tmp_path_factory.mktemp("eval")
+    train = write_pieces(tmp / "train", a2b_module, [f"t{i}_000" for i in range(4)], "train", seed=1)
+    test = write_pieces(tmp / "test", a2b_module, ["alpha_000", "alpha_001", "beta_000", "gamma_000"], "test",
+                        seed=2, steps=900)
+    models = {}
+    for name, k in (("final", 4), ("pca_2", 2)):
+        models[name] = tmp / f"{name}.safetensors"
+        r = cli("train", train, "-o", models[name], "--hidden", 24, "--batch", 10, "--epochs", 8, "--pca-k", k,
+                "--lr", 0.01, "--seed", 3, "--quiet")
+        assert r.returncode == 0, r.stderr
+    return tmp, test, models
+
+
+def test_eval_writes_the_report_and_its_numbers_hold(trained, a2b_module, cli):
+    tmp, test, models = trained
+    out = tmp / "report"
+    r = cli("eval", "--test", test, "--out", out, "--title", "tiny eval", "--video-seconds", 2,
+            "--note", "A note for the reader.", f"final={models['final']}", f"pca 2={models['pca_2']}")
+    assert r.returncode == 0, r.stderr
+    md = (out / "report.md").read_text()
+    for section in ("# tiny eval", "## Summary", "## Test error (paper Tables 1-2)", "## Per piece (final model)",
+                    "## Fig. 7: random-noise input", "## Fig. 8: sync", "## Fig. 6: first PCA coefficient", "## Video"):
+        assert section in md, section
+    assert "A note for the reader." in md
+    assert "4 sequences, 3 pieces" in md
+    for piece in ("alpha", "beta", "gamma"):
+        table_row(md, piece)
+
+    # The final model's error and the mean-pose baseline, recomputed here.
+    model = a2b_module.Model(str(models["final"]))
+    mean_pose = read_safetensors(models["final"])[0]["pca.mean"].reshape(50, 2)
+    index = json.loads((test / "index.json").read_text())
+    err = base = steps = 0
+    for s in index["sequences"]:
+        f = np.load(test / s["features"])
+        k = np.load(test / s["keypoints"])
+        err += paper_error(model.predict(f), k) * len(k)
+        base += paper_error(np.broadcast_to(mean_pose, k.shape), k) * len(k)
+        steps += len(k)
+    err, base = err / steps, base / steps
+    final = table_row(md, "final")
+    assert float(final[1]) == pytest.approx(err, abs=0.006), (final, err)
+    assert float(table_row(md, "baseline: mean pose")[1]) == pytest.approx(base, abs=0.006)
+    assert float(final[1]) < 0.8 * base, "the learnable pieces must beat the mean pose"
+    assert float(final[2]) == pytest.approx(float(final[1]) / base, abs=0.006)
+    assert "k 4, seq_len 60" in final[4] and "data train" in final[4], final
+    assert "k 2," in table_row(md, "pca 2")[4]
+    other = float(table_row(md, "baseline: another piece's audio")[1])
+    assert other > err
+
+    # Every verdict of the summary agrees with its value, and the line after
+    # the table names exactly the checks that are not met.
+    limits = {"test error / mean-pose baseline": lambda v: v <= 0.6,
+              "test error / other-piece baseline": lambda v: v < 1,
+              "noise / music output std (Fig. 7)": lambda v: v <= 0.1,
+              "sync peak (Fig. 8)": lambda v: abs(v) <= 100}
+    missed = []
+    for what, ok in limits.items():
+        row = table_row(md, what)
+        value = float(row[1].split()[0])
+        assert (row[3] == "met") == ok(value), row
+        if row[3] != "met":
+            missed.append(what)
+    summary = md.split("## Summary")[1].split("## Test error")[0]
+    if missed:
+        line = re.search(r"Not met: (.*)\.", summary).group(1)
+        assert [m for m in limits if m in line] == missed, line
+    else:
+        assert "All targets met." in summary
+    assert float(table_row(md, "test error / mean-pose baseline")[1]) == pytest.approx(err / base, abs=0.006)
+
+    for png in ("fig6_pca.png", "fig7_noise.png", "fig8_sync.png"):
+        assert_png(out / png)
+    if shutil.which("ffmpeg"):
+        assert (out / "skeleton.mp4").stat().st_size > 1000
+    assert "final" in r.stderr and "px" in r.stderr
+
+
+def test_eval_bad_input_gives_one_clear_sentence_and_no_report(trained, a2b_module, cli, tmp_path):
+    tmp, test, models = trained
+    final = f"final={models['final']}"
+
+    def refused(*args, says):
+        out = tmp_path / "out"
+        r = cli("eval", *args)
+        assert r.returncode == 1, r.stderr
+        assert all(s in r.stderr for s in says), r.stderr
+        assert r.stderr.count("\n") <= 2 and "Traceback" not in r.stderr and "terminate" not in r.stderr, r.stderr
+        assert not (out / "report.md").exists()
+
+    out = tmp_path / "out"
+    refused("--out", out, final, says=["--test"])
+    refused("--test", test, "--out", out, says=["NAME=MODEL"])
+    refused("--test", tmp_path, "--out", out, final, says=[str(tmp_path)])
+    garbage = tmp_path / "garbage.safetensors"
+    garbage.write_bytes(b"\x10\x00\x00\x00\x00\x00\x00\x00{not json at all")
+    refused("--test", test, "--out", out, f"final={garbage}", says=["garbage.safetensors"])
+    refused("--test", test, "--out", out, f"final={tmp_path / 'missing.safetensors'}", says=["missing.safetensors"])
+    refused("--test", test, "--out", out, f"={models['final']}", says=["NAME=MODEL"])
+    one = write_pieces(tmp_path / "one", a2b_module, ["solo_000", "solo_001"], "test", seed=4, steps=300)
+    refused("--test", one, "--out", out, final, says=["one piece", "solo", "at least two"])
+    violin = write_pieces(tmp_path / "violin", a2b_module, ["a_000", "b_000"], "test", seed=5, steps=300,
+                          instrument="violin")
+    refused("--test", violin, "--out", out, final, says=["piano model", "violin dataset"])

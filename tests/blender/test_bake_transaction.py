@@ -10,11 +10,12 @@ part 4), and Blender's memory stays flat over many bakes (part 3).
 - A silent recording and one whose channels cancel in the mix bake, and the
   operator reports each warning (Blender prints reports on stdout in
   background mode).
-- 200 consecutive bakes of a 2-second clip in one Blender session, each
-  bake's action, sound strip and sound deleted before the next as a user
-  re-baking would (kept, they are data the user asked for: 0.5 MB of keys
-  per bake); RSS is read after bakes 20 and 200 and may grow by at most
-  40 kB per bake between them.
+- 200 consecutive bakes of a 2-second clip in one Blender session: with
+  each bake's action, sound strip and sound deleted before the next, as a
+  user re-baking would, RSS read after bakes 20 and 200 may grow by at most
+  40 kB per bake between them; with every bake kept (data the user asked
+  for: about 0.4 MB of keys per bake), all 200 succeed, share one sound
+  strip and grow by less than 1 MB per bake.
 
 The add-on's operator runs synchronously (execute, no modal): Blender
 offers no cancel button during it, so "cancelled" means failed, or a
@@ -42,7 +43,8 @@ from blender_run import PREAMBLE, RUNNERS, command, run_in_blender
 HERE = pathlib.Path(__file__).resolve().parent
 STATE = (HERE / "scene_state.py").read_text()
 BAKES = 200
-GROWTH_PER_BAKE_LIMIT = 40 * 1024  # bytes
+GROWTH_PER_BAKE_LIMIT = 40 * 1024  # bytes, each bake deleted before the next
+KEPT_GROWTH_PER_BAKE_LIMIT = 1 << 20  # bytes, every bake kept (its action's keys)
 
 
 @pytest.fixture(scope="module")
@@ -214,7 +216,11 @@ def rss_bytes():
     return "int(open('/proc/self/status').read().split('VmRSS:')[1].split()[0]) * 1024"
 
 
-def test_two_hundred_bakes_in_one_session_keep_memory_flat(inputs, tmp_path):
+@pytest.mark.parametrize("delete", [True, False], ids=["deleting_each_bake", "keeping_every_bake"])
+def test_two_hundred_bakes_in_one_session_keep_memory_flat(inputs, tmp_path, delete):
+    """Deleting each bake's action, strip and sound, RSS stays flat. Keeping
+    them all, the 200 bakes still succeed, re-use the one sound strip (the
+    recording never plays twice) and grow by the actions' keys only."""
     code = setup_code(**{**inputs, "audio": inputs["short"]}) + textwrap.dedent(f"""
         import gc
         bpy.ops.a2b.add_performer()
@@ -225,24 +231,31 @@ def test_two_hundred_bakes_in_one_session_keep_memory_flat(inputs, tmp_path):
             if outcome[0] != ["FINISHED"]:
                 failures.append((bake, outcome))
                 break
-            # As a user re-baking: the last bake's action, sound strip and sound go.
-            action = arm.animation_data.action
-            arm.animation_data.action = None
-            bpy.data.actions.remove(action)
-            for strip in list(sound.strips(scene)):
-                sound.strips(scene).remove(strip)
-            for s in list(bpy.data.sounds):
-                bpy.data.sounds.remove(s)
+            if {delete}:  # as a user re-baking: the last bake's action, sound strip and sound go
+                action = arm.animation_data.action
+                arm.animation_data.action = None
+                bpy.data.actions.remove(action)
+                for strip in list(sound.strips(scene)):
+                    sound.strips(scene).remove(strip)
+                for s in list(bpy.data.sounds):
+                    bpy.data.sounds.remove(s)
             if bake in (1, 20, 50, 100, 150, 200):
                 gc.collect()
                 rss[bake] = {rss_bytes()}
-        result({{"rss": rss, "failures": failures, "actions": len(bpy.data.actions), "frames": scene.frame_end}})
+        result({{"rss": rss, "failures": failures, "actions": len(bpy.data.actions), "frames": scene.frame_end,
+                 "strips": len(sound.strips(scene)) if sound.strips(scene) is not None else 0}})
     """)
     info = run_in_blender(code, tmp_path, runner="blender-3.4", timeout=1200)
     assert info["failures"] == []
     rss = {int(k): v for k, v in info["rss"].items()}
     print("RSS after bake " + ", ".join(f"{k}: {v / 2**20:.1f} MiB" for k, v in sorted(rss.items())))
     growth = (rss[BAKES] - rss[20]) / (BAKES - 20)
-    print(f"growth from bake 20 to {BAKES}: {growth / 1024:.1f} kB per bake (limit {GROWTH_PER_BAKE_LIMIT / 1024:.0f})")
-    assert info["actions"] == 0 and info["frames"] == 48
-    assert growth < GROWTH_PER_BAKE_LIMIT
+    print(f"growth from bake 20 to {BAKES}: {growth / 1024:.1f} kB per bake")
+    assert info["frames"] == 48
+    if delete:
+        assert info["actions"] == 0 and info["strips"] == 0
+        assert growth < GROWTH_PER_BAKE_LIMIT, f"{growth / 1024:.1f} kB per bake"
+    else:
+        assert info["actions"] == BAKES and info["strips"] == 1
+        # 180 F-curves × 48 keys per bake, stored by Blender: about 0.4 MB.
+        assert growth < KEPT_GROWTH_PER_BAKE_LIMIT, f"{growth / 1024:.1f} kB per bake"

@@ -295,8 +295,9 @@ def apply(request, result):
             request.armature.pose.bones[bone].rotation_mode = "QUATERNION"
         action = writer.assign()
         scene = request.scene
-        if request.strip is None:
-            changes.strip = sound.add_sound_strip(scene, request.clip, request.audio, request.start)
+        if request.strip is None and sound.find_sound_strip(scene, request.audio, request.start) is None:
+            changes.strip = sound.add_sound_strip(scene, request.clip, request.audio, request.start,
+                                                  len(request.frames))
         scene.frame_start = int(request.frames[0])
         scene.frame_end = int(request.frames[-1])
     except BaseException:  # also KeyboardInterrupt: Ctrl+C in a background Blender's console

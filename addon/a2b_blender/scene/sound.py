@@ -12,14 +12,34 @@ def strips(scene):
     return editor.strips if hasattr(editor, "strips") else editor.sequences
 
 
-def add_sound_strip(scene, name, filepath, frame):
+def find_sound_strip(scene, filepath, frame):
+    """A sound strip that already plays `filepath` from scene `frame` (an
+    earlier bake's), or None: a re-bake reuses it rather than play the
+    recording twice."""
+    collection = strips(scene)
+    wanted = os.path.normpath(os.path.abspath(filepath))
+    for strip in collection or ():
+        sound = getattr(strip, "sound", None)
+        if sound is None or sound.packed_file is not None or strip.frame_start != frame:
+            continue
+        if os.path.normpath(bpy.path.abspath(sound.filepath, library=sound.library)) == wanted:
+            return strip
+    return None
+
+
+def add_sound_strip(scene, name, filepath, frame, length=1):
     """A sound strip of `filepath` starting at scene `frame`, in the first
-    channel free over its length. a2b checks the audio itself beforehand:
-    Blender accepts any file here."""
+    channel free over frames [frame, frame + length) (bake after bake, the
+    strips of earlier bakes share channels wherever they do not overlap).
+    a2b checks the audio itself beforehand: Blender accepts any file here."""
     scene.sequence_editor_create()
     collection = strips(scene)
-    used = {s.channel for s in collection}
-    channel = next(c for c in range(1, 129) if c not in used)
+    end = frame + max(int(length), 1)
+    busy = {s.channel for s in collection if s.frame_final_start < end and frame < s.frame_final_end}
+    channel = next((c for c in range(1, 129) if c not in busy), None)
+    if channel is None:
+        raise ValueError(f"the Sequencer has no channel free over frames {frame}-{end - 1} for the sound strip "
+                         "of this bake: remove some strips there")
     return collection.new_sound(name, filepath, channel, frame)
 
 

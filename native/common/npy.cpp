@@ -1,9 +1,9 @@
 #include "common/npy.h"
 
+#include <cctype>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
-#include <regex>
 
 #include "common/atomic_file.h"
 #include "common/error.h"
@@ -63,40 +63,70 @@ uint32_t header_length(const unsigned char* prefix, uint64_t available, const st
   return len;
 }
 
+// Where the value of `key` starts in the header's Python dict literal
+// ("{'descr': '<f4', 'fortran_order': False, 'shape': (3, 28), }"), or npos.
+// Read by hand, not with std::regex, whose backtracking recurses once per
+// character and overflows the stack on a long header.
+size_t value_of(const std::string& header, const std::string& key) {
+  size_t i = header.find("'" + key + "'");
+  if (i == std::string::npos) return i;
+  i += key.size() + 2;
+  while (i < header.size() && std::isspace(static_cast<unsigned char>(header[i]))) ++i;
+  if (i == header.size() || header[i] != ':') return std::string::npos;
+  ++i;
+  while (i < header.size() && std::isspace(static_cast<unsigned char>(header[i]))) ++i;
+  return i;
+}
+
 NpyLayout parse_header(const std::string& header, uint64_t data_bytes, const std::string& path) {
-  std::smatch m;
-  if (!std::regex_search(header, m, std::regex("'descr':\\s*'([<>|=]?)([fi])(\\d)'")))
-    throw InvalidInput(path + ": .npy dtype is not a float type");
   NpyLayout out;
-  out.is_double = m[3] == "8";
-  if (m[2] != "f" || !(m[3] == "4" || m[3] == "8") || m[1] == ">")
-    throw InvalidInput(path + ": .npy dtype must be little-endian float32 or float64");
-  if (std::regex_search(header, std::regex("'fortran_order':\\s*True")))
+  const size_t d = value_of(header, "descr");
+  const size_t d_end = d == std::string::npos || d >= header.size() ? std::string::npos : header.find(header[d], d + 1);
+  if (d_end == std::string::npos || (header[d] != '\'' && header[d] != '"'))
+    throw InvalidInput(path + ": .npy header has no dtype ('descr')");
+  std::string descr = header.substr(d + 1, d_end - d - 1);
+  if (!descr.empty() && (descr[0] == '<' || descr[0] == '=' || descr[0] == '|')) descr.erase(0, 1);
+  if (descr != "f4" && descr != "f8")
+    throw InvalidInput(path + ": .npy dtype '" + header.substr(d + 1, d_end - d - 1) +
+                       "' is not little-endian float32 or float64");
+  out.is_double = descr == "f8";
+  const size_t f = value_of(header, "fortran_order");
+  if (f != std::string::npos && header.compare(f, 4, "True") == 0)
     throw InvalidInput(path + ": .npy array is in Fortran order; save it C-ordered");
-  if (!std::regex_search(header, m, std::regex("'shape':\\s*\\(([^)]*)\\)")))
-    throw InvalidInput(path + ": .npy header has no shape");
-  const std::string dims = m[1];
-  const std::regex number("\\d+");
+  const size_t open = value_of(header, "shape");
+  const size_t close = open == std::string::npos ? open : header.find(')', open);
+  if (close == std::string::npos || header[open] != '(') throw InvalidInput(path + ": .npy header has no shape");
+  const std::string dims = header.substr(open + 1, close - open - 1);
+  const std::string shown = dims.size() > 60 ? dims.substr(0, 57) + "..." : dims;  // for messages
   // The non-zero dimensions' product times the item size stays within the
   // data as it is formed (each factor is checked by division first), so it
   // cannot overflow; a zero dimension makes an empty array.
   uint64_t nonzero = 1;
   bool empty = false;
   const uint64_t item = out.is_double ? 8 : 4;
-  for (auto it = std::sregex_iterator(dims.begin(), dims.end(), number); it != std::sregex_iterator(); ++it) {
+  for (size_t i = 0; i < dims.size();) {
+    if (!std::isdigit(static_cast<unsigned char>(dims[i]))) {
+      if (dims[i] != ',' && !std::isspace(static_cast<unsigned char>(dims[i])))
+        throw InvalidInput(path + ": .npy shape (" + shown + ") is not a tuple of whole numbers");
+      ++i;
+      continue;
+    }
+    size_t end = i;
+    while (end < dims.size() && std::isdigit(static_cast<unsigned char>(dims[end]))) ++end;
     if (out.shape.size() == limits::kMaxNpyRank)
       throw InvalidInput(path + ": .npy array has more than " + std::to_string(limits::kMaxNpyRank) +
                          " dimensions; a2b reads at most that many");
-    const std::string digits = it->str();
-    const uint64_t d = digits.size() > 18 ? UINT64_MAX : std::stoull(digits);
-    if (d == 0) empty = true;
-    else if (d > data_bytes / (nonzero * item))
-      throw InvalidInput(path + ": .npy shape (" + dims + ") needs more than the " + std::to_string(data_bytes) +
+    const uint64_t n = end - i > 18 ? UINT64_MAX : std::stoull(dims.substr(i, end - i));
+    if (n == 0) empty = true;
+    else if (n > data_bytes / (nonzero * item))
+      throw InvalidInput(path + ": .npy shape (" + shown + ") needs more than the " + std::to_string(data_bytes) +
                          " bytes of data the file holds");
-    else nonzero *= d;
-    out.shape.push_back(static_cast<size_t>(d));
+    else nonzero *= n;
+    out.shape.push_back(static_cast<size_t>(n));
+    i = end;
   }
   out.count = empty ? 0 : static_cast<size_t>(nonzero);
+  // A shape of no dimensions, "()", is one value: checked here, as no factor was.
   if (out.count * item > data_bytes) throw InvalidInput(path + ": .npy data is truncated");
   return out;
 }

@@ -398,6 +398,7 @@ AudioInfo probe_audio(const std::string& path, const AudioLimits& limits) {
   int64_t bytes = 0;
   SndfilePtr file = open_path(path, sfinfo, bytes);
   check_header(sfinfo, path, limits);
+  check_not_truncated(file.get(), path);  // `a2b info` refuses what `a2b features` would
   return info_of(sfinfo, path);
 }
 

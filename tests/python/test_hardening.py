@@ -76,7 +76,7 @@ def test_bad_audio_cli(cli, model, tmp_path, kind):
     path = make_audio(kind, tmp_path)
     out = tmp_path / "out"
     out.mkdir()
-    for command in (["features", path, "-o", out / "f.npy"],
+    for command in (["info", path], ["features", path, "-o", out / "f.npy"],
                     ["bake", path, "--instrument", "piano", "--model", model, "-o", out / "b.glb"]):
         assert AUDIO[kind] in one_error_line(cli(*command), path)
         assert nothing_in(out), "no output, not even a temporary file"

@@ -21,7 +21,7 @@ int run_synth(const std::vector<std::string>& argv) {
   Args args(argv, {"--vary", "--camera", "--no-double-stops", "--quiet"},
             {"--instrument", "--out", "-o", "--score", "--generate", "--seed", "--track", "--channel", "--soundfont",
              "--program", "--jitter", "--missing-hands", "--wrong-person", "--extra-person", "--low-confidence",
-             "--split", "--write-midi"});
+             "--split", "--write-midi", "--lead"});
   if (!args.positional().empty()) throw InvalidInput("a2b synth takes no positional argument, got '" + args.positional()[0] + "'");
   const std::string out = args.get("--out", args.get("-o"));
   if (out.empty()) throw InvalidInput("a2b synth needs an output folder: --out DIR");
@@ -67,6 +67,7 @@ int run_synth(const std::vector<std::string>& argv) {
 
   synth::TakeOptions to;
   to.render = ro, to.performer = po, to.corruption = co, to.split = split;
+  to.lead_seconds = args.number("--lead", 0, 0, 600);
   const synth::Performance perf = synth::write_take(out, score, to);
   size_t right = 0;
   for (const auto& n : score.notes) right += n.hand == synth::kRightHand;
@@ -81,9 +82,10 @@ const Command synth_command{
     "synth",
     "--instrument piano|violin --out DIR (--score PIECE.mid [--track N] [--channel N] | --generate SECONDS) "
     "[--seed N] [--soundfont SF] [--program N] [--vary] [--camera] [--jitter PX] [--missing-hands F] "
-    "[--wrong-person F] [--extra-person F] [--low-confidence F] [--split train|test] [--no-double-stops] [--quiet]",
+    "[--wrong-person F] [--extra-person F] [--low-confidence F] [--lead SECONDS] [--split train|test] [--no-double-stops] "
+    "[--quiet]",
     "a synthetic performance of a score: OpenPose JSON frames (24 fps, 1920x1080), FluidSynth audio (44.1 kHz), "
-    "the score and a take.json sidecar",
+    "the score and a take.json sidecar; --lead adds silence (the room's sound) before and after, the performer at rest",
     &run_synth};
 
 }  // namespace

@@ -27,6 +27,17 @@ double Score::duration() const {
   return d;
 }
 
+double Score::first_onset() const {
+  double t = notes.empty() ? 0 : notes.front().start;
+  for (const Note& n : notes) t = std::min(t, n.start);
+  return t;
+}
+
+void Score::delay(double seconds) {
+  for (Note& n : notes) n.start += seconds, n.end += seconds;
+  for (Control& c : controls) c.time += seconds;
+}
+
 void Score::sort() {
   std::stable_sort(notes.begin(), notes.end(), [](const Note& a, const Note& b) {
     return a.start != b.start ? a.start < b.start : a.pitch < b.pitch;

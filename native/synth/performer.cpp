@@ -284,19 +284,31 @@ std::vector<Stroke> plan_bow(const Score& score) {
   return st;
 }
 
+// How far the violinist is from playing, 0..1: fully at rest from 1.2 s after
+// a note's end (easing in from 0.6 s) until 0.6 s before the next onset
+// (easing out by 0.1 s before it), as the pianist's hands rest.
+double violin_rest(const std::vector<Stroke>& st, int cur, int next, double t) {
+  double r = 1;
+  if (cur >= 0) r = std::min(r, smoothstep((t - st[cur].end - 0.6) / 0.6));
+  if (next < static_cast<int>(st.size())) r = std::min(r, smoothstep((st[next].start - t - 0.1) / 0.5));
+  return r;
+}
+
 Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, double period, Rng& rng) {
   Person p;
   float* pose = p.pose.data();
   const int next = static_cast<int>(std::upper_bound(st.begin(), st.end(), t, [](double v, const Stroke& s) { return v < s.start; }) - st.begin());
   const int cur = next - 1;
+  const double rest = violin_rest(st, cur, next, t);
   // Loudness envelope of the bowed sound: sustained while the note sounds.
   double loud = 0;
   if (cur >= 0) {
     const Stroke& s = st[cur];
     loud = s.velocity / 127.0 * (t <= s.end ? 1.0 : std::exp(-(t - s.end) / 0.2));
   }
-  const double theta = 0.05 * std::sin(2 * M_PI * t / period + phase) + 0.03 * loud;
-  const double swayx = 10 * std::sin(2 * M_PI * t / (1.3 * period) + 2 * phase);
+  const double calm = 1 - 0.8 * rest;  // waiting, the player hardly sways
+  const double theta = calm * 0.05 * std::sin(2 * M_PI * t / period + phase) + 0.03 * loud;
+  const double swayx = calm * 10 * std::sin(2 * M_PI * t / (1.3 * period) + 2 * phase);
   const V neck{960 + swayx, 400 + 4 * loud};
   const V rsh = neck + V{-140, 12}, lsh = neck + V{140, 8};
   const V tail = lsh + V{-45, -12};
@@ -324,6 +336,8 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
       vib = a.vibrato * smoothstep((tau - 0.12) / 0.15) * std::sin(2 * M_PI * 5.5 * tau);
     }
   }
+  frac += (0.11 - frac) * rest;  // at rest: back in first position
+  vib *= 1 - rest;
   const V stop = nut - frac * 0.58 * len * axis;
   const V lwrist = stop + rot(V{18, 44}, theta) + 5 * vib * axis;
   const V lelbow = elbow(lsh, lwrist, 160, 165, V{0.3, 1});
@@ -331,7 +345,7 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
   double lpress[5] = {0, 0, 0, 0, 0};
   if (cur >= 0 && n_semis > 0) {
     const int f = 1 + ((n_semis - 1) % 7) / 2;
-    lpress[std::clamp(f, 1, 4)] = press_of(t, st[cur].start, st[cur].end);
+    lpress[std::clamp(f, 1, 4)] = (1 - rest) * press_of(t, st[cur].start, st[cur].end);
   }
   const V ldir = unit(stop - lwrist);
   V lin = perp(ldir);
@@ -354,10 +368,12 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
   } else if (next < static_cast<int>(st.size())) {
     s = st[next].s0, string = st[next].string, lift = 1;
   }
+  // At rest the bow is off the string, held at its middle above the D and A strings.
+  s += (0.5 - s) * rest, string += (1.5 - string) * rest, lift = std::max(lift, rest);
   const double angle = (15 + 9 * string) * M_PI / 180;
   const V w = rot(V{-std::cos(angle), std::sin(angle)}, theta);
   const V contact = bridge - (5 + 14 * (1 - loud)) * axis;
-  const V rwrist = contact + s * 400 * w + V{0, -10 * lift};
+  const V rwrist = contact + s * 400 * w + V{0, -10 * lift - 30 * rest};
   // The elbow rises for the lower strings (the arm's plane follows the bow):
   // 70 px above the two-link solution on the G string, none on the E string.
   const V relbow = elbow(rsh, rwrist, 165, 170, V{-0.3, 1}) + V{0, -70 * (1 - string / 3)};
@@ -400,7 +416,7 @@ Performance perform(const Score& score, const PerformerOptions& o) {
   const double phase = rng.uniform(0, 2 * M_PI), period = rng.uniform(3.5, 6.5);
   if (o.camera_variation)
     perf.camera = {rng.uniform(0.85, 1.15), rng.uniform(-3, 3) * M_PI / 180, rng.uniform(-80, 80), rng.uniform(-80, 80)};
-  const int64_t frames = static_cast<int64_t>(std::floor((score.duration() + 1.0) * o.fps)) + 1;
+  const int64_t frames = static_cast<int64_t>(std::floor((score.duration() + o.tail_seconds) * o.fps)) + 1;
   perf.frames.resize(frames);
   if (score.instrument == Instrument::piano) {
     const HandTrack hands[2] = {HandTrack(groups_of(score, kRightHand), 74), HandTrack(groups_of(score, kLeftHand), 46)};

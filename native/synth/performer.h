@@ -24,7 +24,10 @@
 // bow, as players distribute the bow), its contact point moves toward the
 // bridge when loud, and
 // its angle, so the right arm's height, follows the string (G highest, E
-// lowest); head and violin sway together with the phrase.
+// lowest); head and violin sway together with the phrase. In a silence of
+// more than about a second either performer comes to rest: the pianist's
+// hands leave the keys, the violinist lifts the bow off the string at its
+// middle and the left hand goes back to first position.
 #pragma once
 
 #include <array>
@@ -50,6 +53,7 @@ struct PerformerOptions {
   // A random recital camera for the whole take: scale 0.85–1.15, rotation
   // ±3°, shift ±80 px (ingestion aligns it away). Off: the reference frame.
   bool camera_variation = false;
+  double tail_seconds = 1;  // filmed after the last note's end
 };
 
 struct Performance {
@@ -60,7 +64,7 @@ struct Performance {
   std::array<double, 4> camera{1, 0, 0, 0}; // applied similarity: scale, radians, dx, dy
 };
 
-// One frame per 1/fps from 0 to the score's duration + 1 s.
+// One frame per 1/fps from 0 to the score's duration + tail_seconds.
 Performance perform(const Score& score, const PerformerOptions& options);
 
 // a2b's 50 keypoints of a person (DESIGN.md "Keypoints"): xy [100], c [50].

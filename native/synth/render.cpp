@@ -23,21 +23,26 @@ RenderOptions RenderOptions::random(Rng& rng, const std::string& soundfont) {
   o.reverb_width = rng.uniform(0.2, 1.0);
   o.low_shelf_db = rng.uniform(-6, 6);
   o.high_shelf_db = rng.uniform(-6, 6);
-  o.snr_db = rng.chance(0.2) ? 1000 : rng.uniform(25, 60);
+  o.snr_db = rng.chance(0.2) ? 1000 : rng.uniform(20, 60);
   o.gain_db = rng.uniform(-18, 0);
   o.seed = rng.next();
+  o.noise_lowpass = rng.uniform(0, 0.95);
+  o.hum_db = rng.chance(0.25) ? rng.uniform(-50, -25) : -1000;
+  o.hum_hz = rng.chance(0.5) ? 50 : 60;
+  o.applause_db = rng.chance(0.5) ? rng.uniform(-12, 3) : -1000;
   return o;
 }
 
 std::string RenderOptions::to_json() const {
-  char b[768];
+  char b[1024];
   std::snprintf(b, sizeof b,
                 "{\"soundfont\": \"%s\", \"program\": %d, \"sample_rate\": %g, \"reverb\": %s, \"reverb_room\": %.4f, "
                 "\"reverb_damp\": %.4f, \"reverb_level\": %.4f, \"reverb_width\": %.4f, \"low_shelf_db\": %.3f, "
-                "\"high_shelf_db\": %.3f, \"snr_db\": %.3f, \"gain_db\": %.3f, \"seed\": %llu}",
+                "\"high_shelf_db\": %.3f, \"snr_db\": %.3f, \"noise_lowpass\": %.4f, \"hum_db\": %.3f, \"hum_hz\": %g, "
+                "\"applause_db\": %.3f, \"gain_db\": %.3f, \"seed\": %llu}",
                 soundfont.c_str(), program, sample_rate, reverb ? "true" : "false", reverb_room, reverb_damp,
-                reverb_level, reverb_width, low_shelf_db, high_shelf_db, snr_db, gain_db,
-                static_cast<unsigned long long>(seed));
+                reverb_level, reverb_width, low_shelf_db, high_shelf_db, snr_db, noise_lowpass, hum_db, hum_hz,
+                applause_db, gain_db, static_cast<unsigned long long>(seed));
   return b;
 }
 
@@ -85,6 +90,66 @@ struct Biquad {
     }
   }
 };
+
+double mean_square(const std::vector<float>& x, int64_t a, int64_t b) {
+  double sq = 0;
+  for (int64_t i = a; i < b; ++i) sq += double(x[i]) * x[i];
+  return b > a ? sq / double(b - a) : 0;
+}
+
+// Applause over [a, b): Poisson claps (bursts of low-passed noise decaying in
+// 3–9 ms, of random strength) at `rate` per second, faded in and out over
+// 0.3 s, scaled to `rms`.
+void add_applause(std::vector<float>& x, int64_t a, int64_t b, double rms, double rate, double fs, Rng& rng) {
+  std::vector<float> y(b - a, 0.f);
+  const int64_t n = static_cast<int64_t>(y.size());
+  for (double t = -std::log(1 - rng.uniform()) / rate; t * fs < n; t += -std::log(1 - rng.uniform()) / rate) {
+    const double tau = rng.uniform(0.003, 0.009) * fs, amp = rng.uniform(0.3, 1), lp = rng.uniform(0.2, 0.7);
+    double z = 0;
+    for (int64_t i = static_cast<int64_t>(t * fs), k = 0; i < n && k < 6 * tau; ++i, ++k) {
+      z = lp * z + (1 - lp) * rng.normal();
+      y[i] += static_cast<float>(amp * std::exp(-k / tau) * z);
+    }
+  }
+  const double scale = rms / std::sqrt(std::max(mean_square(y, 0, n), 1e-30)), fade = 0.3 * fs;
+  for (int64_t i = 0; i < n; ++i)
+    x[a + i] += static_cast<float>(scale * y[i] * std::min({1.0, i / fade, (n - i) / fade}));
+}
+
+// The room's sound (RenderOptions: noise, hum, applause), levels relative to
+// the RMS of the music between the first onset and the last note's end.
+void add_room(std::vector<float>& x, const Score& score, const RenderOptions& o) {
+  const int64_t total = static_cast<int64_t>(x.size()), fs = static_cast<int64_t>(o.sample_rate);
+  const int64_t m0 = std::clamp<int64_t>(std::llround(score.first_onset() * fs), 0, total);
+  const int64_t m1 = std::clamp<int64_t>(std::llround(score.duration() * fs), m0, total);
+  const double music_rms = std::sqrt(mean_square(x, m0, m1));
+  Rng rng(o.seed);
+  if (o.snr_db < 200) {
+    // One-pole low-pass y += (1 − a)(white − y); its RMS is sqrt((1 − a)/(1 + a)) of the white noise's.
+    const double a = std::clamp(o.noise_lowpass, 0.0, 0.99);
+    const double scale = music_rms * std::pow(10.0, -o.snr_db / 20) / std::sqrt((1 - a) / (1 + a));
+    double y = 0;
+    for (float& v : x) {
+      y = a * y + (1 - a) * rng.normal();
+      v += static_cast<float>(scale * y);
+    }
+  }
+  if (o.hum_db > -200) {
+    const double amp[4] = {1, 0.5, 0.3, 0.2}, norm = std::sqrt((1 + 0.25 + 0.09 + 0.04) / 2);
+    double phase[4];
+    for (double& p : phase) p = rng.uniform(0, 2 * M_PI);
+    const double g = music_rms * std::pow(10.0, o.hum_db / 20) / norm;
+    for (int64_t i = 0; i < total; ++i)
+      for (int h = 0; h < 4; ++h)
+        x[i] += static_cast<float>(g * amp[h] * std::sin(2 * M_PI * (h + 1) * o.hum_hz * i / o.sample_rate + phase[h]));
+  }
+  if (o.applause_db > -200) {
+    const double rms = music_rms * std::pow(10.0, o.applause_db / 20), rate = rng.uniform(30, 150);
+    const int64_t before = m0 - static_cast<int64_t>(0.3 * fs), after = m1 + static_cast<int64_t>(0.8 * fs);
+    if (before >= fs) add_applause(x, 0, before, rms, rate, o.sample_rate, rng);
+    if (total - after >= fs) add_applause(x, after, total, rms, rate, o.sample_rate, rng);
+  }
+}
 
 struct Event {
   double time;
@@ -165,20 +230,7 @@ std::vector<float> render_score(const Score& score, const RenderOptions& o) {
   for (int64_t i = 0; i < total; ++i) mono[i] = 0.5f * (left[i] + right[i]);
   if (std::abs(o.low_shelf_db) > 1e-6) Biquad::shelf(false, 250, o.low_shelf_db, o.sample_rate).run(mono);
   if (std::abs(o.high_shelf_db) > 1e-6) Biquad::shelf(true, 4000, o.high_shelf_db, o.sample_rate).run(mono);
-  if (o.snr_db < 200) {
-    double sq = 0;
-    for (float v : mono) sq += double(v) * v;
-    const double rms = std::sqrt(sq / std::max<int64_t>(1, total));
-    const double noise_rms = rms * std::pow(10.0, -o.snr_db / 20);
-    Rng rng(o.seed);
-    // One-pole low-pass (a = 0.7) of white noise; its RMS is sqrt((1-a)/(1+a)) of the input's.
-    const double a = 0.7, scale = noise_rms / std::sqrt((1 - a) / (1 + a));
-    double y = 0;
-    for (float& v : mono) {
-      y = a * y + (1 - a) * rng.normal();
-      v += static_cast<float>(scale * y);
-    }
-  }
+  add_room(mono, score, o);
   double g = std::pow(10.0, o.gain_db / 20), peak = 0;
   for (float v : mono) peak = std::max(peak, double(std::abs(v)));
   if (peak * g > 0.99) g = 0.99 / peak;

@@ -1,9 +1,12 @@
 // Audio of a score: libfluidsynth at 44.1 kHz with a General MIDI soundfont,
 // then the variation real recordings have (issue 4): room reverb (FluidSynth's
-// own), a two-band EQ (RBJ shelving biquads at 250 Hz and 4 kHz), background
-// noise at a chosen signal-to-noise ratio (white through a one-pole low-pass,
-// so it leans toward room hiss rather than pure white), and gain with a peak
-// limit so nothing clips.
+// own), a two-band EQ (RBJ shelving biquads at 250 Hz and 4 kHz), the room's
+// own sound over the whole take (background noise at a chosen signal-to-noise
+// ratio, coloured from white hiss to a low rumble by a one-pole low-pass, and
+// mains hum), applause in the silences before the first note and after the
+// last (an audience), and gain with a peak limit so nothing clips. The
+// silences matter for training: there the performer is at rest, which teaches
+// a model that sound without music means no motion (paper Fig. 7).
 #pragma once
 
 #include <cstdint>
@@ -29,11 +32,19 @@ struct RenderOptions {
   double reverb_width = 0.8;   // 0..100
   double low_shelf_db = 0;     // EQ gain at and below 250 Hz
   double high_shelf_db = 0;    // EQ gain at and above 4 kHz
-  double snr_db = 1000;        // signal RMS over noise RMS; ≥ 200: no noise
+  double snr_db = 1000;        // music RMS over background-noise RMS; ≥ 200: no noise
+  double noise_lowpass = 0.7;  // the noise's one-pole low-pass coefficient: 0 white hiss … 0.97 rumble
+  double hum_db = -1000;       // mains hum (fundamental + 3 harmonics) re the music's RMS; ≤ −200: none
+  double hum_hz = 50;          // the mains frequency, 50 or 60
+  double applause_db = -1000;  // applause (RMS) re the music's RMS in the silences of ≥ 1 s before the
+                               // first note (up to 0.3 s before it) and after the last (from 0.8 s after
+                               // its end); ≤ −200: none
   double gain_db = 0;          // output gain; the peak is then limited to 0.99
-  uint64_t seed = 1;           // the noise
+  uint64_t seed = 1;           // the noise, hum phases and applause
 
-  // A draw of the variation above (reverb, EQ ±6 dB, SNR 25–60 dB, gain −18..0 dB).
+  // A draw of the variation above (reverb, EQ ±6 dB, SNR 20–60 dB or none,
+  // noise colour, hum at −50..−25 dB in a quarter of the takes, applause at
+  // −12..+3 dB in half of them, gain −18..0 dB).
   static RenderOptions random(Rng& rng, const std::string& soundfont);
   std::string to_json() const;
 };

@@ -37,7 +37,9 @@ struct Score {
   std::vector<Control> controls; // sorted by time
   std::string source;            // file name, or "generator seed N"
   double duration() const;       // end of the last note (0 for none)
+  double first_onset() const;    // start of the first note (0 for none)
   void sort();
+  void delay(double seconds);    // every note and control later by `seconds`
 };
 
 struct MidiOptions {

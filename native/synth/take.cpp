@@ -1,5 +1,6 @@
 #include "synth/take.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -73,17 +74,25 @@ void write_openpose_folder(const std::string& dir, const std::string& folder, co
   }
 }
 
-Performance write_take(const std::string& out, const Score& score, const TakeOptions& o) {
+Performance write_take(const std::string& out, const Score& played, const TakeOptions& o) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(out, ec);
   if (!fs::is_directory(out)) throw InvalidInput(out + ": cannot create the output folder");
   fs::remove(fs::path(out) / kTakeSidecar, ec);  // the take is complete only when its sidecar is back
-  const std::vector<float> audio = render_score(score, o.render);
-  Performance perf = perform(score, o.performer);
+  Score score = played;
+  RenderOptions render = o.render;
+  PerformerOptions performer = o.performer;
+  if (o.lead_seconds > 0) {
+    score.delay(o.lead_seconds);
+    render.tail_seconds = std::max(render.tail_seconds, o.lead_seconds + 0.5);  // the audio outlasts the frames
+    performer.tail_seconds = std::max(performer.tail_seconds, o.lead_seconds);
+  }
+  const std::vector<float> audio = render_score(score, render);
+  Performance perf = perform(score, performer);
   const CorruptionOptions& co = o.corruption;
   if (co.any()) corrupt(perf, co);
-  write_wav((fs::path(out) / "audio.wav").string(), audio, o.render.sample_rate);
+  write_wav((fs::path(out) / "audio.wav").string(), audio, render.sample_rate);
   write_midi((fs::path(out) / "score.mid").string(), score);
   write_openpose_folder(out, "pose", "frame", perf);
   nlohmann::json j = {{"format", "a2b-take"},
@@ -101,7 +110,8 @@ Performance write_take(const std::string& out, const Score& score, const TakeOpt
                       {"source", score.source},
                       {"notes", score.notes.size()},
                       {"duration_seconds", score.duration()},
-                      {"render", nlohmann::json::parse(o.render.to_json())},
+                      {"lead_seconds", o.lead_seconds},
+                      {"render", nlohmann::json::parse(render.to_json())},
                       {"camera", perf.camera},
                       {"corruption",
                        {{"jitter_px", co.jitter_px},

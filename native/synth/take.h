@@ -34,13 +34,17 @@ void write_openpose_folder(const std::string& dir, const std::string& folder, co
                            const Performance& performance);
 
 struct TakeOptions {
+  // Seconds of silence before the score and after its last note, filled by
+  // the room's sound (RenderOptions) while the performer waits at rest: the
+  // lead-in and lead-out a real recording has.
+  double lead_seconds = 0;
   RenderOptions render;
   PerformerOptions performer;
   CorruptionOptions corruption;
   std::string split = "train";  // recorded in the sidecar
 };
 
-// Renders and performs `score` and writes the whole take into `dir`
+// Renders and performs `score` (delayed by the lead) and writes the whole take into `dir`
 // (created if needed): audio.wav, score.mid, pose/, then take.json last, so
 // a take with a sidecar is complete. Returns the performance written.
 Performance write_take(const std::string& dir, const Score& score, const TakeOptions& options);

@@ -327,6 +327,68 @@ TEST(Performer, CorruptionDamagesFramesAsADetectorWould) {
   EXPECT_GT(several, 0.05 * p.frames.size());
 }
 
+TEST(Performer, RestsInTheSilenceBeforeAndAfterTheMusic) {
+  // A 4 s lead-in and lead-out (TakeOptions::lead_seconds): from 1.2 s after
+  // the last note and until 0.6 s before the first, both performers hold
+  // still: the mean over coordinates of the standard deviation over time
+  // stays ≤ 2 px (the violinist still sways a little), against ≥ 20 px while
+  // playing.
+  for (Instrument inst : {Instrument::piano, Instrument::violin}) {
+    Score s = piece(inst, 3, 12);
+    const double lead = 4, first = s.first_onset() + lead;
+    s.delay(lead);
+    PerformerOptions o;
+    o.tail_seconds = lead;
+    const Performance p = perform(s, o);
+    ASSERT_EQ(p.frames.size(), static_cast<size_t>(std::floor((s.duration() + lead) * 24)) + 1);
+    const Frames f = keypoints(p);
+    auto spread = [&](double t0, double t1) {
+      const size_t k0 = static_cast<size_t>(t0 * 24), k1 = static_cast<size_t>(t1 * 24);
+      double total = 0;
+      for (int j = 0; j < 100; ++j) {
+        double m = 0, m2 = 0;
+        for (size_t k = k0; k < k1; ++k) m += f.xy[k][j], m2 += double(f.xy[k][j]) * f.xy[k][j];
+        m /= double(k1 - k0);
+        total += std::sqrt(std::max(0.0, m2 / double(k1 - k0) - m * m));
+      }
+      return total / 100;
+    };
+    const char* name = instrument_name(inst);
+    EXPECT_LT(spread(0, first - 0.6), 2) << name << " before the music";
+    EXPECT_LT(spread(s.duration() + 1.2, s.duration() + lead), 2) << name << " after the music";
+    EXPECT_GT(spread(first, s.duration()), 20) << name << " playing";
+  }
+}
+
+TEST(Render, TheRoomIsHeardInTheSilencesAndApplauseOnlyThere) {
+  Score s;
+  s.instrument = Instrument::piano;
+  s.notes.push_back({3.0, 4.0, 60, 100});
+  RenderOptions o;
+  o.reverb = false;
+  o.tail_seconds = 3;
+  auto rms = [](const std::vector<float>& a, double t0, double t1) {
+    double sq = 0;
+    for (size_t i = static_cast<size_t>(t0 * 44100); i < static_cast<size_t>(t1 * 44100); ++i) sq += double(a[i]) * a[i];
+    return std::sqrt(sq / ((t1 - t0) * 44100));
+  };
+  const std::vector<float> quiet = render_score(s, o);
+  const double music = rms(quiet, 3.0, 4.0);
+  EXPECT_LT(rms(quiet, 0, 2.5), 1e-6) << "no noise, no applause: digital silence";
+  o.snr_db = 30, o.noise_lowpass = 0, o.hum_db = -40, o.hum_hz = 60;
+  o.applause_db = 0;  // as loud as the music
+  const std::vector<float> room = render_score(s, o);
+  // The lead-in: applause at the music's level (faded over 0.3 s at both
+  // ends), so within 3 dB of it over 0.3–2.4 s; the noise floor and hum alone
+  // (30 dB and 40 dB below) are far quieter.
+  EXPECT_NEAR(20 * std::log10(rms(room, 0.3, 2.4) / music), 0, 3);
+  // Applause stops 0.3 s before the first note: 2.8–3.0 s holds only the floor.
+  const double floor_db = 20 * std::log10(rms(room, 2.75, 2.95) / music);
+  EXPECT_LT(floor_db, -25);
+  EXPECT_GT(floor_db, -35);
+  EXPECT_GT(20 * std::log10(rms(room, 5.2, 6.8) / music), -3) << "applause after the music";
+}
+
 TEST(Render, FluidSynthRendersAt44100AndRefusesBadSoundfonts) {
   Score s;
   s.instrument = Instrument::piano;

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# Trains the variants of the paper's Tables 1-2 for both instruments, each
+# changing one thing of the final model (scripts/build_models.sh), same seed:
+#
+#   scripts/ablations.sh          # after scripts/build_models.sh; A2B_BUILD, A2B_WORK as there
+#   scripts/eval_report.sh        # then reports each variant as a row beside the baselines
+#
+#   frames_not_dropped  dataset without the frame filtering (a2b dataset --no-filter)
+#   half_data           50 % of the training takes (a2b dataset --fraction 0.5)
+#   pca_5, pca_30       5 or 30 PCA coefficients instead of 15
+#   dropout_0, dropout_0.6
+#   seq_200             training chunks of 200 steps instead of 60
+#   no_delay            0 ms instead of 24 ms
+#   upsampling_2x       keypoints upsampled 2x (24 -> 48 Hz, each pose held two
+#                       96 Hz steps) instead of 4x (24 -> 96 Hz)
+#
+# Models go to $A2B_WORK/<instrument>/ablations/<name>.safetensors (out of git);
+# a finished one is kept, so a rerun resumes. ABLATION_EPOCHS (default 30) and
+# ABLATION_PATIENCE (default 10) are the final model's unless set lower to
+# save time; then the final model's settings are trained again within that
+# budget too (final_same_budget), so that each variant has a fair reference.
+# The report's "trained with" column shows each model's best epoch.
+# Piano and violin train side by side, one core each, under nice.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+BUILD=${A2B_BUILD:-$ROOT/build}
+WORK=${A2B_WORK:-$BUILD/models-data}
+A2B=$BUILD/a2b
+EPOCHS=${ABLATION_EPOCHS:-30}
+PATIENCE=${ABLATION_PATIENCE:-10}
+[ -x "$A2B" ] || { echo "ablations.sh: $A2B is missing: build first" >&2; exit 1; }
+for inst in piano violin; do
+  [ -f "$WORK/$inst/dataset/index.json" ] || { echo "ablations.sh: $WORK/$inst/dataset is missing: run scripts/build_models.sh first" >&2; exit 1; }
+done
+
+dataset_variant() {  # instrument name options...
+  local inst=$1 name=$2
+  shift 2
+  [ -f "$WORK/$inst/$name/index.json" ] && return
+  "$A2B" dataset "$WORK/$inst/takes" --reference "$WORK/$inst/reference" -o "$WORK/$inst/$name" --threads 2 --quiet "$@"
+}
+
+train_variant() {  # instrument name dataset options...
+  local inst=$1 name=$2 data=$3 dir=$WORK/$1/ablations
+  shift 3
+  [ -f "$dir/$name.safetensors" ] && return
+  mkdir -p "$dir"
+  # Written under a temporary name: a2b train saves every better epoch, so a
+  # file with the final name is a finished training.
+  nice -n 10 "$A2B" train "$WORK/$inst/$data" -o "$dir/$name.partial.safetensors" --instrument "$inst" \
+    --epochs "$EPOCHS" --patience "$PATIENCE" --seed 1 --curve "$dir/$name.curve" --quiet "$@" > "$dir/$name.log" 2>&1
+  mv "$dir/$name.partial.safetensors" "$dir/$name.safetensors"
+  tail -n 1 "$dir/$name.log"
+}
+
+all_variants() {  # instrument
+  local inst=$1
+  if ((EPOCHS != 30 || PATIENCE != 10)); then
+    train_variant "$inst" final_same_budget dataset --pca-k 15
+  fi
+  train_variant "$inst" frames_not_dropped dataset-no-filter --pca-k 15
+  train_variant "$inst" half_data dataset-half --pca-k 15
+  train_variant "$inst" pca_5 dataset --pca-k 5
+  train_variant "$inst" pca_30 dataset --pca-k 30
+  train_variant "$inst" dropout_0 dataset --pca-k 15 --dropout 0
+  train_variant "$inst" dropout_0.6 dataset --pca-k 15 --dropout 0.6
+  train_variant "$inst" seq_200 dataset --pca-k 15 --seq-len 200
+  train_variant "$inst" no_delay dataset --pca-k 15 --delay-ms 0
+  train_variant "$inst" upsampling_2x dataset-upsample-2 --pca-k 15
+}
+
+start=$(date +%s)
+for inst in piano violin; do
+  dataset_variant "$inst" dataset-no-filter --no-filter
+  dataset_variant "$inst" dataset-half --fraction 0.5
+  dataset_variant "$inst" dataset-upsample-2 --upsample 2
+done
+echo "== datasets ready after $(( $(date +%s) - start )) s"
+all_variants piano &
+p1=$!
+all_variants violin &
+p2=$!
+wait $p1
+wait $p2
+echo "== ablations trained in $(( $(date +%s) - start )) s (epochs <= $EPOCHS, patience $PATIENCE)"

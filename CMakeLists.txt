@@ -12,6 +12,7 @@ endif()
 option(A2B_PYTHON "Build the _a2b Python module and stage the Blender add-on" ON)
 option(A2B_TESTS "Build the GoogleTest suites" ON)
 set(A2B_SANITIZE "" CACHE STRING "Sanitizers for a checking build, e.g. address,undefined")
+option(A2B_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; see tests/fuzz/run.sh)" OFF)
 
 if(A2B_SANITIZE)
   add_compile_options(-fsanitize=${A2B_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -88,6 +89,10 @@ if(A2B_TESTS)
   add_dependencies(a2b_tests a2b)
   include(GoogleTest)
   gtest_discover_tests(a2b_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
+if(A2B_TESTS OR A2B_FUZZ)
+  add_subdirectory(tests/fuzz)  # fuzzing harnesses; their corpora replayed as tests
 endif()
 
 file(GLOB A2B_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)

@@ -46,9 +46,10 @@ constexpr int64_t kMaxHidden = 4096;
 // a2b's own documents nest at most 6 levels; the JSON library's printing and
 // comparison recurse once per level.
 constexpr int kMaxJsonDepth = 64;
-// The shipped rigs are 25 KB, bone maps 2 KB, sidecars 0.5 KB, and an OpenPose
-// frame of 64 people with face and hands 400 KB. Parsed JSON takes about ten
-// times its text in memory.
+// The shipped rigs are 25 KB, bone maps 2 KB, sidecars 1 KB, and an OpenPose
+// frame of 64 people with face and hands 400 KB; a dataset index holds about
+// 150 bytes per sequence (64 MB: 400,000 sequences). Parsed JSON takes about
+// ten times its text in memory.
 constexpr uint64_t kMaxRigBytes = 4 * kMiB;
 constexpr uint64_t kMaxBoneMapBytes = 1 * kMiB;
 constexpr uint64_t kMaxSidecarBytes = 1 * kMiB;

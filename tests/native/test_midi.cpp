@@ -126,7 +126,9 @@ TEST(Midi, GeneratedScoresRoundTripThroughAFile) {
       EXPECT_NEAR(a.notes[i].start, b.notes[i].start, 1.0 / 960 + 1e-9) << i;
       EXPECT_EQ(a.notes[i].pitch, b.notes[i].pitch) << i;
       EXPECT_EQ(a.notes[i].velocity, b.notes[i].velocity) << i;
-      if (inst == Instrument::piano) EXPECT_EQ(a.notes[i].hand, b.notes[i].hand) << i;
+      if (inst == Instrument::piano) {
+        EXPECT_EQ(a.notes[i].hand, b.notes[i].hand) << i;
+      }
     }
   }
 }

@@ -120,7 +120,9 @@ TEST(BoneMaps, CompleteForEveryAnimatedBone) {
         continue;
       }
       ++mapped;
-      if (std::string(map) == "rigify") EXPECT_EQ(t, "DEF-" + name);
+      if (std::string(map) == "rigify") {
+        EXPECT_EQ(t, "DEF-" + name);
+      }
       EXPECT_EQ(m.source_of(t), name) << map << " " << t;
     }
     std::printf("%s: %d of %zu animated bones mapped\n", map, mapped, a2b::exporter::animated_bones(rig).size());

@@ -50,9 +50,13 @@ for inst in piano violin; do
   done
   note="Pieces: a_handwritten = examples/${inst}_phrase.mid (hand-written, MuseScore General, a soundfont not in training); generated_9001-9003 = generator, FluidR3 with recording variation; musescore_9004 = generator, MuseScore General. Model: models/$inst.safetensors (scripts/build_models.sh)."
   if ((${#rows[@]} > 1)); then
-    note+=" The other rows are the variants of the paper's Tables 1-2, each changing one setting of the final model (scripts/ablations.sh; final same budget = the final model's settings trained within the variants' epoch budget; data: dataset-no-filter = frames not dropped, dataset-half = every second training take, dataset-upsample-2 = keypoints upsampled 2x, 24 -> 48 Hz)."
+    budget=""
+    [ -f "$WORK/$inst/ablations/final_same_budget.safetensors" ] &&
+      budget="final same budget = the final model's settings trained within the variants' epoch budget; "
+    note+=" The other rows are the variants of the paper's Tables 1-2, each changing one setting of the final model, trained with the same seed and epoch budget (scripts/ablations.sh; ${budget}data: dataset-no-filter = frames not dropped, dataset-half = every second training take, dataset-upsample-2 = keypoints upsampled 2x, 24 -> 48 Hz)."
   fi
-  "$A2B" eval --test "$WORK/$inst/test" --out "$REPORTS/$inst" --title "a2b $inst: held-out evaluation" \
+  # Relative to the checkout when it is inside it: the report names this path.
+  "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/test" --out "$REPORTS/$inst" --title "a2b $inst: held-out evaluation" \
     --video-audio "$T/a_handwritten/audio.wav" --note "$note" "${rows[@]}"
 done
 # a2b writes PNGs with stored (uncompressed) zlib blocks; deflate them for git.

@@ -87,3 +87,57 @@ def test_export_reimports_with_the_same_joints(runner, fmt, ext, tmp_path, tiny_
                 worst, where = d, (frame, name)
     assert worst <= 1e-3, f"joints differ by up to {worst:.2e} m at {where} after the {fmt} round trip"
     assert back["first_key"] == time_zero, "the exported clip must start at time 0"
+
+
+@pytest.mark.parametrize("fmt, ext", [("FBX_UNITY", "fbx"), ("GLB", "glb"), ("GLTF", "gltf")])
+def test_an_export_failing_midway_keeps_the_previous_file(fmt, ext, tmp_path, tiny_model):
+    """The exporter dies after writing part of its file (a full disk): the
+    operator reports the error and cancels, the file already under the final
+    name is untouched, no temporary is left, and the clip is back at its start
+    frame (the export moves it to frame 0 while it writes)."""
+    out = tmp_path / f"clip.{ext}"
+    out.write_bytes(b"the previous export")
+    if ext == "gltf":
+        (tmp_path / "clip.bin").write_bytes(b"the previous buffer")
+    got = run_in_blender(textwrap.dedent(f"""
+        import os
+        import a2b_blender
+        from a2b_blender.scene import export
+        a2b_blender.register()
+        scene = bpy.context.scene
+        settings = scene.a2b
+        settings.instrument = "piano"
+        settings.model_path = {tiny_model!r}
+        settings.audio_path = {str(ROOT / "examples" / "piano_phrase.flac")!r}
+        bpy.ops.a2b.add_performer()
+        bpy.ops.a2b.bake_performance()
+        settings.export_format = {fmt!r}
+        settings.export_path = {str(out)!r}
+
+        def dies_midway(fmt, filepath):
+            with open(filepath, "wb") as f:
+                f.write(b"half a file")
+            if filepath.endswith(".gltf"):
+                with open(filepath[:-5] + ".bin", "wb") as f:
+                    f.write(b"half a buffer")
+            raise OSError(28, "No space left on device")
+
+        export._write = dies_midway
+        try:
+            status = bpy.ops.a2b.export_clip()
+        except RuntimeError as error:  # bpy.ops raises on an operator's error report
+            status = {{"CANCELLED"}}
+            message = str(error)
+        from a2b_blender.anim.keys import action_fcurves
+        action = settings.target.animation_data.action
+        first_key = min(fc.keyframe_points[0].co[0] for fc in action_fcurves(action))
+        result({{"status": sorted(status), "message": message, "first_key": first_key,
+                 "frame_start": scene.frame_start, "files": sorted(os.listdir({str(tmp_path)!r}))}})
+    """), tmp_path)
+    assert got["status"] == ["CANCELLED"]
+    assert "No space left on device" in got["message"] and "Traceback" not in got["message"], got["message"]
+    assert out.read_bytes() == b"the previous export"
+    if ext == "gltf":
+        assert (tmp_path / "clip.bin").read_bytes() == b"the previous buffer"
+    assert not [name for name in got["files"] if "a2b-tmp" in name], got["files"]
+    assert got["first_key"] == 1 and got["frame_start"] == 1

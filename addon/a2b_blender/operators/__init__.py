@@ -115,7 +115,7 @@ class A2B_OT_export_clip(bpy.types.Operator):
         settings = context.scene.a2b
         try:
             path = export_clip(context, settings.target, settings.export_format, bpy.path.abspath(settings.export_path))
-        except (ValueError, RuntimeError) as error:
+        except (ValueError, RuntimeError, OSError) as error:  # OSError: a full disk, a folder made read-only
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         self.report({"INFO"}, f"Exported {os.path.basename(path)}")

@@ -37,22 +37,29 @@ def heads(obj_expr):
     """)
 
 
-@pytest.mark.parametrize("runner", ["blender-3.4", "bpy-5.0"])
-@pytest.mark.parametrize("fmt, ext", [("FBX_UNITY", "fbx"), ("GLB", "glb")])
-def test_export_reimports_with_the_same_joints(runner, fmt, ext, tmp_path, tiny_model):
-    out = tmp_path / f"clip.{ext}"
-    baked = run_in_blender(textwrap.dedent(f"""
+def baked_and_ready_to_export(instrument, model, fmt, out):
+    """Blender code: a performer added and baked from the bundled phrase, its
+    export set to `fmt` at `out` (`scene` and `settings` are defined)."""
+    return textwrap.dedent(f"""
         import a2b_blender
         a2b_blender.register()
         scene = bpy.context.scene
         settings = scene.a2b
-        settings.instrument = "violin"
-        settings.model_path = {tiny_model!r}
+        settings.instrument = {instrument!r}
+        settings.model_path = {model!r}
         settings.audio_path = {str(ROOT / "examples" / "piano_phrase.flac")!r}
         bpy.ops.a2b.add_performer()
         bpy.ops.a2b.bake_performance()
         settings.export_format = {fmt!r}
         settings.export_path = {str(out)!r}
+    """)
+
+
+@pytest.mark.parametrize("runner", ["blender-3.4", "bpy-5.0"])
+@pytest.mark.parametrize("fmt, ext", [("FBX_UNITY", "fbx"), ("GLB", "glb")])
+def test_export_reimports_with_the_same_joints(runner, fmt, ext, tmp_path, tiny_model):
+    out = tmp_path / f"clip.{ext}"
+    baked = run_in_blender(baked_and_ready_to_export("violin", tiny_model, fmt, out) + textwrap.dedent("""
         bpy.ops.a2b.export_clip()
     """) + heads("settings.target") + textwrap.dedent(f"""
         result({{"bones": len(arm.data.bones), "heads": heads(arm, {HAND_BONES!r}, {FRAMES!r})}})
@@ -99,20 +106,9 @@ def test_an_export_failing_midway_keeps_the_previous_file(fmt, ext, tmp_path, ti
     out.write_bytes(b"the previous export")
     if ext == "gltf":
         (tmp_path / "clip.bin").write_bytes(b"the previous buffer")
-    got = run_in_blender(textwrap.dedent(f"""
+    got = run_in_blender(baked_and_ready_to_export("piano", tiny_model, fmt, out) + textwrap.dedent(f"""
         import os
-        import a2b_blender
         from a2b_blender.scene import export
-        a2b_blender.register()
-        scene = bpy.context.scene
-        settings = scene.a2b
-        settings.instrument = "piano"
-        settings.model_path = {tiny_model!r}
-        settings.audio_path = {str(ROOT / "examples" / "piano_phrase.flac")!r}
-        bpy.ops.a2b.add_performer()
-        bpy.ops.a2b.bake_performance()
-        settings.export_format = {fmt!r}
-        settings.export_path = {str(out)!r}
 
         def dies_midway(fmt, filepath):
             with open(filepath, "wb") as f:

@@ -137,3 +137,23 @@ def test_an_export_failing_midway_keeps_the_previous_file(fmt, ext, tmp_path, ti
         assert (tmp_path / "clip.bin").read_bytes() == b"the previous buffer"
     assert not [name for name in got["files"] if "a2b-tmp" in name], got["files"]
     assert got["first_key"] == 1 and got["frame_start"] == 1
+
+
+def test_an_export_onto_a_folder_is_refused_before_anything_is_written(tmp_path, tiny_model):
+    out = tmp_path / "clip.gltf"
+    out.mkdir()
+    (tmp_path / "clip.bin").write_bytes(b"the previous buffer")
+    got = run_in_blender(baked_and_ready_to_export("piano", tiny_model, "GLTF", out) + textwrap.dedent(f"""
+        import os
+        try:
+            bpy.ops.a2b.export_clip()
+            message = None
+        except RuntimeError as error:
+            message = str(error)
+        result({{"message": message, "files": sorted(os.listdir({str(tmp_path)!r}))}})
+    """), tmp_path)
+    assert got["message"] and "is a folder; choose a file name" in got["message"], got["message"]
+    assert "Traceback" not in got["message"]
+    assert (tmp_path / "clip.bin").read_bytes() == b"the previous buffer"
+    assert not [name for name in got["files"] if "a2b-tmp" in name], got["files"]
+

@@ -89,6 +89,8 @@ def export_clip(context, armature, fmt, path):
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise ValueError(f"{path}: folder '{folder}' does not exist")
+    if os.path.isdir(path):  # refused before writing: a glTF's .bin would be replaced first
+        raise ValueError(f"{path}: is a folder; choose a file name to export to")
     stem, ext = os.path.splitext(path)
     temp = f"{stem}.a2b-tmp{ext}"
     temp_bin, final_bin = f"{stem}.a2b-tmp.bin", f"{stem}.bin"

@@ -50,10 +50,10 @@ for inst in piano violin; do
   done
   note="Pieces: a_handwritten = examples/${inst}_phrase.mid (hand-written, MuseScore General, a soundfont not in training); generated_9001-9003 = generator, FluidR3 with recording variation; musescore_9004 = generator, MuseScore General. Model: models/$inst.safetensors (scripts/build_models.sh)."
   if ((${#rows[@]} > 1)); then
-    budget=""
+    budget="with the final model's seed and epoch budget"
     [ -f "$WORK/$inst/ablations/final_same_budget.safetensors" ] &&
-      budget="final same budget = the final model's settings trained within the variants' epoch budget; "
-    note+=" The other rows are the variants of the paper's Tables 1-2, each changing one setting of the final model, trained with the same seed and epoch budget (scripts/ablations.sh; ${budget}data: dataset-no-filter = frames not dropped, dataset-half = every second training take, dataset-upsample-2 = keypoints upsampled 2x, 24 -> 48 Hz)."
+      budget="with the final model's seed within a smaller epoch budget; final same budget = the final model's settings trained within that budget"
+    note+=" The other rows are the variants of the paper's Tables 1-2, each changing one setting of the final model (scripts/ablations.sh, ${budget}; data: dataset-no-filter = frames not dropped, dataset-half = every second training take, dataset-upsample-2 = keypoints upsampled 2x, 24 -> 48 Hz)."
   fi
   # Relative to the checkout when it is inside it: the report names this path.
   "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/test" --out "$REPORTS/$inst" --title "a2b $inst: held-out evaluation" \

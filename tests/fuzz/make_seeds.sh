@@ -11,12 +11,14 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 A2B=${1:-$ROOT/build/a2b}
-SEEDS=$ROOT/tests/fuzz/seeds
+FINAL=$ROOT/tests/fuzz/seeds
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
+# Built beside the work files and moved over the committed seeds only when
+# complete, so a failed step leaves those as they were.
+SEEDS=$WORK/seeds
 
 [ -x "$A2B" ] || { echo "make_seeds.sh: $A2B is not an a2b binary (build it, or pass its path)" >&2; exit 1; }
-rm -rf "$SEEDS"
 mkdir -p "$SEEDS"/{audio,model,openpose,midi,rig,npy}
 
 # Two short generated takes: a pianist, and a violinist whose frames miss hands
@@ -82,4 +84,6 @@ rm -f "$SEEDS/npy/features.npy.json"
 /usr/bin/python3 -c 'import numpy, sys; numpy.save(sys.argv[2], numpy.load(sys.argv[1]).astype(numpy.float64)[:2])' \
   "$SEEDS/npy/features.npy" "$SEEDS/npy/features_float64.npy"
 
-du -ab "$SEEDS" | sort -k2 | awk '{printf "%8d  %s\n", $1, $2}' | sed "s|$ROOT/||"
+rm -rf "$FINAL"
+mv "$SEEDS" "$FINAL"
+du -ab "$FINAL" | sort -k2 | awk '{printf "%8d  %s\n", $1, $2}' | sed "s|$ROOT/||"

@@ -1,7 +1,7 @@
 // Benchmark (a program, not a test): `a2b bake` end to end on a generated
 // 10-minute recording (44.1 kHz mono WAV) with a seeded LSTM-200 model of k = 15
 // (no shipped values), one thread; prints the best of three runs' real-time factor and each stage's share.
-// Usage: bake_bench [RIG.json] [MINUTES]
+// Usage: bake_bench [RIG.json] [MINUTES] [mfcc28|semitone]   (the model's feature set; default mfcc28)
 #include <malloc.h>
 
 #include <chrono>
@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   const std::string root = here.substr(0, here.rfind("/bench/"));
   const std::string rig = argc > 1 ? argv[1] : root + "/rigs/pianist.json";
   const double minutes = argc > 2 ? std::atof(argv[2]) : 10.0;
+  const a2b::features::FeatureSpec spec = a2b::features::named(argc > 3 ? argv[3] : "mfcc28", "piano");
+  const int I = spec.dim();
   const std::string wav = "/tmp/a2b_bake_bench.wav", model_path = "/tmp/a2b_bake_bench.safetensors",
                     out = "/tmp/a2b_bake_bench.glb";
   const int rate = 44100;
@@ -49,9 +51,10 @@ int main(int argc, char** argv) {
   }
   {  // a seeded model with the paper's sizes
     a2b::Model m;
-    m.net = a2b::Network::random(28, 200, 15, 7);
-    m.input_mean.assign(28, 0.0f);
-    m.input_std.assign(28, 5.0f);
+    m.features = spec;
+    m.net = a2b::Network::random(I, 200, 15, 7);
+    m.input_mean.assign(I, 0.0f);
+    m.input_std.assign(I, 5.0f);
     m.output_mean.assign(15, 0.0f);
     m.output_std.assign(15, 30.0f);
     std::mt19937 g(2);
@@ -84,8 +87,9 @@ int main(int argc, char** argv) {
   }
   double stages = 0;
   for (const auto& s : r.stages) stages += s.seconds;
-  std::printf("a2b bake benchmark: %.1f s of audio (%lld steps at 96 Hz, %lld frames at 24 fps), rig %s, 1 thread\n",
-              r.audio_seconds, static_cast<long long>(r.steps), static_cast<long long>(r.frames), rig.c_str());
+  std::printf("a2b bake benchmark: %.1f s of audio (%lld steps at 96 Hz, %lld frames at 24 fps), rig %s, %s features, 1 thread\n",
+              r.audio_seconds, static_cast<long long>(r.steps), static_cast<long long>(r.frames), rig.c_str(),
+              spec.name().c_str());
   std::printf("total %.3f s, best of 3 (incl. rig and model loading) = %.0fx real time (target >= 500x)\n", total,
               r.audio_seconds / total);
   for (const auto& s : r.stages)

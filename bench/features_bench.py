@@ -4,6 +4,8 @@ time, for a2b and its references in one run:
 
   a2b CLI           `a2b features IN -o OUT.npy` end to end (decode, downmix,
                     loudness, MFCC-28 with deltas, .npy write), one thread
+  a2b CLI semitone  the same with --features semitone (the pitch-aware set,
+                    88 piano / 46 violin semitone bands + flux + loudness)
   a2b _a2b          load_audio + mfcc in process, one thread (and two)
   torchaudio MFCC   torchaudio.load + mean downmix + transforms.MFCC
                     (n_fft 2048, window 1837, hop 459, 40 mels, 20-7600 Hz)
@@ -69,6 +71,11 @@ def main():
 
         cli = [str(BUILD / "a2b"), "features", str(wav), "-o", str(out)]
         rows.append(("a2b CLI, 1 thread", best_of(lambda: subprocess.run(cli, check=True, capture_output=True))))
+        # The pitch-aware set (features/semitone.h) beside MFCC-28, end to end the same way.
+        for instrument in ("piano", "violin"):
+            semi = cli + ["--features", "semitone", "--instrument", instrument]
+            rows.append((f"a2b CLI semitone {instrument}, 1 thread",
+                         best_of(lambda: subprocess.run(semi, check=True, capture_output=True))))
 
         def a2b_in_process(threads):
             samples, rate = _a2b.load_audio(str(wav))
@@ -101,13 +108,16 @@ def main():
         rows.append(("Kaldi MFCC (torchaudio), 1 thread", best_of(kaldi_mfcc)))
 
     torch_time = dict(rows)["torchaudio MFCC, 1 thread"]
-    print(f"\ndecode + MFCC of {args.minutes} min of 44.1 kHz stereo 16-bit WAV (best of 3)\n")
+    print(f"\ndecode + features of {args.minutes} min of 44.1 kHz stereo 16-bit WAV (best of 3)\n")
     print(f"{'':36s} {'seconds':>8s} {'x real time':>12s} {'vs torchaudio':>14s}")
     for name, seconds in rows:
         print(f"{name:36s} {seconds:8.3f} {duration / seconds:12.0f} {torch_time / seconds:13.1f}x")
     one = dict(rows)["a2b CLI, 1 thread"]
     print(f"\ntargets: >= 2000x real time on one thread (a2b CLI: {duration / one:.0f}x), "
           f">= 8x torchaudio (a2b CLI: {torch_time / one:.1f}x)")
+    for instrument in ("piano", "violin"):
+        semi = dict(rows)[f"a2b CLI semitone {instrument}, 1 thread"]
+        print(f"semitone {instrument}: {duration / semi:.0f}x real time (target >= 2000x; MFCC-28 {duration / one:.0f}x)")
 
 
 if __name__ == "__main__":

@@ -14,6 +14,14 @@
 #   upsampling_2x       keypoints upsampled 2x (24 -> 48 Hz, each pose held two
 #                       96 Hz steps) instead of 4x (24 -> 96 Hz)
 #
+# and the rows of issue 13 (features x look-ahead x data), each a full
+# training of its own:
+#   <features>_generated          generated takes only (today's data), delay 24 ms
+#   <features>_real               generated + real-score takes, delay 24 ms
+#   <features>_real_delay_<ms>    generated + real-score takes, delay 100 / 200 / 300 ms
+# for <features> = mfcc28 and semitone. A model is evaluated on a test dataset
+# of its own feature set (a2b dataset --features, a2b eval).
+#
 # Models go to $A2B_WORK/<instrument>/ablations/<name>.safetensors (out of git);
 # a finished one is kept, so a rerun resumes. ABLATION_EPOCHS (default 30) and
 # ABLATION_PATIENCE (default 10) are the final model's unless set lower to
@@ -27,18 +35,27 @@ ROOT=$PWD
 BUILD=${A2B_BUILD:-$ROOT/build}
 WORK=${A2B_WORK:-$BUILD/models-data}
 A2B=$BUILD/a2b
+FEATURES=${FEATURES:-mfcc28}  # the final models' set (scripts/build_models.sh)
 EPOCHS=${ABLATION_EPOCHS:-30}
 PATIENCE=${ABLATION_PATIENCE:-10}
 [ -x "$A2B" ] || { echo "ablations.sh: $A2B is missing: build first" >&2; exit 1; }
 for inst in piano violin; do
-  [ -f "$WORK/$inst/dataset/index.json" ] || { echo "ablations.sh: $WORK/$inst/dataset is missing: run scripts/build_models.sh first" >&2; exit 1; }
+  [ -f "$WORK/$inst/dataset-$FEATURES/index.json" ] || { echo "ablations.sh: $WORK/$inst/dataset-$FEATURES is missing: run scripts/build_models.sh first" >&2; exit 1; }
 done
 
-dataset_variant() {  # instrument name options...
-  local inst=$1 name=$2
-  shift 2
+dataset_variant() {  # instrument name features options...
+  local inst=$1 name=$2 f=$3
+  shift 3
   [ -f "$WORK/$inst/$name/index.json" ] && return
-  "$A2B" dataset "$WORK/$inst/takes" --reference "$WORK/$inst/reference" -o "$WORK/$inst/$name" --threads 2 --quiet "$@"
+  "$A2B" dataset "$WORK/$inst/takes" --reference "$WORK/$inst/reference" -o "$WORK/$inst/$name" --threads 2 --quiet \
+    --features "$f" "$@"
+}
+
+generated_only() {  # instrument features: the generated takes (001, 002, ...) alone
+  local inst=$1 f=$2
+  [ -f "$WORK/$inst/generated-$f/index.json" ] && return
+  "$A2B" dataset "$WORK/$inst"/takes/[0-9]* --reference "$WORK/$inst/reference" -o "$WORK/$inst/generated-$f" \
+    --threads 2 --quiet --features "$f"
 }
 
 train_variant() {  # instrument name dataset options...
@@ -57,24 +74,35 @@ train_variant() {  # instrument name dataset options...
 all_variants() {  # instrument
   local inst=$1
   if ((EPOCHS != 30 || PATIENCE != 10)); then
-    train_variant "$inst" final_same_budget dataset --pca-k 15
+    train_variant "$inst" final_same_budget "dataset-$FEATURES" --pca-k 15
   fi
+  for f in mfcc28 semitone; do
+    train_variant "$inst" "${f}_generated" "generated-$f" --pca-k 15
+    train_variant "$inst" "${f}_real" "dataset-$f" --pca-k 15
+    for ms in 100 200 300; do
+      train_variant "$inst" "${f}_real_delay_$ms" "dataset-$f" --pca-k 15 --delay-ms "$ms"
+    done
+  done
   train_variant "$inst" frames_not_dropped dataset-no-filter --pca-k 15
   train_variant "$inst" half_data dataset-half --pca-k 15
-  train_variant "$inst" pca_5 dataset --pca-k 5
-  train_variant "$inst" pca_30 dataset --pca-k 30
-  train_variant "$inst" dropout_0 dataset --pca-k 15 --dropout 0
-  train_variant "$inst" dropout_0.6 dataset --pca-k 15 --dropout 0.6
-  train_variant "$inst" seq_200 dataset --pca-k 15 --seq-len 200
-  train_variant "$inst" no_delay dataset --pca-k 15 --delay-ms 0
+  train_variant "$inst" pca_5 "dataset-$FEATURES" --pca-k 5
+  train_variant "$inst" pca_30 "dataset-$FEATURES" --pca-k 30
+  train_variant "$inst" dropout_0 "dataset-$FEATURES" --pca-k 15 --dropout 0
+  train_variant "$inst" dropout_0.6 "dataset-$FEATURES" --pca-k 15 --dropout 0.6
+  train_variant "$inst" seq_200 "dataset-$FEATURES" --pca-k 15 --seq-len 200
+  train_variant "$inst" no_delay "dataset-$FEATURES" --pca-k 15 --delay-ms 0
   train_variant "$inst" upsampling_2x dataset-upsample-2 --pca-k 15
 }
 
 start=$(date +%s)
 for inst in piano violin; do
-  dataset_variant "$inst" dataset-no-filter --no-filter
-  dataset_variant "$inst" dataset-half --fraction 0.5
-  dataset_variant "$inst" dataset-upsample-2 --upsample 2
+  dataset_variant "$inst" dataset-no-filter "$FEATURES" --no-filter
+  dataset_variant "$inst" dataset-half "$FEATURES" --fraction 0.5
+  dataset_variant "$inst" dataset-upsample-2 "$FEATURES" --upsample 2
+  for f in mfcc28 semitone; do
+    generated_only "$inst" "$f"
+    dataset_variant "$inst" "dataset-$f" "$f"
+  done
 done
 echo "== datasets ready after $(( $(date +%s) - start )) s"
 all_variants piano &

@@ -10,7 +10,7 @@
 #include "common/error.h"
 #include "common/npy.h"
 #include "common/version.h"
-#include "features/mfcc.h"
+#include "features/feature_set.h"
 
 namespace a2b::cli {
 namespace {
@@ -35,23 +35,26 @@ int run_info(const std::vector<std::string>& argv) {
 }
 
 int run_features(const std::vector<std::string>& argv) {
-  Args args(argv, {}, {"-o", "--output", "--threads"});
+  Args args(argv, {}, {"-o", "--output", "--threads", "--features", "--instrument"});
   const std::string in = one_input(args, "features");
   const std::string out = args.get("-o", args.get("--output"));
   if (out.empty()) throw InvalidInput("a2b features needs an output file: -o OUT.npy");
   const int threads = static_cast<int>(args.number("--threads", 1, 1, 256));
+  const std::string instrument = args.get("--instrument", "piano");
+  if (instrument != "piano" && instrument != "violin")
+    throw InvalidInput("option --instrument: '" + instrument + "' is not one of piano, violin");
+  const features::FeatureSpec spec = features::named(args.get("--features", "mfcc28"), instrument);
 
   AudioOptions audio_options;
   const Audio audio = load_audio(in, audio_options);
   for (const std::string& w : audio.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
-  const Mfcc mfcc;
   std::vector<float> features;
   try {
-    features = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), threads);
+    features = features::compute(spec, audio.samples.data(), static_cast<int64_t>(audio.samples.size()), threads);
   } catch (const InvalidInput& e) {
     throw InvalidInput(in + ": " + e.what());
   }
-  const size_t frames = features.size() / mfcc.dim();
+  const size_t frames = features.size() / spec.dim();
 
   char loudness[256];
   std::snprintf(loudness, sizeof loudness,
@@ -68,20 +71,21 @@ int run_features(const std::vector<std::string>& argv) {
   }
   const std::string sidecar = std::string("{\n  \"a2b_version\": \"") + A2B_VERSION + "\",\n  \"source\": \"" +
                               source + "\",\n  \"frames\": " + std::to_string(frames) +
-                              ",\n  \"mfcc\": " + mfcc.options().to_json() + ",\n  \"loudness\": " + loudness + "\n}\n";
+                              ",\n  \"" + (spec.kind == features::Kind::mfcc28 ? "mfcc" : "features") + "\": " + spec.to_json() + ",\n  \"loudness\": " + loudness + "\n}\n";
   // Both outputs are complete before either is renamed into place.
   AtomicFile meta(out + ".json");
   meta.write(sidecar);
-  write_npy(out, features.data(), {frames, static_cast<size_t>(mfcc.dim())});
+  write_npy(out, features.data(), {frames, static_cast<size_t>(spec.dim())});
   meta.commit();
-  std::fprintf(stderr, "a2b: %s: %zu frames x %d features -> %s\n", in.c_str(), frames, mfcc.dim(), out.c_str());
+  std::fprintf(stderr, "a2b: %s: %zu frames x %d features -> %s\n", in.c_str(), frames, spec.dim(), out.c_str());
   return 0;
 }
 
 const Command info_command{"info", "IN", "format, sample rate, channels and duration of an audio file", &run_info};
 const Command features_command{
-    "features", "IN -o OUT.npy [--threads N]",
-    "MFCC-28 at 96 Hz as float32 [T, 28]; the parameters go to OUT.npy.json", &run_features};
+    "features", "IN -o OUT.npy [--features mfcc28|semitone] [--instrument piano|violin] [--threads N]",
+    "MFCC-28 (or the semitone set of the instrument's range) at 96 Hz as float32 [T, D]; the parameters go to "
+    "OUT.npy.json", &run_features};
 
 }  // namespace
 }  // namespace a2b::cli

@@ -12,6 +12,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "dataset/ingest.h"
+#include "features/feature_set.h"
 #include "train/dataset.h"
 
 namespace a2b::cli {
@@ -20,7 +21,7 @@ namespace {
 int run_dataset(const std::vector<std::string>& argv) {
   Args args(argv, {"--no-filter", "--quiet"},
             {"-o", "--output", "--reference", "--min-confidence", "--max-jump", "--min-segment", "--upsample",
-             "--split", "--threads", "--fraction"});
+             "--split", "--threads", "--fraction", "--features"});
   if (args.positional().empty()) throw InvalidInput("a2b dataset needs at least one take folder (or a folder of takes)");
   const std::string out = args.get("-o", args.get("--output"));
   if (out.empty()) throw InvalidInput("a2b dataset needs an output folder: -o DATASET");
@@ -31,6 +32,8 @@ int run_dataset(const std::vector<std::string>& argv) {
   o.min_segment_seconds = args.number("--min-segment", 1.0, 0, 3600);
   o.upsample = static_cast<int>(args.number("--upsample", 4, 2, 4));
   o.threads = static_cast<int>(args.number("--threads", 1, 1, 256));
+  o.features = args.get("--features", "mfcc28");
+  features::named(o.features, "piano");  // an unknown name is refused before any take is read
   o.split = args.get("--split", "");
   if (!o.split.empty() && o.split != "train" && o.split != "test")
     throw InvalidInput("option --split: '" + o.split + "' is not one of train, test");
@@ -71,7 +74,7 @@ int run_dataset(const std::vector<std::string>& argv) {
 const Command dataset_command{
     "dataset",
     "TAKE... -o DATASET [--reference TAKE] [--no-filter] [--min-confidence X] [--max-jump F] [--min-segment S] "
-    "[--upsample 4|2] [--split train|test] [--fraction F] [--threads N] [--quiet]",
+    "[--upsample 4|2] [--split train|test] [--fraction F] [--threads N] [--features mfcc28|semitone] [--quiet]",
     "OpenPose JSON takes (with their take.json sidecars and audio) -> the dataset a2b train reads: frame filtering, "
     "similarity alignment to a reference, 24 -> 96 Hz upsampling, features; writes ingest_report.json",
     &run_dataset};

@@ -58,11 +58,11 @@ std::string setting_of(const Model& m) {
   return out;
 }
 
-// Features [T × 28] of `src`, repeated or cut to T steps.
-std::vector<float> fit_features(const train::Sequence& src, int64_t T) {
-  std::vector<float> out(size_t(T) * 28);
+// Features [T × D] of `src`, repeated or cut to T steps.
+std::vector<float> fit_features(const train::Sequence& src, int64_t T, int D) {
+  std::vector<float> out(size_t(T) * D);
   for (int64_t t = 0; t < T; ++t)
-    std::copy_n(src.features.begin() + (t % src.steps) * 28, 28, out.begin() + t * 28);
+    std::copy_n(src.features.begin() + (t % src.steps) * D, D, out.begin() + t * D);
   return out;
 }
 
@@ -107,6 +107,10 @@ int run_eval(const std::vector<std::string>& argv) {
     if (!data.instrument.empty() && inst != r.model.metadata.end() && inst->second != data.instrument)
       throw InvalidInput(r.path + ": a " + inst->second + " model cannot be evaluated on the " + data.instrument +
                          " dataset " + test);
+    if (r.model.features.to_json() != data.features.to_json())
+      throw InvalidInput(r.path + ": the model hears " + r.model.features.name() + " features but the test dataset " +
+                         test + " holds " + data.features.name() + "; make one with a2b dataset --features " +
+                         r.model.features.name());
     rows.push_back(std::move(r));
   }
   if (std::set<std::string>(piece.begin(), piece.end()).size() < 2)
@@ -148,7 +152,7 @@ int run_eval(const std::vector<std::string>& argv) {
     // Another piece: the next sequence from a different take.
     size_t j = (i + 1) % n;
     while (j != i && piece[j] == piece[i]) j = (j + 1) % n;
-    const std::vector<float> other_f = fit_features(data.sequences[j], q.steps);
+    const std::vector<float> other_f = fit_features(data.sequences[j], q.steps, data.features.dim());
     const std::vector<float> po = m.predict(other_f.data(), q.steps);
     const double eo = eval::pixel_error(po.data(), q.keypoints.data(), q.steps);
     mean_sum += em * q.steps, other_sum += eo * q.steps;
@@ -162,8 +166,8 @@ int run_eval(const std::vector<std::string>& argv) {
   real_std /= total;
   for (double& c : corr) c /= total;
   const int peak = static_cast<int>(std::max_element(corr.begin(), corr.end()) - corr.begin()) - 48;
-  const std::vector<float> nf = eval::noise_features(60, 7);
-  const int64_t nT = static_cast<int64_t>(nf.size() / 28);
+  const std::vector<float> nf = eval::noise_features(60, 7, m.features);
+  const int64_t nT = static_cast<int64_t>(nf.size() / m.features.dim());
   const std::vector<float> noise_pred = m.predict(nf.data(), nT);
   const double noise_std = eval::motion_std(noise_pred, nT);
 

@@ -11,7 +11,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/npy.h"
-#include "features/mfcc.h"
+#include "features/feature_set.h"
 #include "model/model.h"
 
 namespace a2b::cli {
@@ -73,14 +73,13 @@ int run_predict(const std::vector<std::string>& argv) {
   const Model model = load_model(model_path);  // a bad model fails before the audio is decoded
   const Audio audio = load_audio(in);
   for (const std::string& w : audio.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
-  const Mfcc mfcc;
   std::vector<float> features;
   try {
-    features = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), options.threads);
+    features = features::compute(model.features, audio.samples.data(), static_cast<int64_t>(audio.samples.size()), options.threads);
   } catch (const InvalidInput& e) {
     throw InvalidInput(in + ": " + e.what());
   }
-  const int64_t T = static_cast<int64_t>(features.size()) / mfcc.dim();
+  const int64_t T = static_cast<int64_t>(features.size()) / model.features.dim();
   const std::vector<float> keypoints = model.predict(features.data(), T, options);
   if (format == "npy") {
     write_npy(out, keypoints.data(), {static_cast<size_t>(T), kNumKeypoints, 2});

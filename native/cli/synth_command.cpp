@@ -9,6 +9,7 @@
 #include "cli/command.h"
 #include "common/error.h"
 #include "synth/generator.h"
+#include "synth/interpretation.h"
 #include "synth/performer.h"
 #include "synth/render.h"
 #include "synth/score.h"
@@ -18,7 +19,7 @@ namespace a2b::cli {
 namespace {
 
 int run_synth(const std::vector<std::string>& argv) {
-  Args args(argv, {"--vary", "--camera", "--no-double-stops", "--quiet"},
+  Args args(argv, {"--vary", "--camera", "--no-double-stops", "--interpret", "--quiet"},
             {"--instrument", "--out", "-o", "--score", "--generate", "--seed", "--track", "--channel", "--soundfont",
              "--program", "--jitter", "--missing-hands", "--wrong-person", "--extra-person", "--low-confidence",
              "--split", "--write-midi", "--lead"});
@@ -45,6 +46,11 @@ int run_synth(const std::vector<std::string>& argv) {
     go.seed = seed;
     go.double_stops = !args.has("--no-double-stops");
     score = synth::generate_score(go);
+  }
+
+  if (args.has("--interpret")) {  // its own generator: the room's variation stays what it was for a seed
+    synth::Rng interpretation_rng(seed ^ 0x5EED1A7Eull);
+    score = synth::interpret(score, synth::Interpretation::random(interpretation_rng));
   }
 
   synth::Rng rng(seed ^ 0xA5A5A5A5ull);
@@ -81,11 +87,12 @@ int run_synth(const std::vector<std::string>& argv) {
 const Command synth_command{
     "synth",
     "--instrument piano|violin --out DIR (--score PIECE.mid [--track N] [--channel N] | --generate SECONDS) "
-    "[--seed N] [--soundfont SF] [--program N] [--vary] [--camera] [--jitter PX] [--missing-hands F] "
+    "[--seed N] [--soundfont SF] [--program N] [--interpret] [--vary] [--camera] [--jitter PX] [--missing-hands F] "
     "[--wrong-person F] [--extra-person F] [--low-confidence F] [--lead SECONDS] [--split train|test] [--no-double-stops] "
     "[--quiet]",
     "a synthetic performance of a score: OpenPose JSON frames (24 fps, 1920x1080), FluidSynth audio (44.1 kHz), "
-    "the score and a take.json sidecar; --lead adds silence (the room's sound) before and after, the performer at rest",
+    "the score and a take.json sidecar; --interpret plays it at a random tempo, rubato, dynamics and articulation "
+    "(staccato, legato); --lead adds silence (the room's sound) before and after, the performer at rest",
     &run_synth};
 
 }  // namespace

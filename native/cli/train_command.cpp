@@ -6,6 +6,7 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "common/error.h"
+#include "features/feature_set.h"
 #include "train/checkpoint.h"
 #include "train/dataset.h"
 #include "train/trainer.h"
@@ -16,7 +17,8 @@ namespace {
 int run_train(const std::vector<std::string>& argv) {
   Args args(argv, {"--quiet", "--restart"},
             {"-o", "--output", "--instrument", "--hidden", "--seq-len", "--batch", "--lr", "--dropout", "--delay-ms",
-             "--pca-k", "--pca-variance", "--seed", "--clip", "--patience", "--epochs", "--curve", "--val-fraction"});
+             "--pca-k", "--pca-variance", "--seed", "--clip", "--patience", "--epochs", "--curve", "--val-fraction",
+             "--features"});
   if (args.positional().size() != 1)
     throw InvalidInput("a2b train takes one dataset folder, got " + std::to_string(args.positional().size()));
   train::TrainOptions o;
@@ -25,6 +27,8 @@ int run_train(const std::vector<std::string>& argv) {
   o.instrument = args.get("--instrument", "piano");
   if (o.instrument != "piano" && o.instrument != "violin")
     throw InvalidInput("option --instrument: '" + o.instrument + "' is not one of piano, violin");
+  o.features = args.get("--features");
+  if (!o.features.empty()) features::named(o.features, o.instrument);  // an unknown name is refused first
   o.hidden = static_cast<int>(args.number("--hidden", 200, 1, 2048));
   o.seq_len = static_cast<int>(args.number("--seq-len", 60, 2, 10000));
   o.batch = static_cast<int>(args.number("--batch", 100, 1, 100000));
@@ -58,7 +62,7 @@ int run_train(const std::vector<std::string>& argv) {
 }
 
 const Command train_command{
-    "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--epochs N] [--patience N] [--pca-k K | "
+    "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--features mfcc28|semitone] [--epochs N] [--patience N] [--pca-k K | "
              "--pca-variance F] [--hidden N] [--seq-len N] [--batch N] [--lr X] [--dropout X] [--delay-ms X] "
              "[--seed N] [--clip X] [--curve PREFIX] [--restart] [--quiet]",
     "trains the LSTM on a dataset folder (index.json + .npy pairs); writes the best-on-validation model and the "

@@ -13,7 +13,7 @@
 #include "audio/audio.h"
 #include "common/error.h"
 #include "common/limits.h"
-#include "features/mfcc.h"
+#include "features/feature_set.h"
 #include "model/model.h"
 
 namespace a2b::dataset {
@@ -365,10 +365,12 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
   for (const std::string& in : inputs)
     for (const std::string& t : take_folders(in)) takes.push_back(t);
   train::Dataset data;
-  const Mfcc mfcc;
   for (const std::string& take : takes) {
     const Sidecar side = read_sidecar(take);
     if (data.instrument.empty()) data.instrument = side.instrument;
+    // The semitone set spans the instrument's range: the first take's instrument decides.
+    data.features = features::named(o.features, data.instrument.empty() ? "piano" : data.instrument);
+    const int dim = data.features.dim();
     Frames fr = read_frames(side, o);
     const int64_t n = static_cast<int64_t>(fr.chosen.size());
     TakeReport tr;
@@ -425,8 +427,9 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
 
     if (!runs.empty()) {
       const Audio audio = load_audio(side.audio.string());
-      const std::vector<float> feats = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), o.threads);
-      const int64_t nf = static_cast<int64_t>(feats.size() / 28);
+      const std::vector<float> feats =
+          features::compute(data.features, audio.samples.data(), static_cast<int64_t>(audio.samples.size()), o.threads);
+      const int64_t nf = static_cast<int64_t>(feats.size() / dim);
       const double ratio = 96.0 / side.fps;  // steps per video frame
       int seg = 0;
       for (auto [a, e] : runs) {
@@ -439,7 +442,7 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
         std::snprintf(name, sizeof name, "_%03d", seg++);
         q.name = fs::path(take).filename().string() + name;
         q.steps = s1 - s0 + 1;
-        q.features.assign(feats.begin() + s0 * 28, feats.begin() + (s1 + 1) * 28);
+        q.features.assign(feats.begin() + s0 * dim, feats.begin() + (s1 + 1) * dim);
         q.keypoints.resize(size_t(q.steps) * 100);
         for (int64_t s = s0; s <= s1; ++s) {
           double pos = s / ratio;  // video frame (fractional)

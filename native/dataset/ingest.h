@@ -56,7 +56,8 @@ struct IngestOptions {
   double max_jump = 0.1;            // of the image width, per frame
   double min_segment_seconds = 1.0; // shorter runs of kept frames are dropped too
   int upsample = 4;                 // 4: linear 24 → 96 Hz; 2: linear to 48 Hz, each pose held two steps
-  int threads = 1;                  // MFCC threads
+  int threads = 1;                  // feature threads
+  std::string features = "mfcc28";  // the feature set (features/feature_set.h): mfcc28 | semitone
   std::string split;                // "", "train" or "test": overrides the sidecars
 };
 

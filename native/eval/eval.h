@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "features/feature_set.h"
 #include "model/model.h"
 #include "train/dataset.h"
 
@@ -27,8 +28,9 @@ double motion_std(const std::vector<float>& keypoints, int64_t T);
 // shifted by `lag` steps (pred[t + lag] against truth[t]).
 double lagged_correlation(const std::vector<float>& pred, const std::vector<float>& truth, int64_t T, int lag);
 
-// MFCC-28 of `seconds` of white noise, RMS-normalised as audio input is.
-std::vector<float> noise_features(double seconds, uint64_t seed);
+// The features (MFCC-28 unless `spec` names another set) of `seconds` of
+// white noise, RMS-normalised as audio input is.
+std::vector<float> noise_features(double seconds, uint64_t seed, const features::FeatureSpec& spec = {});
 
 struct PieceResult {
   std::string piece;

@@ -9,6 +9,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/npy.h"
+#include "features/feature_set.h"
 #include "features/mfcc.h"
 #include "ik/ik.h"
 #include "model/model.h"
@@ -60,12 +61,12 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
       report(0.05, "features");
       std::vector<float> features;
       try {
-        features = mfcc.compute(audio.samples.data(), num_samples, o.threads);
+        features = features::compute(model.features, audio.samples.data(), num_samples, o.threads);
       } catch (const InvalidInput& e) {
         throw InvalidInput(o.audio + ": " + e.what());
       }
       std::vector<float>().swap(audio.samples);
-      r.steps = static_cast<int64_t>(features.size()) / mfcc.dim();
+      r.steps = static_cast<int64_t>(features.size()) / model.features.dim();
       stage("features");
       report(0.15, "model");
       InferenceOptions io;

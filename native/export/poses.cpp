@@ -6,7 +6,7 @@
 
 #include "audio/audio.h"
 #include "common/error.h"
-#include "features/mfcc.h"
+#include "features/feature_set.h"
 #include "model/model.h"
 #include "motion/motion.h"
 
@@ -47,14 +47,13 @@ PoseResult poses_at_times(const rig::Rig& rig, const std::vector<double>& times,
     const Audio audio = load_audio(o.audio);
     r.audio_seconds = double(audio.samples.size()) / audio.sample_rate;
     r.warnings = audio.warnings;
-    const Mfcc mfcc;
     std::vector<float> features;
     try {
-      features = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), o.threads);
+      features = features::compute(model.features, audio.samples.data(), static_cast<int64_t>(audio.samples.size()), o.threads);
     } catch (const InvalidInput& e) {
       throw InvalidInput(o.audio + ": " + e.what());
     }
-    r.steps = static_cast<int64_t>(features.size()) / mfcc.dim();
+    r.steps = static_cast<int64_t>(features.size()) / model.features.dim();
     report(0.2);
     InferenceOptions io;
     io.threads = o.threads;

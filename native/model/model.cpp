@@ -211,7 +211,9 @@ std::string meta(const SafeTensors& f, const std::string& path, const std::strin
   return it->second;
 }
 
-void check_features(const std::string& path, const std::string& recorded) {
+// The feature set a model's record names: a semitone record through
+// features::from_json, anything else checked key by key against MFCC-28.
+features::FeatureSpec check_features(const std::string& path, const std::string& recorded) {
   nlohmann::json have, want = nlohmann::json::parse(current_feature_json());
   const std::string breach = json_limit_breach(recorded, limits::kMaxSafetensorsHeaderBytes, "metadata 'features'");
   if (!breach.empty()) fail(path, breach);
@@ -221,6 +223,13 @@ void check_features(const std::string& path, const std::string& recorded) {
     fail(path, "metadata 'features' is not JSON");
   }
   if (!have.is_object()) fail(path, "metadata 'features' is not a JSON object");
+  if (have.value("algorithm", nlohmann::json("")) == "semitone-spectrum") {
+    try {
+      return features::from_json(recorded, "metadata 'features'");
+    } catch (const InvalidInput& e) {
+      fail(path, e.what());
+    }
+  }
   for (auto it = want.begin(); it != want.end(); ++it) {
     if (!have.contains(it.key()))
       fail(path, "the model does not record the feature parameter '" + it.key() +
@@ -232,6 +241,7 @@ void check_features(const std::string& path, const std::string& recorded) {
   for (auto it = have.begin(); it != have.end(); ++it)
     if (!want.contains(it.key()))
       fail(path, "the model's features have the parameter '" + it.key() + "', which this a2b does not support");
+  return {};
 }
 
 // The checks of load_model on a read container.
@@ -243,7 +253,7 @@ Model model_from(const SafeTensors& f, const std::string& path) {
   if (version != std::to_string(kModelFormatVersion))
     fail(path, "has model format version '" + version + "', but this a2b reads version " +
                    std::to_string(kModelFormatVersion));
-  check_features(path, meta(f, path, "features"));
+  m.features = check_features(path, meta(f, path, "features"));
 
   const auto whh = f.tensors.find("lstm.weight_hh_l0");
   if (whh == f.tensors.end()) fail(path, "tensor 'lstm.weight_hh_l0' is missing");
@@ -253,7 +263,7 @@ Model model_from(const SafeTensors& f, const std::string& path) {
   if (s[1] > limits::kMaxHidden)
     fail(path, "has an LSTM of " + std::to_string(s[1]) + " hidden units; a2b runs at most " +
                    std::to_string(limits::kMaxHidden));
-  const int64_t H = s[1], I = Mfcc().dim();
+  const int64_t H = s[1], I = m.features.dim();
   const auto fcw = f.tensors.find("fc.weight");
   if (fcw == f.tensors.end()) fail(path, "tensor 'fc.weight' is missing");
   if (fcw->second.shape.size() != 2 || fcw->second.shape[0] < 1 || fcw->second.shape[0] > kKeypointDim)
@@ -333,7 +343,8 @@ void save_model(const std::string& path, const Model& m) {
   f.metadata["format"] = "a2b-model";
   f.metadata["format_version"] = std::to_string(kModelFormatVersion);
   f.metadata["a2b_version"] = A2B_VERSION;
-  f.metadata["features"] = current_feature_json();
+  f.metadata["features"] = m.features.to_json();
+  f.metadata["feature_set"] = m.features.name();
   f.metadata["frame_rate"] = "96";
   f.metadata["keypoint_layout"] =
       "openpose-50: 0-7 = BODY_25 0-7 (nose, neck, right shoulder, right elbow, right wrist, left shoulder, "

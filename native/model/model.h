@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "features/feature_set.h"
 #include "model/kernels.h"
 
 namespace a2b {
@@ -82,6 +83,7 @@ struct Model {
   std::vector<float> pca_mean;        // [100]
   std::vector<float> pca_components;  // [k × 100]
   int delay_steps = 0;                // target at step t is the pose at t − d
+  features::FeatureSpec features;     // what the network hears (metadata 'features'); net.input == features.dim()
   std::map<std::string, std::string> metadata;
   std::shared_ptr<const PackedNetwork> packed;  // built by load_model / prepare()
 
@@ -101,18 +103,20 @@ struct Model {
 
 // Reads and validates a model file: the container (read_safetensors), every
 // required tensor and its shape against the others, finite values, positive
-// scales, the format version and the feature parameters, which must equal
-// those this a2b computes (MfccOptions{}.to_json()). Throws ModelFormatError
+// scales, the format version and the feature record (metadata 'features'):
+// an MFCC record must equal this a2b's MFCC-28 (MfccOptions{}.to_json()), a
+// semitone record must be one features::from_json accepts, and the network's
+// input width must be that set's. Throws ModelFormatError
 // with one sentence that starts with the path.
 Model load_model(const std::string& path);
 // The same for a file held in memory; `name` stands for it in messages.
 Model parse_model(const std::string& bytes, const std::string& name);
 
 // Writes the model atomically with its metadata; sets format_version,
-// a2b_version, features, keypoint_layout, delay_steps, pca_k and hidden.
+// a2b_version, features (model.features.to_json()), keypoint_layout, delay_steps, pca_k and hidden.
 void save_model(const std::string& path, const Model& model);
 
-// The feature parameters a model must have been trained with.
+// The MFCC-28 feature parameters (a model or dataset without another record has these).
 std::string current_feature_json();
 
 }  // namespace a2b

@@ -52,12 +52,9 @@ Dataset read_dataset(const std::string& folder) {
   if (!j.contains("frame_rate") || j["frame_rate"] != 96)
     throw InvalidInput(index + ": frame_rate is " + (j.contains("frame_rate") ? j["frame_rate"].dump() : "(none)") +
                        ", expected 96");
-  if (j.contains("features")) {
-    const auto want = nlohmann::json::parse(current_feature_json());
-    if (j["features"] != want)
-      throw InvalidInput(index + ": the features were computed with parameters that differ from this a2b's");
-  }
   Dataset d;
+  if (j.contains("features")) d.features = features::from_json(j["features"].dump(), index);
+  const int dim = d.features.dim();
   d.path = folder;
   try {
     d.instrument = j.value("instrument", "");
@@ -73,8 +70,10 @@ Dataset read_dataset(const std::string& folder) {
       const std::string fp = (fs::path(folder) / s.value("features", "")).string();
       const std::string kp = (fs::path(folder) / s.value("keypoints", "")).string();
       NpyArray f = read_npy(fp), k = read_npy(kp);
-      if (f.shape.size() != 2 || f.shape[1] != 28)
-        throw InvalidInput(fp + ": features must be [T, 28], got " + std::to_string(f.shape.size()) + "-D");
+      if (f.shape.size() != 2 || f.shape[1] != size_t(dim))
+        throw InvalidInput(fp + ": " + d.features.name() + " features must be [T, " + std::to_string(dim) + "], got " +
+                           (f.shape.size() == 2 ? "[T, " + std::to_string(f.shape[1]) + "]"
+                                                : std::to_string(f.shape.size()) + "-D"));
       if (k.shape.size() != 3 || k.shape[1] != 50 || k.shape[2] != 2)
         throw InvalidInput(kp + ": keypoints must be [T, 50, 2]");
       if (k.shape[0] != f.shape[0])
@@ -104,11 +103,11 @@ void write_dataset(const std::string& folder, const Dataset& d) {
   fs::create_directories(folder);
   nlohmann::json j = {{"format", "a2b-dataset"}, {"version", 1}, {"frame_rate", 96}};
   if (!d.instrument.empty()) j["instrument"] = d.instrument;
-  j["features"] = nlohmann::json::parse(current_feature_json());
+  j["features"] = nlohmann::json::parse(d.features.to_json());
   j["sequences"] = nlohmann::json::array();
   for (const Sequence& s : d.sequences) {
     const std::string f = s.name + ".features.npy", k = s.name + ".keypoints.npy";
-    write_npy((fs::path(folder) / f).string(), s.features.data(), {size_t(s.steps), 28});
+    write_npy((fs::path(folder) / f).string(), s.features.data(), {size_t(s.steps), size_t(d.features.dim())});
     write_npy((fs::path(folder) / k).string(), s.keypoints.data(), {size_t(s.steps), 50, 2});
     j["sequences"].push_back({{"name", s.name}, {"features", f}, {"keypoints", k}, {"split", s.test ? "test" : "train"}});
   }

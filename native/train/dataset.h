@@ -3,12 +3,12 @@
 //
 //   {"format": "a2b-dataset", "version": 1, "frame_rate": 96,
 //    "instrument": "piano",                  // optional
-//    "features": {…MfccOptions::to_json()…},  // optional; must match this a2b
+//    "features": {…FeatureSpec::to_json()…},  // optional (absent: MFCC-28); a set this a2b computes
 //    "sequences": [{"name": "take1", "features": "take1.features.npy",
 //                   "keypoints": "take1.keypoints.npy", "split": "train"}, …]}
 //
 // Each sequence is one continuous recording at 96 Hz: features float32
-// [T, 28] (a2b features) and keypoints float32 [T, 50, 2] in pixels of the
+// [T, D] (the set "features" names, D = 28 for MFCC-28) and keypoints float32 [T, 50, 2] in pixels of the
 // 1920 × 1080 reference frame (DESIGN.md "Keypoints"), the same T. Paths are
 // relative to the folder. "split" is "train" (default: used for training and
 // validation, split 80/20 by chunks) or "test" (held out; its error goes to
@@ -19,12 +19,14 @@
 #include <string>
 #include <vector>
 
+#include "features/feature_set.h"
+
 namespace a2b::train {
 
 struct Sequence {
   std::string name;
   int64_t steps = 0;
-  std::vector<float> features;   // [steps × 28]
+  std::vector<float> features;   // [steps × Dataset::features.dim()]
   std::vector<float> keypoints;  // [steps × 100]
   bool test = false;
 };
@@ -32,6 +34,7 @@ struct Sequence {
 struct Dataset {
   std::string path;
   std::string instrument;  // from index.json, may be empty
+  features::FeatureSpec features;  // the set the sequences hold
   std::vector<Sequence> sequences;
   std::string hash;  // "fnv1a64:…" over index.json and every array file
 };

@@ -277,10 +277,14 @@ int delay_steps(double delay_ms) { return static_cast<int>(std::lround(delay_ms 
 
 TrainResult train(const Dataset& data, TrainOptions options) {
   const TrainOptions o = checked_options(std::move(options));
-  const int I = 28, H = o.hidden, L = o.seq_len, d = delay_steps(o.delay_ms);
+  if (!o.features.empty() && o.features != data.features.name())
+    throw InvalidInput("option --features: the dataset " + data.path + " holds " + data.features.name() +
+                       " features, not " + o.features + "; make it with a2b dataset --features " + o.features);
+  const int I = data.features.dim(), H = o.hidden, L = o.seq_len, d = delay_steps(o.delay_ms);
   ChunkSplit chunks = split_chunks(data, L, o.val_fraction, o.seed);
   const FrameSums sums = sum_training_frames(data, chunks.train, L, I);
   Model m;
+  m.features = data.features;
   fit_input_normalisation(sums, m);
   const PcaFit pca = fit_pca(sums, o.pca_k, o.pca_variance, m);
   const int K = pca.k;

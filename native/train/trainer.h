@@ -19,6 +19,7 @@ namespace a2b::train {
 
 struct TrainOptions {
   std::string instrument = "piano";  // piano | violin: picks the paper's lr and dropout
+  std::string features;              // mfcc28 | semitone: must be the dataset's set; empty = the dataset's
   int hidden = 200;                  // LSTM units
   int seq_len = 60;                  // steps per training chunk (truncated BPTT length)
   int batch = 100;                   // chunks per mini-batch

@@ -11,6 +11,7 @@
 
 #include "common/error.h"
 #include "synth/generator.h"
+#include "synth/interpretation.h"
 #include "synth/performer.h"
 #include "synth/render.h"
 #include "synth/score.h"
@@ -411,3 +412,61 @@ TEST(Render, FluidSynthRendersAt44100AndRefusesBadSoundfonts) {
     EXPECT_NE(std::string(e.what()).find("cannot load"), std::string::npos) << e.what();
   }
 }
+
+namespace a2b::synth {
+namespace {
+
+Score two_hand_scale() {
+  Score s;
+  s.instrument = Instrument::piano;
+  for (int i = 0; i < 40; ++i) {
+    s.notes.push_back({0.25 * i, 0.25 * i + 0.2, 60 + i % 12, 70, kRightHand});
+    if (i % 2 == 0) s.notes.push_back({0.25 * i, 0.25 * i + 0.45, 40 + i % 7, 60, kLeftHand});
+  }
+  s.controls.push_back({5.0, 64, 127});
+  s.sort();
+  return s;
+}
+
+TEST(Interpretation, TempoAndRubatoWarpTimeMonotonically) {
+  const Score s = two_hand_scale();
+  Interpretation h;
+  h.tempo = 1.25, h.rubato = 0.1, h.rubato_period = 3;
+  const Score p = interpret(s, h);
+  ASSERT_EQ(p.notes.size(), s.notes.size());
+  EXPECT_NEAR(p.duration(), s.duration() / 1.25, 0.1 * s.duration());
+  for (size_t i = 1; i < p.notes.size(); ++i) EXPECT_GE(p.notes[i].start, p.notes[i - 1].start);
+  // Rubato bends the tempo: equal written gaps become unequal played ones.
+  std::vector<double> gaps;
+  for (const Note& n : p.notes)
+    if (n.hand == kRightHand) gaps.push_back(n.start);
+  double lo = 1e9, hi = 0;
+  for (size_t i = 1; i < gaps.size(); ++i) lo = std::min(lo, gaps[i] - gaps[i - 1]), hi = std::max(hi, gaps[i] - gaps[i - 1]);
+  EXPECT_GT(hi / lo, 1.15);
+  EXPECT_NEAR(p.controls[0].time, 5.0 / 1.25, 0.5);
+}
+
+TEST(Interpretation, ArticulationAndDynamics) {
+  const Score s = two_hand_scale();
+  Interpretation h;
+  h.articulation = Articulation::staccato, h.staccato = 0.4, h.loudness = 1.2;
+  const Score st = interpret(s, h);
+  for (size_t i = 0; i < s.notes.size(); ++i) {
+    EXPECT_NEAR(st.notes[i].end - st.notes[i].start, std::max(0.06, 0.4 * (s.notes[i].end - s.notes[i].start)), 1e-3);
+    EXPECT_EQ(st.notes[i].velocity, std::min(127, static_cast<int>(std::lround(s.notes[i].velocity * 1.2))));
+  }
+  h = {};
+  h.articulation = Articulation::legato;
+  const Score lg = interpret(s, h);
+  for (size_t i = 0; i < lg.notes.size(); ++i) {
+    if (lg.notes[i].hand != kRightHand || lg.notes[i].start > 9) continue;
+    EXPECT_NEAR(lg.notes[i].end, lg.notes[i].start + 0.25 + 0.03, 1e-3) << "note " << i;  // held into the next
+  }
+  Rng rng(3);
+  const Interpretation r = Interpretation::random(rng);
+  EXPECT_GE(r.tempo, 0.8);
+  EXPECT_LE(r.tempo, 1.25);
+}
+
+}  // namespace
+}  // namespace a2b::synth

@@ -1,0 +1,46 @@
+// The feature sets a model can name (DESIGN.md "Other feature sets") and the
+// one function that computes the set a model names: MFCC-28 (the paper's,
+// features/mfcc.h) or the semitone spectrum (features/semitone.h). Both have
+// frame t centred at t / 96 s. A model file or dataset without a feature
+// record is MFCC-28.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "features/mfcc.h"
+#include "features/semitone.h"
+
+namespace a2b::features {
+
+enum class Kind { mfcc28, semitone };
+
+struct FeatureSpec {
+  Kind kind = Kind::mfcc28;
+  MfccOptions mfcc;          // when kind == mfcc28
+  SemitoneOptions semitone;  // when kind == semitone
+
+  std::string name() const;  // "mfcc28" | "semitone"
+  int dim() const;
+  // The parameters as a JSON object, as model files and datasets record them.
+  std::string to_json() const;
+};
+
+// The names `--features` takes, in one sentence for messages: "mfcc28, semitone".
+std::string feature_names();
+
+// The set called `name` with its defaults for the instrument (the semitone
+// set spans the instrument's range). Throws InvalidInput naming `option`.
+FeatureSpec named(const std::string& name, const std::string& instrument, const std::string& option = "--features");
+
+// The set a JSON record names. MFCC records must equal this a2b's MFCC-28
+// (MfccOptions{}); a semitone record may carry any valid parameters. Throws
+// InvalidInput starting with `where` when the record is not one of them.
+FeatureSpec from_json(const std::string& json, const std::string& where);
+
+// Compute the features this spec names: row-major [frames × spec.dim()] of
+// samples at spec's sample rate (load_audio's), frame t at t / 96 s.
+std::vector<float> compute(const FeatureSpec& spec, const float* samples, int64_t num_samples, int threads = 1);
+
+}  // namespace a2b::features

@@ -6,20 +6,24 @@
 
 namespace a2b::features {
 
-std::string FeatureSpec::name() const { return kind == Kind::semitone ? "semitone" : "mfcc28"; }
+std::string FeatureSpec::name() const {
+  if (kind == Kind::mfcc28) return "mfcc28";
+  return semitone.relative ? "semitone-relative" : "semitone";
+}
 
 int FeatureSpec::dim() const { return kind == Kind::semitone ? semitone.dim() : 2 * mfcc.num_ceps; }
 
 std::string FeatureSpec::to_json() const { return kind == Kind::semitone ? semitone.to_json() : mfcc.to_json(); }
 
-std::string feature_names() { return "mfcc28, semitone"; }
+std::string feature_names() { return "mfcc28, semitone, semitone-relative"; }
 
 FeatureSpec named(const std::string& name, const std::string& instrument, const std::string& option) {
   FeatureSpec s;
   if (name == "mfcc28") return s;
-  if (name == "semitone") {
+  if (name == "semitone" || name == "semitone-relative") {
     s.kind = Kind::semitone;
     s.semitone = SemitoneOptions::for_instrument(instrument);
+    s.semitone.relative = name == "semitone-relative";
     return s;
   }
   throw InvalidInput("option " + option + ": '" + name + "' is not one of " + feature_names());
@@ -52,6 +56,8 @@ FeatureSpec from_json(const std::string& text, const std::string& where) {
       o.highest_midi = j.at("highest_midi").get<int>();
       o.input_scale = j.at("input_scale").get<double>();
       o.analysis_every = j.at("analysis_every").get<int>();
+      if (!j.contains("relative")) j["relative"] = false;  // records written before the relative variant
+      o.relative = j.at("relative").get<bool>();
     } catch (const nlohmann::json::exception&) {
       throw InvalidInput(where + ": the semitone feature record lacks a parameter or has one of the wrong type");
     }

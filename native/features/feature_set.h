@@ -21,13 +21,13 @@ struct FeatureSpec {
   MfccOptions mfcc;          // when kind == mfcc28
   SemitoneOptions semitone;  // when kind == semitone
 
-  std::string name() const;  // "mfcc28" | "semitone"
+  std::string name() const;  // "mfcc28" | "semitone" | "semitone-relative"
   int dim() const;
   // The parameters as a JSON object, as model files and datasets record them.
   std::string to_json() const;
 };
 
-// The names `--features` takes, in one sentence for messages: "mfcc28, semitone".
+// The names `--features` takes, in one sentence for messages: "mfcc28, semitone, semitone-relative".
 std::string feature_names();
 
 // The set called `name` with its defaults for the instrument (the semitone

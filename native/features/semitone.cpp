@@ -39,6 +39,7 @@ std::string SemitoneOptions::to_json() const {
     << ", \"fft_size\": " << fft_size << ", \"window_type\": \"hann-periodic\", \"lowest_midi\": " << lowest_midi
     << ", \"highest_midi\": " << highest_midi << ", \"input_scale\": " << input_scale
     << ", \"analysis_every\": " << analysis_every << ", \"between\": \"linear\""
+    << ", \"relative\": " << (relative ? "true" : "false")
     << ", \"remove_dc_offset\": true, \"edges\": \"mirrored\", \"frame_centre\": \"t / frame_rate\""
     << ", \"order\": \"ln(1+band power) per semitone lowest..highest, onset flux, loudness\"}";
   return s.str();
@@ -177,6 +178,9 @@ std::vector<float> SemitoneSpectrum::compute(const float* samples, int64_t num_s
       for (int b = 0; b < nb; ++b) rise += std::max(0.0f, row[b] - row[b - dim]);
     row[nb] = static_cast<float>(rise / nb);
   }
+  if (options_.relative)  // after the flux, which reads the absolute bands
+    for (int64_t t = 0; t < frames; ++t)
+      for (int b = 0; b < nb; ++b) rows[t * dim + b] -= rows[t * dim + nb + 1];
   return rows;
 }
 

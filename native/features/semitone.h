@@ -14,7 +14,8 @@
 //   loudness[t] = ln(1 + mean over bands of exp(S[t][m]) − 1);
 //   S and loudness of the frames between every analysis_every-th one are
 //   interpolated linearly (the last ones hold the last analysed frame);
-//   features [S[t][lowest..highest], flux[t], loudness[t]].
+//   features [S[t][lowest..highest], flux[t], loudness[t]], or with `relative`
+//   [S[t][m] − loudness[t] …, flux[t], loudness[t]].
 #pragma once
 
 #include <cstdint>
@@ -35,6 +36,10 @@ struct SemitoneOptions {
   // one frame to the next, and analysing every second frame halves the cost
   // (the 4096-point FFT is most of it) to keep extraction ≥ 2000× real time.
   int analysis_every = 2;
+  // Bands relative to the frame's loudness, S[t][m] − loudness[t] (after the
+  // flux is taken from the absolute S): which semitones sound, whatever the
+  // gain, instead of 88 values that mostly rise and fall together.
+  bool relative = false;
 
   // Throws InvalidInput naming the option when one is out of range.
   void check() const;

@@ -189,6 +189,17 @@ TEST(FeatureSet, ComputeRunsTheNamedSet) {
   EXPECT_EQ(features::from_json(semi.to_json(), "t").semitone.lowest_midi, 55);
   EXPECT_EQ(features::from_json(mfcc.to_json(), "t").name(), "mfcc28");
   EXPECT_THROW(features::from_json("{\"algorithm\": \"chroma\"}", "t"), InvalidInput);
+  // The relative variant: the bands less the loudness, flux and loudness unchanged.
+  const features::FeatureSpec rel = features::named("semitone-relative", "violin");
+  EXPECT_EQ(features::from_json(rel.to_json(), "t").name(), "semitone-relative");
+  const std::vector<float> a = features::compute(semi, x.data(), int64_t(x.size())),
+                           r = features::compute(rel, x.data(), int64_t(x.size()));
+  const int dim = semi.dim(), nb = dim - 2;
+  for (size_t t = 0; t < a.size() / dim; ++t) {
+    for (int b = 0; b < nb; ++b) ASSERT_NEAR(r[t * dim + b], a[t * dim + b] - a[t * dim + nb + 1], 1e-5);
+    EXPECT_EQ(r[t * dim + nb], a[t * dim + nb]);
+    EXPECT_EQ(r[t * dim + nb + 1], a[t * dim + nb + 1]);
+  }
   std::string changed = semi.to_json();
   changed.replace(changed.find("\"fft_size\": 4096"), 16, "\"fft_size\": 1000");
   EXPECT_THROW(features::from_json(changed, "t"), InvalidInput);

@@ -35,7 +35,7 @@ configure_file(native/common/version.h.in ${CMAKE_BINARY_DIR}/generated/common/v
 file(GLOB A2B_CORE_SOURCES CONFIGURE_DEPENDS
   native/common/*.cpp native/audio/*.cpp native/features/*.cpp native/model/*.cpp native/train/*.cpp
   native/motion/*.cpp native/ik/*.cpp native/export/*.cpp native/rig/*.cpp native/synth/*.cpp
-  native/dataset/*.cpp native/eval/*.cpp)
+  native/dataset/*.cpp native/eval/*.cpp native/draw/*.cpp)
 add_library(a2b_core STATIC ${A2B_CORE_SOURCES})
 target_include_directories(a2b_core PUBLIC native ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(a2b_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads

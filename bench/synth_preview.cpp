@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "eval/draw.h"
+#include "draw/plot.h"
 
 int main(int argc, char** argv) {
   if (argc < 3) {
@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const int first = argc > 3 ? std::atoi(argv[3]) : 0, step = argc > 4 ? std::atoi(argv[4]) : 12;
-  a2b::eval::Canvas cv(4 * 480, 2 * 270, 0xFFFFFF);
+  a2b::draw::Canvas cv(4 * 480, 2 * 270, 0xFFFFFF);
   for (int i = 0; i < 8; ++i) {
     char name[64];
     std::snprintf(name, sizeof name, "/pose/frame_%012d_keypoints.json", first + i * step);
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
       const int ox = (i % 4) * 480, oy = (i / 4) * 270;
       for (auto& v : xy) v *= 0.25f;
       for (int k = 0; k < 50; ++k) xy[2 * k] += ox, xy[2 * k + 1] += oy;
-      a2b::eval::draw_skeleton(cv, xy.data(), 1.0, 0x008800, 1);
+      a2b::draw::draw_skeleton(cv, xy.data(), 1.0, 0x008800, 1);
     }
   }
   cv.write_png(argv[2]);

@@ -1,24 +1,30 @@
 #!/usr/bin/env bash
-# Regenerates the evaluation reports docs/eval/piano/report.md and
-# docs/eval/violin/report.md (tables, PNG plots, skeleton video) from the
-# shipped models:
+# Regenerates the evaluation reports (docs/metrics.md defines every number):
+#
+#   docs/eval/<instrument>/report.md             the headline: real music (docs/eval/<instrument>/scores)
+#   docs/eval/<instrument>/generator/report.md   the second table: score-generator pieces
 #
 #   scripts/eval_report.sh       # after scripts/build_models.sh; A2B_BUILD, A2B_WORK as there
 #
 # A2B_MODELS=DIR evaluates the models there instead of models/, and
 # A2B_REPORTS=DIR writes the reports there instead of docs/eval (to compare
-# before replacing what is committed).
+# before replacing what is committed). The variants of scripts/ablations.sh
+# that have been trained (in $A2B_WORK/<instrument>/ablations) are further
+# rows of the generator table.
 #
-# The variants of scripts/ablations.sh that have been trained (in
-# $A2B_WORK/<instrument>/ablations) are reported as further rows of the table.
+# Real music: the committed test set of scripts/real_scores.py (compositions
+# from the music21 corpus that no training piece shares a 12-note run with,
+# plus the hand-written examples/<instrument>_phrase.mid), played by the
+# synthetic performer (the truth) and rendered with MuseScore General, a
+# soundfont never used in training, with the training takes' recording
+# variation and camera. Generator pieces: seeds 9001-9003 (60 s, FluidR3,
+# recording variation and camera) and 9004 (MuseScore General). All are
+# aligned to the training's reference take and hold music only (no lead-in or
+# lead-out of silence, which would flatter the error). Fig. 7's speech is
+# espeak-ng reading a fixed text.
 #
-# Held-out pieces per instrument (never in training): the hand-written
-# examples/<instrument>_phrase.mid rendered with MuseScore General (a soundfont
-# kept out of training), three generated pieces (seeds 9001-9003, 60 s, FluidR3
-# with random recording variation and camera) and one generated piece with
-# MuseScore General. All are aligned to the same reference take as training,
-# and hold music only (no lead-in or lead-out of silence, which would flatter
-# the error).
+# Time on this machine (2 cores shared with other work, takes already
+# rendered): see docs/eval/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -29,37 +35,77 @@ MODELS=${A2B_MODELS:-models}
 REPORTS=${A2B_REPORTS:-docs/eval}
 HELD_OUT_SF=/usr/share/sounds/sf3/MuseScore_General.sf3
 FLUID=/usr/share/sounds/sf2/FluidR3_GM.sf2
+[ -x "$A2B" ] || { echo "eval_report.sh: $A2B is missing: build first" >&2; exit 1; }
 [ -f "$HELD_OUT_SF" ] || { echo "eval_report.sh: $HELD_OUT_SF is missing: apt-get install musescore-general-soundfont" >&2; exit 1; }
+command -v espeak-ng >/dev/null || { echo "eval_report.sh: espeak-ng is missing: apt-get install espeak-ng" >&2; exit 1; }
+start=$(date +%s)
+
+SPEECH=$WORK/speech.wav
+if [ ! -f "$SPEECH" ]; then
+  mkdir -p "$WORK"
+  espeak-ng -v en -s 150 -w "$SPEECH.tmp.wav" "$(printf '%s ' \
+    "The evaluation feeds the model sounds it never heard in training." \
+    "Noise, a sweep, drums, silence, and this voice, reading a plain text at an even pace." \
+    "A model that learned the music should keep its performer nearly still while it listens to words." \
+    "The paper asks the same of random noise, and this report asks it of every sound here." \
+    "One, two, three, four, five, six, seven, eight, nine, ten.")"
+  mv "$SPEECH.tmp.wav" "$SPEECH"
+fi
+
+synth_take() {  # instrument out-dir synth-options…
+  local inst=$1 out=$2
+  shift 2
+  [ -f "$out/take.json" ] || "$A2B" synth --instrument "$inst" --split test --out "$out" --quiet "$@"
+}
+
 for inst in piano violin; do
-  T=$WORK/$inst/test-takes
-  mkdir -p "$T"
-  [ -f "$T/a_handwritten/take.json" ] || "$A2B" synth --instrument "$inst" --score "examples/${inst}_phrase.mid" \
-    --soundfont "$HELD_OUT_SF" --split test --out "$T/a_handwritten" --quiet
-  for seed in 9001 9002 9003; do
-    [ -f "$T/generated_$seed/take.json" ] || "$A2B" synth --instrument "$inst" --generate 60 --seed "$seed" \
-      --soundfont "$FLUID" --vary --camera --split test --out "$T/generated_$seed" --quiet
+  # The training's reference take (scripts/build_models.sh makes the same one: seed base + 999).
+  ref=$WORK/$inst/reference base=0
+  [ "$inst" = violin ] && base=100
+  [ -f "$ref/take.json" ] || "$A2B" synth --instrument "$inst" --generate 30 --seed $((base + 999)) --out "$ref" --quiet
+  model=$MODELS/$inst.safetensors
+
+  # Real music: every committed test score, MuseScore General, the training's variation and camera.
+  R=$WORK/$inst/real-takes
+  mkdir -p "$R"
+  first="" seed=7000
+  for mid in docs/eval/$inst/scores/*.mid; do
+    name=$(basename "$mid" .mid) seed=$((seed + 1))  # a recording and camera per piece
+    synth_take "$inst" "$R/$name" --score "$mid" --soundfont "$HELD_OUT_SF" --vary --camera --seed "$seed"
+    [ -n "$first" ] || first=$R/$name
   done
-  [ -f "$T/musescore_9004/take.json" ] || "$A2B" synth --instrument "$inst" --generate 60 --seed 9004 \
-    --soundfont "$HELD_OUT_SF" --vary --camera --split test --out "$T/musescore_9004" --quiet
-  "$A2B" dataset "$T" --reference "$WORK/$inst/reference" --split test -o "$WORK/$inst/test" --quiet
+  "$A2B" dataset "$R" --reference "$ref" --split test -o "$WORK/$inst/real-test" --quiet
   mkdir -p "$REPORTS/$inst"
-  rows=("final=$MODELS/$inst.safetensors")
-  for name in final_same_budget frames_not_dropped half_data pca_5 pca_30 dropout_0 dropout_0.6 seq_200 no_delay upsampling_2x; do
-    model=$WORK/$inst/ablations/$name.safetensors
-    [ -f "$model" ] && rows+=("${name//_/ }=$model")
+  note="Real music: the pieces of docs/eval/$inst/scores/manifest.json (scripts/real_scores.py; sources, parts and excerpts there) and the hand-written examples/${inst}_phrase.mid, played by the synthetic performer (the truth), rendered with MuseScore General (a soundfont not in training) with recording variation and camera. Model: $model. The generator pieces' table: [generator/report.md](generator/report.md)."
+  "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/real-test" --takes "${R#"$ROOT"/}" --out "$REPORTS/$inst" \
+    --title "a2b $inst: real music, held out" --video-audio "$first/audio.wav" --speech "$SPEECH" --note "$note" \
+    "final=$model"
+
+  # Generator pieces: the second, clearly labelled table (with the ablation variants).
+  G=$WORK/$inst/test-takes
+  mkdir -p "$G"
+  for seed in 9001 9002 9003; do
+    synth_take "$inst" "$G/generated_$seed" --generate 60 --seed "$seed" --soundfont "$FLUID" --vary --camera
   done
-  note="Pieces: a_handwritten = examples/${inst}_phrase.mid (hand-written, MuseScore General, a soundfont not in training); generated_9001-9003 = generator, FluidR3 with recording variation; musescore_9004 = generator, MuseScore General. Model: models/$inst.safetensors (scripts/build_models.sh)."
+  synth_take "$inst" "$G/musescore_9004" --generate 60 --seed 9004 --soundfont "$HELD_OUT_SF" --vary --camera
+  rm -rf "$G/a_handwritten"  # the hand-written example is a real-music test piece now
+  "$A2B" dataset "$G" --reference "$ref" --split test -o "$WORK/$inst/test" --quiet
+  rows=("final=$model")
+  for name in final_same_budget frames_not_dropped half_data pca_5 pca_30 dropout_0 dropout_0.6 seq_200 no_delay upsampling_2x; do
+    variant=$WORK/$inst/ablations/$name.safetensors
+    [ -f "$variant" ] && rows+=("${name//_/ }=$variant")
+  done
+  note="GENERATOR PIECES, not real music: the score generator of the training takes (a2b synth --generate), seeds 9001-9003 with FluidR3 (a training soundfont) and recording variation, 9004 with MuseScore General. The headline is the real-music report, [../report.md](../report.md)."
   if ((${#rows[@]} > 1)); then
-    budget="with the final model's seed and epoch budget"
-    [ -f "$WORK/$inst/ablations/final_same_budget.safetensors" ] &&
-      budget="with the final model's seed within a smaller epoch budget; final same budget = the final model's settings trained within that budget"
-    note+=" The other rows are the variants of the paper's Tables 1-2, each changing one setting of the final model (scripts/ablations.sh, ${budget}; data: dataset-no-filter = frames not dropped, dataset-half = every second training take, dataset-upsample-2 = keypoints upsampled 2x, 24 -> 48 Hz)."
+    note+=" The other rows are the variants of the paper's Tables 1-2, each changing one setting of the final model (scripts/ablations.sh, with the final model's seed within a smaller epoch budget; final same budget = the final model's settings trained within that budget)."
   fi
-  # Relative to the checkout when it is inside it: the report names this path.
-  "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/test" --out "$REPORTS/$inst" --title "a2b $inst: held-out evaluation" \
-    --video-audio "$T/a_handwritten/audio.wav" --note "$note" "${rows[@]}"
+  mkdir -p "$REPORTS/$inst/generator"
+  "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/test" --takes "${G#"$ROOT"/}" --out "$REPORTS/$inst/generator" \
+    --title "a2b $inst: generator pieces (second table)" --video-audio "$G/generated_9001/audio.wav" --speech "$SPEECH" \
+    --note "$note" "${rows[@]}"
 done
 # a2b writes PNGs with stored (uncompressed) zlib blocks; deflate them for git.
-for png in "$REPORTS"/*/*.png "$MODELS"/*.curve.png; do
+for png in "$REPORTS"/*/*.png "$REPORTS"/*/generator/*.png; do
   ffmpeg -y -loglevel error -i "$png" -compression_level 9 "$png.tmp.png" && mv "$png.tmp.png" "$png"
 done
+echo "eval_report.sh: both reports in $REPORTS in $(($(date +%s) - start)) s"

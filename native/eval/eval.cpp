@@ -2,9 +2,6 @@
 
 #include <cmath>
 
-#include "audio/audio.h"
-#include "features/mfcc.h"
-#include "synth/generator.h"
 
 namespace a2b::eval {
 
@@ -40,15 +37,6 @@ double lagged_correlation(const std::vector<float>& p, const std::vector<float>&
       spg += a * b, spp += a * a, sgg += b * b;
     }
   return spg / std::sqrt(spp * sgg + 1e-300);
-}
-
-std::vector<float> noise_features(double seconds, uint64_t seed) {
-  synth::Rng rng(seed);
-  std::vector<float> x(static_cast<size_t>(seconds * 44100));
-  for (float& v : x) v = static_cast<float>(0.1 * rng.normal());
-  AudioOptions o;
-  normalize_loudness(x, o.target_rms, o.silence_rms);
-  return Mfcc().compute(x.data(), static_cast<int64_t>(x.size()));
 }
 
 std::vector<std::string> piece_of_sequences(const train::Dataset& data) {

@@ -87,7 +87,9 @@ def test_eval_writes_the_report_and_its_numbers_hold(trained, a2b_module, cli):
     assert r.returncode == 0, r.stderr
     md = (out / "report.md").read_text()
     for section in ("# tiny eval", "## Summary", "## Test error (paper Tables 1-2)", "## Per piece (final model)",
-                    "## Fig. 7: random-noise input", "## Fig. 8: sync", "## Fig. 6: first PCA coefficient", "## Video"):
+                    "## Per body part", "## Wrist tracking and smoothness", "## Piano: fingertips at the onsets",
+                    "## Fig. 7: inputs never heard in training", "## Fig. 8: correlation against lag",
+                    "## Fig. 6: first PCA coefficient", "## Video"):
         assert section in md, section
     assert "A note for the reader." in md
     assert "4 sequences, 3 pieces" in md
@@ -98,34 +100,39 @@ def test_eval_writes_the_report_and_its_numbers_hold(trained, a2b_module, cli):
     model = a2b_module.Model(str(models["final"]))
     mean_pose = read_safetensors(models["final"])[0]["pca.mean"].reshape(50, 2)
     index = json.loads((test / "index.json").read_text())
-    err = base = steps = 0
+    err = base = own = steps = 0
     for s in index["sequences"]:
         f = np.load(test / s["features"])
         k = np.load(test / s["keypoints"])
         err += paper_error(model.predict(f), k) * len(k)
         base += paper_error(np.broadcast_to(mean_pose, k.shape), k) * len(k)
+        own += paper_error(np.broadcast_to(k.mean(axis=0), k.shape), k) * len(k)
         steps += len(k)
-    err, base = err / steps, base / steps
+    err, base, own = err / steps, base / steps, own / steps
+    stronger = min(base, own)
     final = table_row(md, "final")
     assert float(final[1]) == pytest.approx(err, abs=0.006), (final, err)
-    assert float(table_row(md, "baseline: mean pose")[1]) == pytest.approx(base, abs=0.006)
+    assert float(table_row(md, "baseline: training mean pose")[1]) == pytest.approx(base, abs=0.006)
+    assert float(table_row(md, "baseline: own mean pose")[1]) == pytest.approx(own, abs=0.006)
     assert float(final[1]) < 0.8 * base, "the learnable pieces must beat the mean pose"
-    assert float(final[2]) == pytest.approx(float(final[1]) / base, abs=0.006)
-    assert "k 4, seq_len 60" in final[4] and "data train" in final[4], final
-    assert "k 2," in table_row(md, "pca 2")[4]
+    assert float(final[2]) == pytest.approx(float(final[1]) / stronger, abs=0.006)
+    assert float(final[3]) == pytest.approx(float(final[1]) / base, abs=0.006)
+    assert "k 4, seq_len 60" in final[5] and "data train" in final[5], final
+    assert "k 2," in table_row(md, "pca 2")[5]
     other = float(table_row(md, "baseline: another piece's audio")[1])
     assert other > err
 
     # Every verdict of the summary agrees with its value, and the line after
     # the table names exactly the checks that are not met.
-    limits = {"test error / mean-pose baseline": lambda v: v <= 0.6,
-              "test error / other-piece baseline": lambda v: v < 1,
-              "noise / music output std (Fig. 7)": lambda v: v <= 0.1,
-              "sync peak (Fig. 8)": lambda v: abs(v) <= 100}
+    limits = {"test error / stronger baseline": lambda v: v <= 0.7,
+              "right wrist correlation": lambda v: v >= 0.7,
+              "left wrist correlation": lambda v: v >= 0.7,
+              "jerk ratio": lambda v: 0.5 <= v <= 2,
+              "Fig. 7: worst noise / music spread": lambda v: v <= 0.2}
     missed = []
     for what, ok in limits.items():
         row = table_row(md, what)
-        value = float(row[1].split()[0])
+        value = float(row[1].split()[0])  # "n/a" would fail here: every check has a value
         assert (row[3] == "met") == ok(value), row
         if row[3] != "met":
             missed.append(what)
@@ -135,9 +142,16 @@ def test_eval_writes_the_report_and_its_numbers_hold(trained, a2b_module, cli):
         assert [m for m in limits if m in line] == missed, line
     else:
         assert "All targets met." in summary
-    assert float(table_row(md, "test error / mean-pose baseline")[1]) == pytest.approx(err / base, abs=0.006)
+    assert float(table_row(md, "test error / stronger baseline")[1]) == pytest.approx(err / stronger, abs=0.006)
+    # Without --takes there is no score: the onset check is reported as not met, never as met.
+    assert table_row(md, "onsets within one key width")[1:4] == ["n/a", ">= 50 %", "**not met**"]
+    assert "No score metrics for:" in md
+    fig8 = table_row(md, "Fig. 8 as the paper reads it")
+    assert fig8[1].startswith("peak ") and fig8[3] in ("met", "**not met**")
+    for noise in ("white noise", "pink noise", "brown noise", "silence", "drum loop 120 bpm"):
+        table_row(md, noise)
 
-    for png in ("fig6_pca.png", "fig7_noise.png", "fig8_sync.png"):
+    for png in ("fig6_pca.png", "fig7_untrained.png", "fig8_sync.png", "summary_error.png", "piece_alpha.png"):
         assert_png(out / png)
     if shutil.which("ffmpeg"):
         assert (out / "skeleton.mp4").stat().st_size > 1000
@@ -170,3 +184,51 @@ def test_eval_bad_input_gives_one_clear_sentence_and_no_report(trained, a2b_modu
     violin = write_pieces(tmp_path / "violin", a2b_module, ["a_000", "b_000"], "test", seed=5, steps=300,
                           instrument="violin")
     refused("--test", violin, "--out", out, final, says=["piano model", "violin dataset"])
+
+
+@pytest.mark.parametrize("instrument", ["piano", "violin"])
+def test_eval_with_takes_reports_the_score_metrics(tmp_path, cli, instrument):
+    """Real takes of the synthetic performer with their scores: the score metrics
+    are computed (numbers, not n/a), and a model trained on other takes of the
+    same performer tracks the truth better than a constant would."""
+    def synth(name, seed, split):
+        r = cli("synth", "--instrument", instrument, "--generate", 16, "--seed", seed, "--split", split,
+                "--out", tmp_path / split / name, "--quiet")
+        assert r.returncode == 0, r.stderr
+
+    for i in range(3):
+        synth(f"train{i}", 20 + i, "train")
+    for i in range(2):
+        synth(f"piece{i}", 40 + i, "test")
+    for split in ("train", "test"):
+        r = cli("dataset", tmp_path / split, "--reference", tmp_path / "train" / "train0", "-o", tmp_path / f"{split}.data",
+                "--quiet")
+        assert r.returncode == 0, r.stderr
+    model = tmp_path / "m.safetensors"
+    r = cli("train", tmp_path / "train.data", "-o", model, "--instrument", instrument, "--hidden", 24, "--epochs", 3,
+            "--pca-k", 4, "--seed", 1, "--quiet")
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "report"
+    r = cli("eval", "--test", tmp_path / "test.data", "--takes", tmp_path / "test", "--out", out, "--video-seconds", 1,
+            f"final={model}")
+    assert r.returncode == 0, r.stderr
+    md = (out / "report.md").read_text()
+    assert "No score metrics" not in md
+    if instrument == "piano":
+        row = table_row(md, "onsets within one key width")
+        assert row[1].endswith("%") and 0 <= float(row[1].split()[0]) <= 100, row
+        floor = float(re.search(r"the truth itself: ([0-9.]+) key widths", md).group(1))
+        assert floor < 0.5, "the truth's fingertips sit on the fitted keys"
+    else:
+        row = table_row(md, "bow-change F1")
+        assert 0 <= float(row[1]) <= 1, row
+        truth_share = float(re.search(r"the truth itself by the same rule: ([0-9.]+) %", md).group(1))
+        assert truth_share > 60, "the bow angle of the truth says its string"
+    for piece in ("piece0", "piece1"):
+        cells = table_row(md, piece)
+        assert "n/a" not in cells, cells
+
+    # --takes that is not a folder: one sentence, no report.
+    bad = tmp_path / "bad"
+    r = cli("eval", "--test", tmp_path / "test.data", "--takes", tmp_path / "nothing", "--out", bad, f"final={model}")
+    assert r.returncode == 1 and "--takes" in r.stderr and not (bad / "report.md").exists(), r.stderr

@@ -4,7 +4,7 @@
 #   docs/eval/<instrument>/report.md             the headline: real music (docs/eval/<instrument>/scores)
 #   docs/eval/<instrument>/generator/report.md   the second table: score-generator pieces
 #
-#   scripts/eval_report.sh       # after scripts/build_models.sh; A2B_BUILD, A2B_WORK as there
+#   scripts/eval_report.sh [piano|violin]…   # both by default; A2B_BUILD, A2B_WORK as in build_models.sh
 #
 # A2B_MODELS=DIR evaluates the models there instead of models/, and
 # A2B_REPORTS=DIR writes the reports there instead of docs/eval (to compare
@@ -58,7 +58,10 @@ synth_take() {  # instrument out-dir synth-options…
   [ -f "$out/take.json" ] || "$A2B" synth --instrument "$inst" --split test --out "$out" --quiet "$@"
 }
 
-for inst in piano violin; do
+insts=("$@")
+((${#insts[@]})) || insts=(piano violin)
+for inst in "${insts[@]}"; do
+  case $inst in piano | violin) ;; *) echo "eval_report.sh: '$inst' is not piano or violin" >&2; exit 1 ;; esac
   # The training's reference take (scripts/build_models.sh makes the same one: seed base + 999).
   ref=$WORK/$inst/reference base=0
   [ "$inst" = violin ] && base=100
@@ -105,7 +108,7 @@ for inst in piano violin; do
     --note "$note" "${rows[@]}"
 done
 # a2b writes PNGs with stored (uncompressed) zlib blocks; deflate them for git.
-for png in "$REPORTS"/*/*.png "$REPORTS"/*/generator/*.png; do
+for png in "$REPORTS"/*/*.png "$REPORTS"/*/generator/*.png "$MODELS"/*.curve.png; do
   ffmpeg -y -loglevel error -i "$png" -compression_level 9 "$png.tmp.png" && mv "$png.tmp.png" "$png"
 done
 echo "eval_report.sh: both reports in $REPORTS in $(($(date +%s) - start)) s"

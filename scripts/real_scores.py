@@ -97,6 +97,10 @@ HANDWRITTEN = {"piano": "examples/piano_phrase.mid", "violin": "examples/violin_
 # Fiddle tunes: a tenth of ryansMammoth (by a hash of the file name) is held out
 # of training; TEST_TUNES of that tenth are test pieces.
 TEST_TUNES = 8
+# Test pieces taken at most from one collection (evenly spaced through its
+# files), so one composer does not dominate the table and the evaluation stays
+# within minutes.
+TEST_PIECES_PER_COLLECTION = 8
 # Training minutes taken at most from one collection (pieces in a fixed
 # pseudo-random order), so no collection swamps the rest.
 TRAIN_MINUTES_PER_COLLECTION = 20.0
@@ -442,6 +446,9 @@ def pieces_of(instrument, split):
             files = held[:TEST_TUNES] if split == "test" else [f for f in files if not held_out_tune(f)]
         if split == "train":
             files.sort(key=order_key)
+        elif len(files) > TEST_PIECES_PER_COLLECTION:
+            k = TEST_PIECES_PER_COLLECTION
+            files = [files[round(i * (len(files) - 1) / (k - 1))] for i in range(k)]
         yield collection, files, voicing
 
 

@@ -452,6 +452,11 @@ def pieces_of(instrument, split):
         yield collection, files, voicing
 
 
+def test_manifest_sha1(test_dir):
+    with open(os.path.join(test_dir, "manifest.json"), "rb") as f:
+        return hashlib.sha1(f.read()).hexdigest()
+
+
 def make_set(instrument, split, out, test_dir=None, log=print):
     import music21
     os.makedirs(out, exist_ok=True)
@@ -520,6 +525,7 @@ def make_set(instrument, split, out, test_dir=None, log=print):
         log("%s %s %s: %d pieces, %.1f min" % (instrument, split, collection,
                                                sum(e["collection"] == collection for e in entries), minutes))
     manifest = {"instrument": instrument, "split": split, "music21": music21.__version__,
+                "checked_against": test_manifest_sha1(test_dir) if split == "train" else None,
                 "corpus": "the corpus inside the music21 wheel (PyPI)",
                 "tempo": "the score's metronome marks, else %g quarter notes per minute" % DEFAULT_QPM,
                 "check": "no file shares a run of %d notes (pitch intervals with rhythm) with the test set" % NGRAM,

@@ -92,11 +92,12 @@ def test_committed_test_set_is_real_music_of_the_agreed_shape(instrument):
 
 
 def training_set(instrument):
-    """build/real_scores/<instrument>/train, written by the script when missing or older than it."""
+    """build/real_scores/<instrument>/train: the training set in the build (the one training
+    uses), written by the script when it is missing or was checked against another test set."""
     out = os.path.join(TRAIN, instrument, "train")
     manifest = os.path.join(out, "manifest.json")
-    stale = not os.path.exists(manifest) or os.path.getmtime(manifest) < max(
-        os.path.getmtime(SCRIPT), os.path.getmtime(os.path.join(committed(instrument), "manifest.json")))
+    stale = not os.path.exists(manifest) or json.load(open(manifest)).get("checked_against") != \
+        rs.test_manifest_sha1(committed(instrument))
     if stale:
         subprocess.run(["/usr/bin/python3", SCRIPT, "--instrument", instrument, "--split", "train", "--out", out],
                        check=True)

@@ -253,17 +253,19 @@ KeyDistance onset_key_distance(const float* p, const float* g, int64_t T, const 
   }
   r.px_per_semitone = std::abs(b);
   const double key_width = std::abs(b) * 12.0 / 7.0;
-  int within = 0;
+  int within = 0, within_truth = 0;
   double sum = 0, sum_truth = 0;
   for (const ScoreNote& n : on) {
     const double key = a + b * n.pitch;
     const double d = std::abs(nearest_tip(p, n.step, n.hand, key) - key) / key_width;
     sum += d, within += d <= 1.0;
-    sum_truth += std::abs(nearest_tip(g, n.step, n.hand, key) - key) / key_width;
+    const double dg = std::abs(nearest_tip(g, n.step, n.hand, key) - key) / key_width;
+    sum_truth += dg, within_truth += dg <= 1.0;
   }
   r.mean_key_widths = sum / on.size();
   r.within_one = double(within) / on.size();
   r.truth_mean_key_widths = sum_truth / on.size();
+  r.truth_within_one = double(within_truth) / on.size();
   return r;
 }
 

@@ -107,7 +107,7 @@ struct ScoreNote {
 struct KeyDistance {
   int onsets = 0;
   double mean_key_widths = 0, within_one = 0;  // mean distance; share of onsets within one key width
-  double truth_mean_key_widths = 0;            // the truth's own distance to the fitted keys
+  double truth_mean_key_widths = 0, truth_within_one = 0;  // the truth's own, against the fitted keys (its floor)
   double px_per_semitone = 0;
 };
 KeyDistance onset_key_distance(const float* pred, const float* truth, int64_t T, const std::vector<ScoreNote>& notes);

@@ -120,7 +120,7 @@ struct Piece {
   bool has_score = false;
   std::string no_score_why;
   KeyDistance keys;
-  double key_sum = 0, key_truth_sum = 0, key_within = 0;  // onset-weighted sums
+  double key_sum = 0, key_truth_sum = 0, key_within = 0, key_truth_within = 0;  // onset-weighted sums
   F1 bow;
   StringShare strings;
   double fingerboard = 0;
@@ -152,6 +152,7 @@ void finish(Piece& p) {
     p.keys.mean_key_widths = p.key_sum / p.keys.onsets;
     p.keys.truth_mean_key_widths = p.key_truth_sum / p.keys.onsets;
     p.keys.within_one = p.key_within / p.keys.onsets;
+    p.keys.truth_within_one = p.key_truth_within / p.keys.onsets;
   }
   p.bow.precision = p.bow.predicted ? double(p.bow.matched) / p.bow.predicted : 0;
   p.bow.recall = p.bow.truth ? double(p.bow.matched) / p.bow.truth : 0;
@@ -188,6 +189,7 @@ void accumulate(Piece& p, const train::Sequence& q, const std::vector<float>& pr
     const KeyDistance k = onset_key_distance(pred.data(), g, T, notes);
     p.keys.onsets += k.onsets, p.key_sum += k.mean_key_widths * k.onsets;
     p.key_truth_sum += k.truth_mean_key_widths * k.onsets, p.key_within += k.within_one * k.onsets;
+    p.key_truth_within += k.truth_within_one * k.onsets;
   } else {
     const F1 b = bow_change_f1(pred.data(), g, T);
     p.bow.truth += b.truth, p.bow.predicted += b.predicted, p.bow.matched += b.matched;
@@ -203,7 +205,7 @@ void pool(Piece& total, const Piece& p) {
                       {&total.other, p.other}, {&total.jerk, p.jerk}, {&total.fingerboard, p.fingerboard},
                       {&total.right.x, p.right.x}, {&total.right.y, p.right.y}, {&total.right.mean, p.right.mean},
                       {&total.left.x, p.left.x}, {&total.left.y, p.left.y}, {&total.left.mean, p.left.mean},
-                      {&total.key_sum, p.key_sum}, {&total.key_truth_sum, p.key_truth_sum}, {&total.key_within, p.key_within},
+                      {&total.key_sum, p.key_sum}, {&total.key_truth_sum, p.key_truth_sum}, {&total.key_within, p.key_within}, {&total.key_truth_within, p.key_truth_within},
                       {&total.strings.prediction, p.strings.prediction}, {&total.strings.truth, p.strings.truth}})
     *a += b;
   for (int i = 0; i < 5; ++i) total.part_model[i] += p.part_model[i], total.part_own[i] += p.part_own[i];
@@ -421,7 +423,7 @@ ReportSummary write_report(const ReportOptions& o) {
   md += "Written by `a2b eval` from the held-out dataset `" + o.test + "` (" + std::to_string(n) + " sequences, " +
         std::to_string(ev.pieces.size()) + " pieces, " + f2(total_steps / 96.0 / 60) + " min at 96 Hz)" +
         (o.takes.empty() ? "" : " and its takes `" + o.takes + "`") +
-        ". Every number is defined in [docs/metrics.md](../../metrics.md). Error: the paper's, per frame the RMS over the "
+        ". Every number is defined in `docs/metrics.md`. Error: the paper's, per frame the RMS over the "
         "keypoint coordinates in pixels of the 1920 x 1080 frame, averaged over frames.\n\n";
   if (!o.note.empty()) md += o.note + "\n\n";
   md += "## Summary\n\nFinal model `" + fs::path(rows[0].spec.path).filename().string() + "`: " + f2(all.model) +
@@ -500,7 +502,8 @@ ReportSummary write_report(const ReportOptions& o) {
     md += all.has_score
               ? "At " + std::to_string(all.keys.onsets) + " onsets the nearest fingertip of the hand that plays the note is " +
                     f2(all.keys.mean_key_widths) + " white-key widths from the key on average; " + pct(all.keys.within_one) +
-                    " are within one key width (the truth itself: " + f2(all.keys.truth_mean_key_widths) + " key widths).\n\n"
+                    " are within one key width (the truth itself against the same keys: " + f2(all.keys.truth_mean_key_widths) +
+                    " key widths, " + pct(all.keys.truth_within_one) + " within one).\n\n"
               : std::string("No score was given (--takes): the onset metric is not computed.\n\n");
   }
   md += "## Fig. 7: inputs never heard in training\n\nThe final model fed 60 s of each input (RMS-normalised as any input "

@@ -211,6 +211,7 @@ TEST(EvalMetrics, OnsetKeyDistance) {
   EXPECT_EQ(perfect.onsets, 40);
   EXPECT_NEAR(perfect.mean_key_widths, 0, 1e-4);
   EXPECT_DOUBLE_EQ(perfect.within_one, 1);
+  EXPECT_DOUBLE_EQ(perfect.truth_within_one, 1);
   EXPECT_NEAR(perfect.px_per_semitone, 10, 1e-4);
   // Both hands shifted by two white keys away from their other fingers: 2 key widths, none within one.
   Keypoints p = pn.k;

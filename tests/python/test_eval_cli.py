@@ -217,7 +217,7 @@ def test_eval_with_takes_reports_the_score_metrics(tmp_path, cli, instrument):
     if instrument == "piano":
         row = table_row(md, "onsets within one key width")
         assert row[1].endswith("%") and 0 <= float(row[1].split()[0]) <= 100, row
-        floor = float(re.search(r"the truth itself: ([0-9.]+) key widths", md).group(1))
+        floor = float(re.search(r"the truth itself against the same keys: ([0-9.]+) key widths", md).group(1))
         assert floor < 0.5, "the truth's fingertips sit on the fitted keys"
     else:
         row = table_row(md, "bow-change F1")

@@ -31,17 +31,78 @@ pkg_check_modules(FLUIDSYNTH REQUIRED IMPORTED_TARGET fluidsynth)
 
 configure_file(native/common/version.h.in ${CMAKE_BINARY_DIR}/generated/common/version.h @ONLY)
 
-# The core: one library, one folder per pipeline stage (DESIGN.md).
-file(GLOB A2B_CORE_SOURCES CONFIGURE_DEPENDS
-  native/common/*.cpp native/audio/*.cpp native/features/*.cpp native/model/*.cpp native/train/*.cpp
-  native/motion/*.cpp native/ik/*.cpp native/export/*.cpp native/rig/*.cpp native/synth/*.cpp
-  native/dataset/*.cpp native/eval/*.cpp)
-add_library(a2b_core STATIC ${A2B_CORE_SOURCES})
-target_include_directories(a2b_core PUBLIC native ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(a2b_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::FLUIDSYNTH)
+# The core: one static library per stage folder (DESIGN.md, "Layout and
+# boundaries"), a2b_<stage> from native/<stage>/*.cpp, so a file added to a
+# folder is picked up with no edit here. The boundary is enforced by the
+# include path: a stage's sources see, as `#include "<folder>/…"`, only a tree
+# of links (build/include/<stage>/) to its own folder and the folders it may
+# use (the transitive closure of A2B_USES_<stage>, as a stage's public headers
+# include those of the stages under it). A forbidden include is then "file not
+# found" at compile time. The command-line program, the Python module, the
+# tests and the benchmarks see every folder (a2b_core).
+set(A2B_USES_common)
+set(A2B_USES_audio common)
+set(A2B_USES_features common)
+set(A2B_USES_model common features)
+set(A2B_USES_motion common)
+set(A2B_USES_rig common)
+set(A2B_USES_ik common motion rig)
+set(A2B_USES_export common motion rig ik)
+set(A2B_USES_pipeline common audio features model motion rig ik export)  # the main job: the stages in order
+set(A2B_USES_synth common)
+set(A2B_USES_draw common)  # one canvas for plots and video frames, if the folder exists: a leaf
+set(A2B_USES_train common features model draw)
+set(A2B_USES_dataset common audio features model train pipeline)  # ingest decodes through pipeline/
+set(A2B_USES_eval common audio features model synth train draw)
+set(A2B_STAGES common audio features model motion rig ik export pipeline synth draw train dataset eval)
 
-target_link_libraries(a2b_core PRIVATE TinyGLTF::TinyGLTF)  # glTF export (native/export)
+# The folders a stage sees: itself and the closure of what it uses.
+function(a2b_visible_folders stage out)
+  set(seen ${stage})
+  set(todo ${A2B_USES_${stage}})
+  while(todo)
+    list(POP_FRONT todo next)
+    if(NOT next IN_LIST seen)
+      list(APPEND seen ${next})
+      list(APPEND todo ${A2B_USES_${next}})
+    endif()
+  endwhile()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+
+set(A2B_CORE_LIBRARIES)
+foreach(stage ${A2B_STAGES})
+  file(GLOB sources CONFIGURE_DEPENDS native/${stage}/*.cpp)
+  if(NOT sources)
+    continue()  # a folder another branch adds (draw/) or none yet
+  endif()
+  a2b_visible_folders(${stage} folders)
+  set(root ${CMAKE_BINARY_DIR}/include/${stage})
+  file(REMOVE_RECURSE ${root})
+  file(MAKE_DIRECTORY ${root})
+  foreach(folder ${folders})
+    if(EXISTS ${CMAKE_SOURCE_DIR}/native/${folder})
+      file(CREATE_LINK ${CMAKE_SOURCE_DIR}/native/${folder} ${root}/${folder} SYMBOLIC)
+    endif()
+  endforeach()
+  add_library(a2b_${stage} STATIC ${sources})
+  target_include_directories(a2b_${stage} PRIVATE ${root} ${CMAKE_BINARY_DIR}/generated)
+  target_link_libraries(a2b_${stage} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+  foreach(dep ${A2B_USES_${stage}})
+    if(TARGET a2b_${dep})
+      target_link_libraries(a2b_${stage} PUBLIC a2b_${dep})
+    endif()
+  endforeach()
+  list(APPEND A2B_CORE_LIBRARIES a2b_${stage})
+endforeach()
+target_link_libraries(a2b_audio PRIVATE PkgConfig::SNDFILE PkgConfig::SAMPLERATE)
+target_link_libraries(a2b_synth PRIVATE PkgConfig::FLUIDSYNTH)
+target_link_libraries(a2b_export PRIVATE TinyGLTF::TinyGLTF)
+
+# Every stage at once, every folder visible: for the CLI, _a2b, tests, benchmarks.
+add_library(a2b_core INTERFACE)
+target_include_directories(a2b_core INTERFACE native ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(a2b_core INTERFACE ${A2B_CORE_LIBRARIES})
 
 file(GLOB A2B_CLI_SOURCES CONFIGURE_DEPENDS native/cli/*.cpp)
 add_executable(a2b ${A2B_CLI_SOURCES})

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "common/atomic_file.h"
-#include "export/bake.h"
+#include "pipeline/bake.h"
 #include "model/model.h"
 
 int main(int argc, char** argv) {

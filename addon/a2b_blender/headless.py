@@ -9,6 +9,7 @@ a temporary name and renamed), exports and renders on request. A failure
 prints one line `a2b: error: …` and exits 1.
 """
 import argparse
+import math
 import os
 import sys
 
@@ -35,13 +36,18 @@ def fail(message):
     sys.exit(1)
 
 
-def set_fps(scene, fps):
-    for base in (1.0, 1.001):  # NTSC rates are N / 1.001
-        whole = fps * base
-        if abs(whole - round(whole)) < 1e-3:
-            scene.render.fps, scene.render.fps_base = int(round(whole)), base
-            return
-    fail(f"--fps {fps:g} is not a whole number of frames per second, nor an NTSC rate")
+def set_fps(scene, fps, a2b):
+    """--fps as `a2b bake --fps` reads it: the core's exact rational num/den,
+    an NTSC rate (den 1001) as N / 1.001, any other as num / den in lowest terms."""
+    try:
+        num, den = a2b.frame_rate(fps)
+    except a2b.InvalidInput as error:
+        fail(str(error))
+    if den == 1001:
+        scene.render.fps, scene.render.fps_base = num // 1000, 1.001
+    else:
+        common = math.gcd(num, den)
+        scene.render.fps, scene.render.fps_base = num // common, den / common
 
 
 # Camera (location, aim) relative to the performer, per instrument: the
@@ -111,7 +117,7 @@ def main():
     if native.problem():
         fail(native.problem())
     scene = bpy.context.scene
-    set_fps(scene, args.fps)
+    set_fps(scene, args.fps, native.load())
     settings = scene.a2b
     settings.instrument = args.instrument
     settings.audio_path = os.path.abspath(args.audio)

@@ -11,6 +11,7 @@
 #include "common/npy.h"
 #include "common/version.h"
 #include "features/mfcc.h"
+#include "pipeline/pipeline.h"
 
 namespace a2b::cli {
 namespace {
@@ -44,13 +45,8 @@ int run_features(const std::vector<std::string>& argv) {
   AudioOptions audio_options;
   const Audio audio = load_audio(in, audio_options);
   for (const std::string& w : audio.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
-  const Mfcc mfcc;
-  std::vector<float> features;
-  try {
-    features = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), threads);
-  } catch (const InvalidInput& e) {
-    throw InvalidInput(in + ": " + e.what());
-  }
+  const Mfcc mfcc;  // the options the sidecar records
+  const std::vector<float> features = pipeline::compute_features(audio.samples, threads, in).values;
   const size_t frames = features.size() / mfcc.dim();
 
   char loudness[256];

@@ -12,7 +12,7 @@
 #include "cli/command.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
-#include "export/bake.h"
+#include "pipeline/bake.h"
 
 namespace a2b::cli {
 namespace {

@@ -11,8 +11,8 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/npy.h"
-#include "features/mfcc.h"
 #include "model/model.h"
+#include "pipeline/pipeline.h"
 
 namespace a2b::cli {
 namespace {
@@ -71,17 +71,10 @@ int run_predict(const std::vector<std::string>& argv) {
   options.threads = static_cast<int>(args.number("--threads", 1, 1, 256));
 
   const Model model = load_model(model_path);  // a bad model fails before the audio is decoded
-  const Audio audio = load_audio(in);
-  for (const std::string& w : audio.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
-  const Mfcc mfcc;
-  std::vector<float> features;
-  try {
-    features = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), options.threads);
-  } catch (const InvalidInput& e) {
-    throw InvalidInput(in + ": " + e.what());
-  }
-  const int64_t T = static_cast<int64_t>(features.size()) / mfcc.dim();
-  const std::vector<float> keypoints = model.predict(features.data(), T, options);
+  const pipeline::KeypointStream stream = pipeline::predict(model, in, options.threads);
+  for (const std::string& w : stream.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
+  const int64_t T = stream.steps;
+  const std::vector<float>& keypoints = stream.keypoints;
   if (format == "npy") {
     write_npy(out, keypoints.data(), {static_cast<size_t>(T), kNumKeypoints, 2});
     std::fprintf(stderr, "a2b: %s: %lld steps at 96 Hz -> %s [%lld, 50, 2]\n", in.c_str(), static_cast<long long>(T),

@@ -13,8 +13,8 @@
 #include "audio/audio.h"
 #include "common/error.h"
 #include "common/limits.h"
-#include "features/mfcc.h"
 #include "model/model.h"
+#include "pipeline/pipeline.h"
 
 namespace a2b::dataset {
 
@@ -365,7 +365,6 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
   for (const std::string& in : inputs)
     for (const std::string& t : take_folders(in)) takes.push_back(t);
   train::Dataset data;
-  const Mfcc mfcc;
   for (const std::string& take : takes) {
     const Sidecar side = read_sidecar(take);
     if (data.instrument.empty()) data.instrument = side.instrument;
@@ -425,8 +424,9 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
 
     if (!runs.empty()) {
       const Audio audio = load_audio(side.audio.string());
-      const std::vector<float> feats = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), o.threads);
-      const int64_t nf = static_cast<int64_t>(feats.size() / 28);
+      const pipeline::Features features = pipeline::compute_features(audio.samples, o.threads, side.audio.string());
+      const std::vector<float>& feats = features.values;
+      const int64_t nf = features.steps;
       const double ratio = 96.0 / side.fps;  // steps per video frame
       int seg = 0;
       for (auto [a, e] : runs) {

@@ -154,9 +154,8 @@ void smooth(std::vector<float>& points, int64_t T, int dim, const SmoothingOptio
   }
 }
 
-FrameRate frame_rate(double fps) {
-  if (!(fps >= 23.975 && fps <= 120.0))
-    throw InvalidInput("--fps " + std::to_string(fps) + " is outside [23.976, 120]");
+FrameRate scene_frame_rate(double fps) {
+  if (!(fps > 0 && std::isfinite(fps))) throw InvalidInput("frame rate " + std::to_string(fps) + " is not positive");
   for (int n : {24, 30, 48, 60, 120}) {
     const double ntsc = n * 1000.0 / 1001.0;
     if (std::fabs(fps - ntsc) < 0.006) return {n * 1000, 1001};
@@ -165,28 +164,40 @@ FrameRate frame_rate(double fps) {
   return {static_cast<int64_t>(std::llround(fps * 1000)), 1000};
 }
 
-int64_t frame_count(int64_t T, const FrameRate& fps, double rate) {
-  if (T <= 0) return 0;
-  // Largest f with f·den/num ≤ (T − 1)/rate, in integers when the rate is 96.
-  if (rate == kStreamRate) return (T - 1) * fps.num / (96 * fps.den) + 1;
-  return static_cast<int64_t>(std::floor((T - 1) / rate * fps.fps() + 1e-9)) + 1;
+FrameRate frame_rate(double fps) {
+  if (!(fps >= 23.975 && fps <= 120.0))
+    throw InvalidInput("--fps " + std::to_string(fps) + " is outside [23.976, 120]");
+  return scene_frame_rate(fps);
 }
 
-std::vector<float> resample(const std::vector<float>& points, int64_t T, int dim, const FrameRate& fps, double rate) {
-  const int64_t F = frame_count(T, fps, rate);
-  std::vector<float> out(static_cast<size_t>(F * dim));
-  for (int64_t f = 0; f < F; ++f) {
-    // Exact position in the stream: f · den · rate / num.
-    const double s = rate == kStreamRate ? double(f * fps.den * 96) / double(fps.num) : fps.time(f) * rate;
-    int64_t i = static_cast<int64_t>(std::floor(s));
-    if (i >= T - 1) i = std::max<int64_t>(T - 2, 0);
-    const double w = T > 1 ? s - double(i) : 0.0;
+int64_t frame_count(int64_t samples, int64_t sample_rate, const FrameRate& fps) {
+  if (samples <= 0 || sample_rate <= 0) return 0;
+  // The smallest n with n·den·sample_rate ≥ samples·num; below 2⁶³ for any
+  // recording a2b reads (samples < 2³⁶, num ≤ 120 000, den·rate ≤ 1001·768 000).
+  const int64_t per_frame = fps.den * sample_rate;
+  return (samples * fps.num + per_frame - 1) / per_frame;
+}
+
+std::vector<double> frame_times(int64_t count, const FrameRate& fps) {
+  std::vector<double> times(static_cast<size_t>(std::max<int64_t>(count, 0)));
+  for (int64_t k = 0; k < count; ++k) times[k] = fps.time(k);
+  return times;
+}
+
+std::vector<float> resample(const std::vector<float>& points, int64_t T, int dim, const std::vector<double>& times,
+                            double rate) {
+  std::vector<float> out(times.size() * static_cast<size_t>(dim));
+  if (T < 1) throw InvalidInput("resample: the stream has no step");
+  for (size_t f = 0; f < times.size(); ++f) {
+    const double s = std::clamp(times[f] * rate, 0.0, double(T - 1));
+    const int64_t i = std::min<int64_t>(static_cast<int64_t>(std::floor(s)), T - 1);
+    const int64_t j = std::min<int64_t>(i + 1, T - 1);
+    const double w = s - double(i);  // in [0, 1)
     const float* a = points.data() + i * dim;
-    const float* b = points.data() + std::min(i + 1, T - 1) * dim;
+    const float* b = points.data() + j * dim;
     float* o = out.data() + f * dim;
     for (int p = 0; p + 1 < dim; p += 2) {
-      const bool ma = missing(a[p], a[p + 1]), mb = missing(b[p], b[p + 1]);
-      if ((ma && w < 1.0) || (mb && w > 0.0)) {
+      if (missing(a[p], a[p + 1]) || (w > 0 && missing(b[p], b[p + 1]))) {
         o[p] = o[p + 1] = NAN;
         continue;
       }

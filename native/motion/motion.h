@@ -1,5 +1,6 @@
-// The keypoint stream between the model and the IK: smoothing at 96 Hz and
-// resampling to the scene's frame rate at exact frame times (DESIGN.md, "Time").
+// The keypoint stream between the model and the IK: smoothing at 96 Hz, the
+// frame grid of a recording, and sampling the stream at frame times (DESIGN.md,
+// "Time").
 //
 // Smoothing is a zero-phase low-pass: a 2nd-order Butterworth biquad (bilinear
 // transform, cut-off pre-warped) run forward then backward, so it adds no lag
@@ -37,17 +38,26 @@ struct FrameRate {
   double fps() const { return double(num) / double(den); }
   double time(int64_t frame) const { return double(frame) * double(den) / double(num); }
 };
-// Accepts 23.976 … 120; 23.976/23.98, 29.97, 47.952, 59.94 and 119.88 are the
-// NTSC rates N·1000/1001, any other value is taken as it is (num/den = value·1000/1000).
-// Throws InvalidInput naming the value otherwise.
+// Any positive rate (a Blender scene's fps / fps_base): 23.976/23.98, 29.97,
+// 47.952, 59.94 and 119.88 are the NTSC rates N·1000/1001, a whole number is
+// N/1, any other value is taken as it is (value·1000/1000). Throws
+// InvalidInput naming the value when it is not positive and finite.
+FrameRate scene_frame_rate(double fps);
+// The same for an --fps option, which must lie in [23.976, 120].
 FrameRate frame_rate(double fps);
 
-// Frames whose time f/fps lies within the stream [0, (T − 1)/rate].
-int64_t frame_count(int64_t T, const FrameRate& fps, double rate = kStreamRate);
+// The one frame grid of a recording (DESIGN.md, "Time"): a recording of
+// `samples` samples at `sample_rate` Hz lasts D = samples / sample_rate and
+// has the frames k = 0, 1, … with k / fps < D — in the CLI and in Blender
+// alike. Exact in integers (k·den·sample_rate < samples·num).
+int64_t frame_count(int64_t samples, int64_t sample_rate, const FrameRate& fps);
+// The times k / fps (s) of frames 0 … count − 1.
+std::vector<double> frame_times(int64_t count, const FrameRate& fps);
 
-// Samples [T × dim] at `rate` Hz at each frame time by linear interpolation
-// (frame f at f·den/num s); a point missing at either neighbour stays missing (NaN).
-std::vector<float> resample(const std::vector<float>& points, int64_t T, int dim, const FrameRate& fps,
+// Samples a [T × dim] stream at `rate` Hz at each time (s) by linear
+// interpolation; times before 0 or after the last step hold the end values; a
+// point missing at either neighbour stays missing (NaN).
+std::vector<float> resample(const std::vector<float>& points, int64_t T, int dim, const std::vector<double>& times,
                             double rate = kStreamRate);
 
 }  // namespace a2b::motion

@@ -9,7 +9,8 @@
 #include "common/error.h"
 #include "export/gltf.h"
 #include "export/mesh.h"
-#include "export/poses.h"
+#include "motion/motion.h"
+#include "pipeline/pipeline.h"
 #include "python/bindings.h"
 #include "rig/rig.h"
 
@@ -111,7 +112,7 @@ py::dict rig_meshes(const std::string& path) {
 py::dict bake_poses(const std::string& rig_path, std::vector<double> times, const std::string& audio,
                     const std::string& model, py::object keypoints, double smoothing_hz, int threads,
                     py::object progress) {
-  PoseOptions o;
+  pipeline::StreamOptions o;
   o.audio = audio;
   o.model = model;
   o.smoothing_hz = smoothing_hz;
@@ -120,29 +121,34 @@ py::dict bake_poses(const std::string& rig_path, std::vector<double> times, cons
     FloatArray k = keypoints.cast<FloatArray>();
     if (k.ndim() != 3 || k.shape(1) != 50 || k.shape(2) != 2)
       throw InvalidInput("bake_poses: keypoints must be an array [T, 50, 2]");
-    o.keypoints_in.assign(k.data(), k.data() + k.size());
+    o.keypoints.assign(k.data(), k.data() + k.size());
+    if (o.keypoints.empty()) throw InvalidInput("bake_poses: the keypoint stream has no step");
   }
   rig::Rig r;
-  PoseResult result;
+  pipeline::KeypointStream stream;
+  std::vector<ik::Pose> poses;
   {
     py::gil_scoped_release release;
     r = rig::load_rig(rig_path);
-    std::function<void(double)> report;
-    if (!progress.is_none())
-      report = [&progress](double f) {
-        py::gil_scoped_acquire acquire;
-        progress(f);
-      };
-    result = poses_at_times(r, times, o, report);
+    // Stream 0 … 0.5, poses 0.55 … 1.
+    auto report = [&progress](double f) {
+      if (progress.is_none()) return;
+      py::gil_scoped_acquire acquire;
+      progress(f);
+    };
+    stream = pipeline::keypoint_stream(o, [&](double f, const char*) { report(f); });
+    const pipeline::Frames frames = pipeline::frames_at_times(r, stream, times);
+    poses = pipeline::solve(r, frames, /*local_only=*/true, [&](double f, const char*) { report(0.55 + 0.45 * f); });
+    report(1.0);
   }
   const std::vector<int> animated = exporter::animated_bones(r);
-  const auto F = static_cast<py::ssize_t>(result.poses.size());
+  const auto F = static_cast<py::ssize_t>(poses.size());
   const auto B = static_cast<py::ssize_t>(animated.size());
   const auto P = static_cast<py::ssize_t>(r.props.size());
   std::vector<float> rotations(static_cast<size_t>(F * B * 4)), prop_loc(static_cast<size_t>(F * P * 3)),
       prop_rot(static_cast<size_t>(F * P * 4));
   for (py::ssize_t f = 0; f < F; ++f) {
-    const ik::Pose& pose = result.poses[f];
+    const ik::Pose& pose = poses[f];
     for (py::ssize_t b = 0; b < B; ++b) {
       const rig::Quat q = pose.local[animated[b]].normalized();
       float* o4 = rotations.data() + (f * B + b) * 4;
@@ -168,14 +174,14 @@ py::dict bake_poses(const std::string& rig_path, std::vector<double> times, cons
   d["props"] = prop_names;
   d["prop_locations"] = to_numpy(std::move(prop_loc), {F, P, 3});
   d["prop_rotations"] = to_numpy(std::move(prop_rot), {F, P, 4});
-  d["keypoints"] = to_numpy(std::move(result.keypoints), {static_cast<py::ssize_t>(result.steps), 50, 2});
-  d["audio_seconds"] = result.audio_seconds;
+  d["keypoints"] = to_numpy(std::move(stream.keypoints), {static_cast<py::ssize_t>(stream.steps), 50, 2});
+  d["audio_seconds"] = stream.seconds();
   // The audio's warnings (silence, channels that cancel in the mix) go both
   // ways: as Python warnings, as load_audio gives them, and in the result,
   // for a host such as the Blender add-on to report.
   py::list warnings;
   auto warn = py::module_::import("warnings").attr("warn");
-  for (const std::string& w : result.warnings) {
+  for (const std::string& w : stream.warnings) {
     warnings.append(w);
     warn(w);
   }
@@ -183,9 +189,28 @@ py::dict bake_poses(const std::string& rig_path, std::vector<double> times, cons
   return d;
 }
 
+// The recording's frame grid (motion::frame_count, DESIGN.md "Time") for a
+// scene at `fps` (Blender's fps / fps_base).
+int64_t frame_count(int64_t samples, int64_t sample_rate, double fps) {
+  return motion::frame_count(samples, sample_rate, motion::scene_frame_rate(fps));
+}
+
+// An --fps option as the exact rational the CLI uses: (num, den).
+std::pair<int64_t, int64_t> frame_rate(double fps) {
+  const motion::FrameRate r = motion::frame_rate(fps);
+  return {r.num, r.den};
+}
+
 }  // namespace
 
 void bind_bake(py::module_& m) {
+  m.def("frame_count", &frame_count, py::arg("samples"), py::arg("sample_rate"), py::arg("fps"),
+        "The number of frames of a recording of `samples` samples at `sample_rate` Hz in a scene at `fps`: the "
+        "frames k = 0, 1, … with k / fps < samples / sample_rate, as `a2b bake` counts them (23.976, 29.97 … are "
+        "the NTSC rates N·1000/1001). Raises InvalidInput for a rate that is not positive.");
+  m.def("frame_rate", &frame_rate, py::arg("fps"),
+        "An --fps value (23.976 … 120) as the exact rational (num, den) `a2b bake` uses: 24 → (24, 1), "
+        "29.97 → (30000, 1001). Raises InvalidInput outside [23.976, 120].");
   m.def("load_rig", &load_rig_dict, py::arg("path"),
         "A performer rig (rigs/*.json) as a dict: bones (name, parent, head, tail, roll; metres, Blender axes; rest: "
         "the rest orientation in armature space as a quaternion w, x, y, z), "

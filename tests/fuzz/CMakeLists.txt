@@ -10,7 +10,9 @@ if(A2B_FUZZ)
   endif()
   # -Wno-pass-failed: clang reports every `omp simd` loop that the sanitizers
   # keep from vectorising.
-  target_compile_options(a2b_core PRIVATE -fsanitize=fuzzer-no-link -Wno-pass-failed)
+  foreach(library ${A2B_CORE_LIBRARIES})
+    target_compile_options(${library} PRIVATE -fsanitize=fuzzer-no-link -Wno-pass-failed)
+  endforeach()
 endif()
 
 foreach(name ${A2B_FUZZ_HARNESSES})

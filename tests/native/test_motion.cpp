@@ -97,11 +97,12 @@ TEST(MotionResample, ExactFrameTimesForSceneRates) {
     const FrameRate r = a2b::motion::frame_rate(c.fps);
     EXPECT_EQ(r.num, c.num) << c.fps;
     EXPECT_EQ(r.den, c.den) << c.fps;
-    const int64_t F = a2b::motion::frame_count(T, r);
-    // The last frame lies within the stream, the next one beyond it (integer arithmetic).
-    EXPECT_LE((F - 1) * r.den * 96, (T - 1) * r.num) << c.fps;
-    EXPECT_GT(F * r.den * 96, (T - 1) * r.num) << c.fps;
-    const std::vector<float> out = a2b::motion::resample(ramp, T, 2, r);
+    // The grid of a one-hour recording at 44.1 kHz: k / fps < 3600 s, in integers.
+    const int64_t samples = 44100LL * 3600;
+    const int64_t F = a2b::motion::frame_count(samples, 44100, r);
+    EXPECT_LT((F - 1) * r.den * 44100, samples * r.num) << c.fps;
+    EXPECT_GE(F * r.den * 44100, samples * r.num) << c.fps;
+    const std::vector<float> out = a2b::motion::resample(ramp, T, 2, a2b::motion::frame_times(F, r));
     ASSERT_EQ(static_cast<int64_t>(out.size()), F * 2);
     double worst = 0;
     for (int64_t f = 0; f < F; ++f) {
@@ -121,13 +122,32 @@ TEST(MotionResample, ExactFrameTimesForSceneRates) {
   }
   EXPECT_THROW(a2b::motion::frame_rate(12), a2b::InvalidInput);
   EXPECT_THROW(a2b::motion::frame_rate(240), a2b::InvalidInput);
+  EXPECT_EQ(a2b::motion::scene_frame_rate(12).num, 12);  // a Blender scene may run at any rate
+  EXPECT_THROW(a2b::motion::scene_frame_rate(0), a2b::InvalidInput);
+}
+
+TEST(MotionGrid, FramesBeforeTheEndOfTheRecording) {
+  const a2b::motion::FrameRate fps24 = a2b::motion::frame_rate(24), ntsc = a2b::motion::frame_rate(29.97);
+  EXPECT_EQ(a2b::motion::frame_count(44100, 44100, fps24), 24);      // 1 s: frames 0 … 23, 24/24 = D is not < D
+  EXPECT_EQ(a2b::motion::frame_count(44101, 44100, fps24), 25);      // one sample more: frame 24 starts inside
+  EXPECT_EQ(a2b::motion::frame_count(20 * 44100, 44100, ntsc), 600);  // ceil(20 · 29.97…) = ceil(599.4)
+  EXPECT_EQ(a2b::motion::frame_count(0, 44100, fps24), 0);
+  EXPECT_EQ(a2b::motion::frame_times(3, ntsc)[2], 2 * 1001.0 / 30000.0);
+}
+
+TEST(MotionResample, TimesOutsideTheStreamHoldTheEnds) {
+  const std::vector<float> k = {1, 2, 3, 4, 5, 6};  // 3 steps of one keypoint
+  const std::vector<float> out = a2b::motion::resample(k, 3, 2, {-1.0, 0.5 / 96, 10.0});
+  EXPECT_EQ(out, (std::vector<float>{1, 2, 2, 3, 5, 6}));
 }
 
 TEST(MotionResample, MissingNeighbourStaysMissing) {
   // 13 steps, one keypoint, step 4 missing; at 25 fps frames fall at steps 0, 3.84, 7.68, 11.52.
   std::vector<float> k;
   for (int t = 0; t < 13; ++t) k.push_back(t == 4 ? NAN : 10.0f * (t + 1)), k.push_back(5.0f);
-  const std::vector<float> out = a2b::motion::resample(k, 13, 2, a2b::motion::frame_rate(25));
+  const a2b::motion::FrameRate fps = a2b::motion::frame_rate(25);
+  const std::vector<float> out =
+      a2b::motion::resample(k, 13, 2, a2b::motion::frame_times(a2b::motion::frame_count(13, 96, fps), fps));
   ASSERT_EQ(out.size(), 8u);
   EXPECT_FLOAT_EQ(out[0], 10);
   EXPECT_TRUE(std::isnan(out[2]));  // between step 3 and the missing step 4

@@ -31,10 +31,13 @@ def test_frame_seconds_are_exact_for_ntsc_rates():
     assert timing.frame_seconds(1, 1, fps, offset=2.5) == 2.5
 
 
-def test_frames_for_covers_the_recording():
-    frames = timing.frames_for(20.0, 1, 24.0)
+def test_frames_for_covers_the_recording(a2b_module):
+    twenty_seconds = {"frames": 20 * 44100, "sample_rate": 44100}
+    frames = timing.frames_for(a2b_module, twenty_seconds, 1, 24.0)
     assert frames[0] == 1 and len(frames) == 480
     assert timing.frame_seconds(frames[-1], 1, 24.0) < 20.0
-    assert len(timing.frames_for(20.0, 10, timing.scene_fps(30, 1.001))) == 600  # ceil(20 · 29.97)
+    assert len(timing.frames_for(a2b_module, twenty_seconds, 10, timing.scene_fps(30, 1.001))) == 600  # ceil(20 · 29.97)
+    one_more = {"frames": 20 * 44100 + 1, "sample_rate": 44100}  # frame 480 starts inside the recording
+    assert len(timing.frames_for(a2b_module, one_more, 1, 24.0)) == 481
     with pytest.raises(ValueError, match="not positive"):
         timing.scene_fps(0)

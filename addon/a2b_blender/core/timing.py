@@ -1,10 +1,9 @@
 """Scene frames ↔ seconds, the convention every part agrees on (DESIGN.md,
 "Time"): scene frame f is at (f − frame_start) / fps + offset seconds of the
 recording, for any fps (fps / fps_base: 23.976, 29.97 … exactly), and the
-96 Hz feature stream is sampled there. No bpy here: tested with plain pytest.
+96 Hz feature stream is sampled there; how many frames a recording has is the
+core's (_a2b.frame_count). No bpy here: tested with plain pytest.
 """
-import math
-
 FEATURE_RATE = 96.0
 
 
@@ -20,8 +19,9 @@ def frame_seconds(frame, frame_start, fps, offset=0.0):
     return (frame - frame_start) / fps + offset
 
 
-def frames_for(duration, frame_start, fps, offset=0.0):
-    """The scene frames whose time lies in [0, duration) of the recording:
-    frame_start .. frame_start + n − 1, n = ceil((duration − offset) · fps)."""
-    count = max(0, math.ceil((duration - offset) * fps - 1e-9))
+def frames_for(a2b, info, frame_start, fps):
+    """The scene frames of a recording (`info`: a2b.audio_info's dict) in a
+    scene at `fps`: frame_start .. frame_start + n − 1, n from the core's one
+    frame grid (the frames k with k / fps < duration, as `a2b bake` counts them)."""
+    count = a2b.frame_count(info["frames"], info["sample_rate"], fps)
     return list(range(frame_start, frame_start + count))

@@ -133,7 +133,7 @@ class BakeRequest:
             raise BakeError(str(error)) from None
         self.duration = info["seconds"]
         if frames is None:
-            frames = timing.frames_for(self.duration, self.start, self.fps)
+            frames = timing.frames_for(a2b, info, self.start, self.fps)
         if not frames:
             raise BakeError(f"{self.audio}: shorter than one frame at {self.fps:g} fps")
         self.frames = np.asarray(frames, dtype=np.float64)

@@ -1,6 +1,7 @@
 // The bake: a recording in, an animated performer out (DESIGN.md, data flow):
-// decode → MFCC-28 → model → smoothing → resampling to the scene fps → IK with
-// props → glTF. Used by `a2b bake` and bench/bake_bench; each stage is timed.
+// the pipeline (pipeline.h: decode → features → model → smoothing, then the
+// recording's frame grid at the scene fps → IK with props) → glTF. Used by
+// `a2b bake` and bench/bake_bench; each stage is timed.
 #pragma once
 
 #include <cstdint>

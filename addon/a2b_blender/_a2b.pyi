@@ -1,0 +1,92 @@
+"""Type stub of the compiled core `_a2b` (native/python/): the names, parameters
+and results the Blender add-on and the tests call. Held to the built module by
+tests/python/test_stub.py: every public name here exists there and the reverse,
+with the same parameters, in the same order, with the same defaults."""
+from typing import Callable, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+PYTHON_VERSION: str
+
+
+class Error(RuntimeError):
+    """Any a2b failure that is not bad input."""
+
+
+class InvalidInput(ValueError):
+    """Bad input (a file, an array, an option): the message names it."""
+
+
+def load_audio(path: str) -> tuple[npt.NDArray[np.float32], int]:
+    """Mono float32 at 44.1 kHz, loudness-normalised: (samples, rate)."""
+
+
+def mfcc(samples: npt.ArrayLike, rate: float, normalize: bool = True, threads: int = 1) -> npt.NDArray[np.float32]:
+    """MFCC-28 at 96 Hz, [T, 28]."""
+
+
+def feature_options() -> dict:
+    """The MFCC parameters, as recorded with features and models."""
+
+
+def audio_info(path: str) -> dict:
+    """format, subtype, sample_rate, channels, frames, seconds."""
+
+
+def load_rig(path: str) -> dict:
+    """bones, animated, props (rigs/*.json as plain data)."""
+
+
+def rig_meshes(path: str) -> dict:
+    """{object: {material: {positions, normals, joints, indices}}}."""
+
+
+def bake_poses(rig: str, times: list[float], audio: str = "", model: str = "",
+               keypoints: Optional[npt.ArrayLike] = None, smoothing_hz: float = 6.0, threads: int = 1,
+               progress: Optional[Callable[[float], None]] = None) -> dict:
+    """bones, rotations [F, B, 4], props, prop_locations [F, P, 3], prop_rotations [F, P, 4], keypoints
+    [T, 50, 2], audio_seconds, warnings."""
+
+
+def frame_count(samples: int, sample_rate: int, fps: float) -> int:
+    """Frames k = 0, 1, … with k / fps < samples / sample_rate (the CLI's count)."""
+
+
+def frame_rate(fps: float) -> tuple[int, int]:
+    """An --fps value as the exact (num, den) `a2b bake` uses."""
+
+
+def lstm_loss_and_grads(weights: dict, x: npt.ArrayLike, target: npt.ArrayLike, mask: npt.ArrayLike,
+                        dropout: float = 0.0, seed: int = 0) -> tuple[float, dict]:
+    """Masked MSE of LSTM + Linear on a batch and its gradients by PyTorch tensor name."""
+
+
+class Model:
+    """A model file: the LSTM, its normalisation, delay and PCA."""
+
+    def __init__(self, path: str) -> None: ...
+
+    @property
+    def path(self) -> str: ...
+
+    @property
+    def hidden(self) -> int: ...
+
+    @property
+    def k(self) -> int: ...
+
+    @property
+    def delay_steps(self) -> int: ...
+
+    @property
+    def metadata(self) -> dict[str, str]: ...
+
+    def forward(self, features: npt.ArrayLike, threads: int = 1, sequential: bool = False,
+                warmup: int = 384) -> npt.NDArray[np.float32]:
+        """Normalised network outputs [T, k]."""
+
+    def predict(self, features: npt.ArrayLike, threads: int = 1, sequential: bool = False,
+                warmup: int = 384) -> npt.NDArray[np.float32]:
+        """Keypoints [T, 50, 2], delay applied."""

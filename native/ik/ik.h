@@ -87,6 +87,8 @@ void place_props(const rig::Rig& rig, Pose& pose);
 // front of the arm is a positive rotation about it).
 Vec3 hinge_axis(const rig::Rig& rig, const Pose& pose, int bone);
 
+class FrameSolve;
+
 struct SolverOptions {
   bool keyboard_depth = true;   // piano rigs: fingertips held within the keys' depth (see above)
   bool keyboard_clamp = true;   // piano rigs: keep the hands over the keyboard's extent
@@ -108,6 +110,7 @@ class Solver {
   const Camera& camera() const { return camera_; }
 
  private:
+  friend class FrameSolve;  // one frame's solve, chain by chain (frame_solve.h)
   const rig::Rig& rig_;
   Camera camera_;
   SolverOptions options_;

@@ -1,0 +1,224 @@
+// The piano's chain, paper §5 "piano": the keyboard fixes what the image cannot
+// say. Along the keys, a hand beyond the keyboard's ends is brought back over
+// it. In depth (free in this camera) the fingertips are held within the keys'
+// depth, 5 mm inside the front and back edges: the hand moves in depth (the
+// wrist by two-bone IK, the elbow as near its 2D point as the arm allows;
+// beyond reach the wrist's 2D gives way); a finger still off the keys takes the
+// depths that keep its tip on them; then the wrist pitches, then the knuckle
+// bends, within their limits.
+#include "ik/frame_solve.h"
+
+namespace a2b::ik {
+namespace {
+
+// Piano: how far inside the keys' front and back edges the fingertips are kept (m).
+constexpr double kKeyMargin = 0.005;
+
+// Two-bone IK with a 3D end: the elbow on its circle about S→W, at the point
+// whose image is nearest to the elbow's 2D target (x, z of `elbow`). W is
+// brought within reach first.
+Vec3 two_bone_elbow(const Vec3& S, Vec3& W, double l1, double l2, const Vec3& elbow) {
+  Vec3 v = W - S;
+  double D = v.norm();
+  const double dmax = (l1 + l2) * (1 - 1e-6), dmin = std::fabs(l1 - l2) * (1 + 1e-6) + 1e-9;
+  if (D < 1e-12) v = Vec3(0, -1, 0), D = 0;
+  const Vec3 n = v / std::max(D, 1e-12);
+  if (D > dmax || D < dmin) {
+    D = std::clamp(D, dmin, dmax);
+    W = S + n * D;
+  }
+  const double a = (l1 * l1 - l2 * l2 + D * D) / (2 * D);
+  const double r = std::sqrt(std::max(0.0, l1 * l1 - a * a));
+  const Vec3 C = S + n * a;
+  const Vec3 t = std::fabs(n.y()) < 0.9 ? Vec3::UnitY() : Vec3::UnitX();
+  const Vec3 e1 = n.cross(t).normalized(), e2 = n.cross(e1);
+  // The elbow's image: c + A cos φ + B sin φ; the nearest point to the target by
+  // 32 samples (a rotation recurrence, no trigonometry) and Newton steps.
+  const double Ax = r * e1.x(), Az = r * e1.z(), Bx = r * e2.x(), Bz = r * e2.z();
+  const double cx = C.x() - elbow.x(), cz = C.z() - elbow.z();
+  auto err2 = [&](double c, double s) {
+    const double x = cx + Ax * c + Bx * s, z = cz + Az * c + Bz * s;
+    return x * x + z * z;
+  };
+  constexpr int N = 32;
+  const double cs = std::cos(2 * M_PI / N), sn = std::sin(2 * M_PI / N);
+  double c = 1, s = 0, be = 1e300, bp = 0;
+  for (int i = 0; i < N; ++i) {
+    const double e = err2(c, s);
+    if (e < be) be = e, bp = 2 * M_PI * i / N;
+    const double c2 = c * cs - s * sn;
+    s = s * cs + c * sn;
+    c = c2;
+  }
+  for (int it = 0; it < 6; ++it) {  // Newton on f(φ) = |image − target|² / 2
+    const double co = std::cos(bp), si = std::sin(bp);
+    const double x = cx + Ax * co + Bx * si, z = cz + Az * co + Bz * si;
+    const double dx = -Ax * si + Bx * co, dz = -Az * si + Bz * co;
+    const double ddx = -Ax * co - Bx * si, ddz = -Az * co - Bz * si;
+    const double g = x * dx + z * dz, h = dx * dx + dz * dz + x * ddx + z * ddz;
+    if (!(h > 1e-15)) break;
+    const double step = std::clamp(-g / h, -M_PI / N, M_PI / N);
+    bp += step;
+    if (std::fabs(step) < 1e-10) break;
+  }
+  return C + r * (std::cos(bp) * e1 + std::sin(bp) * e2);
+}
+
+}  // namespace
+
+// A hand beyond the keyboard's ends (10 cm margin) is brought back over the
+// keys: its wrist and hand targets move along x together (its 2D shape is kept).
+void FrameSolve::keep_hands_over_keyboard() {
+  const double margin = 0.10;
+  const double lo = rig_.keyboard->x_min() + margin, hi = rig_.keyboard->x_max() - margin;
+  for (int s = 0; s < 2; ++s) {
+    const int w = s == 0 ? 4 : 7, base = s == 0 ? 8 : 29;
+    if (!has_[w]) continue;
+    const double dx = std::clamp(T_[w].x(), lo, hi) - T_[w].x();
+    if (dx == 0) continue;
+    T_[w].x() += dx;
+    for (int k = base; k < base + 21; ++k) T_[k].x() += dx;
+  }
+}
+
+// The fingertips within the keys' depth, for each solved arm: the hand shifted
+// in depth, then pitched, then the knuckles bent.
+void FrameSolve::fingertips_on_keys() {
+  const rig::Keyboard& kb = *rig_.keyboard;
+  const double lo = kb.y_back() + kKeyMargin, hi = kb.y_front() - kKeyMargin;
+  for (int s = 0; s < 2; ++s) {
+    if (!arm_done_[s]) continue;
+    shift_hand_in_depth(s, lo, hi);
+    pitch_hand_onto_keys(s, lo, hi);
+    bend_knuckles_onto_keys(s, lo, hi);
+  }
+}
+
+// Depth is not seen, so the whole hand is moved along Y (the wrist to its new
+// depth by two-bone IK, the elbow as near its 2D point as the arm allows; the
+// hand keeps its orientation), up to three times.
+void FrameSolve::shift_hand_in_depth(int s, double lo, double hi) {
+  const int ke = s == 0 ? 3 : 6, base = s == 0 ? 8 : 29;
+  int stuck = 0;  // the sign of the depth the arm could not reach
+  for (int pass = 0; pass < 3; ++pass) {
+    if (pass == 1) {  // after a shift: a finger still off the keys takes the depths that keep its tip on them
+      tip_lo_ = lo, tip_hi_ = hi;
+      for (int f = 0; f < 5; ++f) {
+        const double y = keypoint(rig_, pose_, base + 4 + 4 * f).y();
+        if (y < lo - 2e-4 || y > hi + 2e-4) solve_chain(s, f);
+      }
+      tip_lo_ = -1e300, tip_hi_ = 1e300;
+    }
+    double ymin = 1e300, ymax = -1e300;
+    for (int f = 0; f < 5; ++f) {
+      const double y = keypoint(rig_, pose_, base + 4 + 4 * f).y();
+      ymin = std::min(ymin, y), ymax = std::max(ymax, y);
+    }
+    double dy = 0;
+    if (ymax - ymin > hi - lo) dy = 0.5 * (lo + hi) - 0.5 * (ymin + ymax);
+    else if (ymin < lo) dy = lo - ymin;
+    else if (ymax > hi) dy = hi - ymax;
+    if (std::fabs(dy) < 2e-4) break;  // 0.2 mm: what the margin absorbs
+    if (dy * stuck > 0) break;        // the wrist is already as deep as the arm reaches
+    const int ub = sv_.upper_[s], fb = sv_.fore_[s], hb = sv_.hand_[s];
+    const Quat hand_rot = pose_.rot[hb];
+    const Vec3 S = pose_.head[ub];
+    Vec3 W = pose_.head[hb] + Vec3(0, dy, 0);
+    // Beyond the arm's reach the depth wins: the wrist keeps its new depth
+    // and comes toward the shoulder in the image.
+    const double R = (rig_.bones[ub].length + rig_.bones[fb].length) * (1 - 1e-6);
+    const double ys = std::clamp(W.y() - S.y(), -0.999 * R, 0.999 * R);
+    stuck = ys != W.y() - S.y() ? (dy > 0 ? 1 : -1) : 0;
+    W.y() = S.y() + ys;
+    const double rho = std::sqrt(R * R - ys * ys);
+    Vec3 xz(W.x() - S.x(), 0, W.z() - S.z());
+    if (xz.norm() > rho) xz *= rho / xz.norm();
+    W.x() = S.x() + xz.x(), W.z() = S.z() + xz.z();
+    const Vec3 E = two_bone_elbow(S, W, rig_.bones[ub].length, rig_.bones[fb].length, T_[ke]);
+    place_arm(s, arm_rotation(s, E, W), W);
+    set_global(hb, hand_rot);
+    fk_subtree(hb);
+  }
+}
+
+// Last resort (the wrist cannot reach the keys' depth, or the tips spread wider
+// than the keys): the hand pitches about the wrist, the smallest turn that
+// brings every fingertip over the keys (within the wrist's limits).
+void FrameSolve::pitch_hand_onto_keys(int s, double lo, double hi) {
+  const int base = s == 0 ? 8 : 29;
+  const int hb = sv_.hand_[s];
+  const Vec3 W = pose_.head[hb];
+  Vec3 tips[5], c = Vec3::Zero();
+  for (int f = 0; f < 5; ++f) tips[f] = keypoint(rig_, pose_, base + 4 + 4 * f) - W, c += tips[f] / 5;
+  auto outside = [&](const Quat& R) {
+    double o = 0;
+    for (const Vec3& t : tips) {
+      const double y = W.y() + (R * t).y();
+      o = std::max({o, lo - y, y - hi});
+    }
+    return o;
+  };
+  if (outside(Quat::Identity()) <= 2e-4) return;  // what the margin absorbs, as above
+  Vec3 axis = c.cross(Vec3::UnitY());
+  if (axis.norm() < 1e-9) axis = Vec3::UnitX();
+  axis.normalize();
+  // Turns of k·2.5°, k = ±1 … ±36, smallest first (by a rotation recurrence).
+  const Eigen::Matrix3d step = Eigen::AngleAxisd(M_PI / 72, axis).toRotationMatrix();
+  double best_o = outside(Quat::Identity());
+  int best_k = 0;
+  Eigen::Matrix3d Rp = Eigen::Matrix3d::Identity(), Rn = Eigen::Matrix3d::Identity();
+  for (int k = 1; k <= 36 && best_o > 0; ++k) {
+    Rp = step * Rp;
+    Rn = step.transpose() * Rn;
+    for (int sg = 1; sg >= -1; sg -= 2) {
+      const Eigen::Matrix3d& R = sg > 0 ? Rp : Rn;
+      double o = 0;
+      for (const Vec3& t : tips) {
+        const double y = W.y() + R.row(1).dot(t);
+        o = std::max({o, lo - y, y - hi});
+      }
+      if (o < best_o - 1e-12) best_o = o, best_k = sg * k;
+    }
+  }
+  const Quat best(Eigen::AngleAxisd(best_k * M_PI / 72, axis));
+  set_global(hb, best * pose_.rot[hb]);
+  fk_subtree(hb);
+}
+
+// Then a finger still off the keys bends at its knuckle (within its range; the
+// thumb, which has no hinge, turns up to 45° at its base).
+void FrameSolve::bend_knuckles_onto_keys(int s, double lo, double hi) {
+  const int base = s == 0 ? 8 : 29;
+  for (int f = 0; f < 5; ++f) {
+    const int b = sv_.finger_[s][f][0];
+    const rig::Bone& bone = rig_.bones[b];
+    const Vec3 H = pose_.head[b], t = keypoint(rig_, pose_, base + 4 + 4 * f) - H;
+    auto off = [&](const Vec3& v) { return std::max({0.0, lo - (H.y() + v.y()), (H.y() + v.y()) - hi}); };
+    if (off(t) <= 2e-4) continue;
+    const bool hinge = f > 0 && bone.hinge;
+    Vec3 h = hinge ? Vec3(pose_.rot[b] * sv_.hinge_local_[b]) : t.cross(Vec3::UnitY());
+    if (h.norm() < 1e-9) continue;
+    h.normalize();
+    const Vec3 pd = dir_of(bone.parent), d = dir_of(b);
+    const double flex = std::atan2(pd.cross(d).dot(h), pd.dot(d));
+    double best_o = off(t), best_a = 0;
+    const Eigen::Matrix3d step = Eigen::AngleAxisd(M_PI / 96, h).toRotationMatrix();
+    Vec3 tp = t, tn = t;
+    for (int i = 1; i <= 48 && best_o > 0; ++i) {  // turns of i·1.875°, smallest first
+      tp = step * tp;
+      tn = step.transpose() * tn;
+      for (int sg = 1; sg >= -1; sg -= 2) {
+        const double a = sg * i * (M_PI / 96);
+        if (hinge ? (flex + a < bone.flex_min || flex + a > bone.flex_max) : std::fabs(a) > M_PI / 4) continue;
+        const double o = off(sg > 0 ? tp : tn);
+        if (o < best_o - 1e-12) best_o = o, best_a = a;
+      }
+    }
+    if (best_a != 0) {
+      set_global(b, Quat(Eigen::AngleAxisd(best_a, h)) * pose_.rot[b]);
+      fk_subtree(b);
+    }
+  }
+}
+
+}  // namespace a2b::ik

@@ -123,6 +123,7 @@ struct Piece {
   double key_sum = 0, key_truth_sum = 0, key_within = 0, key_truth_within = 0;  // onset-weighted sums
   F1 bow;
   StringShare strings;
+  double strings_still = 0;  // the own mean pose's share (a bow held at one angle)
   double fingerboard = 0;
   double stronger() const { return std::min(mean_pose, own_mean); }
 };
@@ -157,7 +158,7 @@ void finish(Piece& p) {
   p.bow.precision = p.bow.predicted ? double(p.bow.matched) / p.bow.predicted : 0;
   p.bow.recall = p.bow.truth ? double(p.bow.matched) / p.bow.truth : 0;
   p.bow.f1 = p.bow.matched ? 2 * p.bow.precision * p.bow.recall / (p.bow.precision + p.bow.recall) : 0;
-  if (p.strings.steps) p.strings.prediction /= p.strings.steps, p.strings.truth /= p.strings.steps;
+  if (p.strings.steps) p.strings.prediction /= p.strings.steps, p.strings.truth /= p.strings.steps, p.strings_still /= p.strings.steps;
 }
 
 // Adds one sequence's numbers, weighted by its steps, into `p`.
@@ -193,8 +194,12 @@ void accumulate(Piece& p, const train::Sequence& q, const std::vector<float>& pr
   } else {
     const F1 b = bow_change_f1(pred.data(), g, T);
     p.bow.truth += b.truth, p.bow.predicted += b.predicted, p.bow.matched += b.matched;
-    const StringShare s = string_share(pred.data(), g, T, string_per_step(notes, T));
-    if (s.steps) p.strings.steps += s.steps, p.strings.prediction += s.prediction * s.steps, p.strings.truth += s.truth * s.steps;
+    const std::vector<int> strings = string_per_step(notes, T);
+    const StringShare s = string_share(pred.data(), g, T, strings), still = string_share(own.data(), g, T, strings);
+    if (s.steps) {
+      p.strings.steps += s.steps, p.strings.prediction += s.prediction * s.steps, p.strings.truth += s.truth * s.steps;
+      p.strings_still += still.prediction * s.steps;
+    }
   }
 }
 
@@ -206,7 +211,8 @@ void pool(Piece& total, const Piece& p) {
                       {&total.right.x, p.right.x}, {&total.right.y, p.right.y}, {&total.right.mean, p.right.mean},
                       {&total.left.x, p.left.x}, {&total.left.y, p.left.y}, {&total.left.mean, p.left.mean},
                       {&total.key_sum, p.key_sum}, {&total.key_truth_sum, p.key_truth_sum}, {&total.key_within, p.key_within}, {&total.key_truth_within, p.key_truth_within},
-                      {&total.strings.prediction, p.strings.prediction}, {&total.strings.truth, p.strings.truth}})
+                      {&total.strings.prediction, p.strings.prediction}, {&total.strings.truth, p.strings.truth},
+                      {&total.strings_still, p.strings_still}})
     *a += b;
   for (int i = 0; i < 5; ++i) total.part_model[i] += p.part_model[i], total.part_own[i] += p.part_own[i];
   total.keys.onsets += p.keys.onsets, total.strings.steps += p.strings.steps;
@@ -494,7 +500,7 @@ ReportSummary write_report(const ReportOptions& o) {
                     f2(all.bow.precision) + ", recall " + f2(all.bow.recall) + ", F1 " + f2(all.bow.f1) +
                     ". On the string the note is played on: " + pct(all.strings.prediction) + " of " +
                     std::to_string(all.strings.steps) + " steps with a note (the truth itself by the same rule: " +
-                    pct(all.strings.truth) + "). "
+                    pct(all.strings.truth) + "; the piece's own mean pose, a bow held at one angle: " + pct(all.strings_still) + "). "
               : std::string("No score was given (--takes): bow-change F1 and the string share are not computed. ");
     md += "Left wrist along the fingerboard: " + f2(all.fingerboard) + " px mean error.\n\n";
   } else {

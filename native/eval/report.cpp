@@ -430,7 +430,8 @@ ReportSummary write_report(const ReportOptions& o) {
         std::to_string(ev.pieces.size()) + " pieces, " + f2(total_steps / 96.0 / 60) + " min at 96 Hz)" +
         (o.takes.empty() ? "" : " and its takes `" + o.takes + "`") +
         ". Every number is defined in `docs/metrics.md`. Error: the paper's, per frame the RMS over the "
-        "keypoint coordinates in pixels of the 1920 x 1080 frame, averaged over frames.\n\n";
+        "keypoint coordinates in pixels of the 1920 x 1080 frame, averaged over frames. The prediction is the model's raw "
+        "96 Hz output, before the smoothing `a2b bake` applies.\n\n";
   if (!o.note.empty()) md += o.note + "\n\n";
   md += "## Summary\n\nFinal model `" + fs::path(rows[0].spec.path).filename().string() + "`: " + f2(all.model) +
         " px; the stronger baseline (" + (all.own_mean <= all.mean_pose ? "each piece's own mean pose" : "the training mean pose") +

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "eval/eval.h"
 #include "eval/metrics.h"
 
 namespace a2b::eval {
@@ -122,6 +123,21 @@ TEST(EvalMetrics, JerkRatio) {
   for (int64_t t = 0; t < 10; ++t)
     for (int j = 0; j < 100; ++j) cubic[t * 100 + j] = static_cast<float>(t * t * t);
   EXPECT_NEAR(mean_jerk(cubic.data(), 10), 6, 1e-9);
+}
+
+TEST(EvalMetrics, Fig8CorrelationAgainstLag) {
+  Violin v;
+  // The truth's autocorrelation is 1 at lag 0; a prediction 8 steps late peaks at lag +8
+  // (pred[t + 8] is truth[t]); a constant correlates with nothing.
+  EXPECT_NEAR(lagged_correlation(v.k, v.k, v.T, 0), 1, 1e-9);
+  const Keypoints late = shifted(v.k, v.T, 8);
+  int best = -48;
+  for (int l = -48; l <= 48; ++l)
+    if (lagged_correlation(late, v.k, v.T, l) > lagged_correlation(late, v.k, v.T, best)) best = l;
+  EXPECT_EQ(best, 8);
+  EXPECT_NEAR(lagged_correlation(constant(v.k, v.T), v.k, v.T, 0), 0, 1e-6);
+  // Fig. 7's spread: 0 for a still figure.
+  EXPECT_NEAR(motion_std(constant(v.k, v.T), v.T), 0, 1e-3);
 }
 
 TEST(EvalMetrics, MatchEventsOneToOne) {

@@ -54,6 +54,10 @@ def frame_count(samples: int, sample_rate: int, fps: float) -> int:
     """Frames k = 0, 1, … with k / fps < samples / sample_rate (the CLI's count)."""
 
 
+def frame_seconds(frames: npt.ArrayLike, fps: float) -> npt.NDArray[np.float64]:
+    """Seconds of scene frames counted from the recording's first sample, at the exact rate (30000/1001 …)."""
+
+
 def frame_rate(fps: float) -> tuple[int, int]:
     """An --fps value as the exact (num, den) `a2b bake` uses."""
 

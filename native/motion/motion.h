@@ -36,7 +36,8 @@ void smooth(std::vector<float>& points, int64_t T, int dim, const SmoothingOptio
 struct FrameRate {
   int64_t num = 24, den = 1;
   double fps() const { return double(num) / double(den); }
-  double time(int64_t frame) const { return double(frame) * double(den) / double(num); }
+  // Seconds of `frame` (frames counted from time 0; a fraction is allowed).
+  double time(double frame) const { return frame * double(den) / double(num); }
 };
 // Any positive rate (a Blender scene's fps / fps_base): 23.976/23.98, 29.97,
 // 47.952, 59.94 and 119.88 are the NTSC rates N·1000/1001, a whole number is

@@ -195,6 +195,16 @@ int64_t frame_count(int64_t samples, int64_t sample_rate, double fps) {
   return motion::frame_count(samples, sample_rate, motion::scene_frame_rate(fps));
 }
 
+// Seconds of scene frames counted from the recording's first sample, at the
+// exact rate frame_count reads (Blender keeps fps_base 1.001 in float32, so
+// fps / fps_base is not quite 30000/1001): the times `a2b bake` samples.
+py::array_t<double> frame_seconds(py::array_t<double, py::array::c_style | py::array::forcecast> frames, double fps) {
+  const motion::FrameRate rate = motion::scene_frame_rate(fps);
+  py::array_t<double> out(frames.size());
+  for (py::ssize_t i = 0; i < frames.size(); ++i) out.mutable_data()[i] = rate.time(frames.data()[i]);
+  return out;
+}
+
 // An --fps option as the exact rational the CLI uses: (num, den).
 std::pair<int64_t, int64_t> frame_rate(double fps) {
   const motion::FrameRate r = motion::frame_rate(fps);
@@ -208,6 +218,10 @@ void bind_bake(py::module_& m) {
         "The number of frames of a recording of `samples` samples at `sample_rate` Hz in a scene at `fps`: the "
         "frames k = 0, 1, … with k / fps < samples / sample_rate, as `a2b bake` counts them (23.976, 29.97 … are "
         "the NTSC rates N·1000/1001). Raises InvalidInput for a rate that is not positive.");
+  m.def("frame_seconds", &frame_seconds, py::arg("frames"), py::arg("fps"),
+        "Seconds of scene frames counted from the recording's first sample (1-D array of frame offsets, may be "
+        "fractional): n · den / num at the exact rate frame_count reads, so 29.97 is 30000/1001 however Blender "
+        "rounds fps_base; the times `a2b bake` samples.");
   m.def("frame_rate", &frame_rate, py::arg("fps"),
         "An --fps value (23.976 … 120) as the exact rational (num, den) `a2b bake` uses: 24 → (24, 1), "
         "29.97 → (30000, 1001). Raises InvalidInput outside [23.976, 120].");

@@ -2,9 +2,11 @@
 add-on's bake in Blender give the same number of frames and the same poses
 (within float rounding), because both run native/pipeline with one frame grid
 (DESIGN.md, "Time") and one camera-alignment policy. Compared per frame and
-bone in world space, Blender axes: each joint's position and each bone's turn
-from its rest (world rotation · rest world rotation⁻¹, which does not depend
-on how a bone's local axes are chosen). At 29.97 fps, so that the NTSC grid is
+bone: the pose rotation Blender keyed (rotation_quaternion, the bone's turn
+from its rest in its rest frame) against the GLB node's rotation with the
+rig's rest taken off (to float rounding: both are float32 of one double), and
+each joint's position in world space, Blender axes (to 2·10⁻⁵ m: Blender
+builds its rest frames from head, tail and roll in float32). At 29.97 fps, so that the NTSC grid is
 the one held; Debian's Blender 3.4."""
 import json
 import struct
@@ -23,8 +25,8 @@ sys.path.insert(0, str(ROOT / "tests" / "python"))
 EXAMPLE = ROOT / "examples" / "piano_phrase.flac"
 # Blender (x, y, z) → glTF (x, z, −y) (native/export/conversion.h): v_gltf = C · v_blender.
 C = np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])
-# float32 keys on both sides and a chain of up to ~12 bones.
-TOLERANCE = 2e-5
+ROTATION_TOLERANCE = 1e-6  # two float32 roundings of one quaternion
+JOINT_TOLERANCE = 2e-5     # metres, through Blender's float32 rest frames
 
 
 @pytest.fixture(scope="module")
@@ -32,6 +34,18 @@ def tiny_model(tmp_path_factory, a2b_module):
     from model_tools import write_random_model
 
     return str(write_random_model(tmp_path_factory.mktemp("cli_blender") / "tiny.safetensors", a2b_module, seed=5))
+
+
+def quat_multiply(a, b):
+    """Hamilton product of (w, x, y, z) quaternions."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return np.array([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw])
+
+
+def conjugate(q):
+    return np.array([q[0], -q[1], -q[2], -q[3]])
 
 
 def quat_matrix(x, y, z, w):
@@ -57,8 +71,10 @@ def read_glb(path):
     return gltf, accessor
 
 
-def glb_world_poses(path):
-    """Per frame {bone: (head, turn from rest)} in Blender's world axes, and the frame count."""
+def glb_poses(path, rig):
+    """Per frame {bone: (head in Blender's world axes, pose rotation w, x, y, z)}, and the frame count.
+    A node's rotation is local_rest · pose (native/export/gltf.cpp), with the
+    Blender → glTF basis turn in front for a root."""
     gltf, accessor = read_glb(path)
     nodes = gltf["nodes"]
     parent = {c: i for i, n in enumerate(nodes) for c in n.get("children", [])}
@@ -72,30 +88,41 @@ def glb_world_poses(path):
 
     def world(i, frame):
         n = nodes[i]
-        q = rotations[i][frame] if frame is not None and i in rotations else n.get("rotation", [0, 0, 0, 1])
+        q = rotations[i][frame] if i in rotations else n.get("rotation", [0, 0, 0, 1])
         R, t = quat_matrix(*q), np.array(n.get("translation", [0, 0, 0]), float)
         if i in parent:
             PR, Pt = world(parent[i], frame)
             return PR @ R, PR @ t + Pt
         return R, t
     bones = [i for i, n in enumerate(nodes) if i in rotations and "mesh" not in n]
+    rest = {b["name"]: np.array(b["rest"]) for b in rig["bones"]}  # armature space, w, x, y, z
+    parent_of = {b["name"]: b["parent"] for b in rig["bones"]}
+    basis = np.array([np.cos(-np.pi / 4), np.sin(-np.pi / 4), 0, 0])  # −90° about X
+
+    def pose_rotation(name, node_xyzw):
+        q = np.array([node_xyzw[3], *node_xyzw[:3]], float)
+        p = parent_of[name]
+        local_rest = rest[name] if p is None else quat_multiply(conjugate(rest[p]), rest[name])
+        if p is None:
+            q = quat_multiply(conjugate(basis), q)
+        return quat_multiply(conjugate(local_rest), q)
     out = []
     for frame in range(frames):
         pose = {}
         for i in bones:
-            R, t = world(i, frame)
-            R0, _ = world(i, None)
-            pose[nodes[i]["name"]] = (C.T @ t, C.T @ (R @ R0.T) @ C)
+            _, t = world(i, frame)
+            name = nodes[i]["name"]
+            pose[name] = (C.T @ t, pose_rotation(name, rotations[i][frame]))
         out.append(pose)
     return out, frames
 
 
-def test_cli_glb_and_blender_bake_agree(tiny_model, tmp_path):
+def test_cli_glb_and_blender_bake_agree(tiny_model, a2b_module, tmp_path):
     glb = tmp_path / "phrase.glb"
     r = subprocess.run([CLI, "bake", str(EXAMPLE), "--instrument", "piano", "--model", tiny_model,
                         "--fps", "29.97", "-o", str(glb)], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 0, r.stderr
-    cli_poses, cli_frames = glb_world_poses(glb)
+    cli_poses, cli_frames = glb_poses(glb, a2b_module.load_rig(str(ROOT / "rigs" / "pianist.json")))
 
     baked = run_in_blender(textwrap.dedent(f"""
         import a2b_blender
@@ -120,23 +147,24 @@ def test_cli_glb_and_blender_bake_agree(tiny_model, tmp_path):
             pose = {{}}
             for pb in ev.pose.bones:
                 world = ev.matrix_world @ pb.matrix
-                rest = ev.matrix_world @ pb.bone.matrix_local
-                turn = world.to_3x3() @ rest.to_3x3().inverted()
-                pose[pb.name] = [list(world.translation), [list(row) for row in turn]]
+                pose[pb.name] = [list(world.translation), list(pb.rotation_quaternion)]
             poses.append(pose)
         result({{"keys": sorted(keys), "frames": len(frames), "poses": poses}})
     """), tmp_path)
     assert baked["keys"] == [cli_frames], f"Blender keyed {baked['keys']} frames, the CLI's GLB has {cli_frames}"
     assert baked["frames"] == cli_frames
-    worst_head = worst_turn = 0.0
-    where = None
+    worst_joint = worst_rotation = 0.0
+    where = {}
     for frame, (mine, theirs) in enumerate(zip(cli_poses, baked["poses"])):
-        for bone, (head, turn) in mine.items():
-            other_head, other_turn = (np.array(v) for v in theirs[bone])
-            dh, dt = np.abs(head - other_head).max(), np.abs(turn - other_turn).max()
-            if max(dh, dt) > max(worst_head, worst_turn):
-                where = (frame, bone)
-            worst_head, worst_turn = max(worst_head, dh), max(worst_turn, dt)
-    print(f"{cli_frames} frames, {len(cli_poses[0])} bones: joints within {worst_head:.1e} m, "
-          f"turns within {worst_turn:.1e}")
-    assert worst_head <= TOLERANCE and worst_turn <= TOLERANCE, (worst_head, worst_turn, where)
+        for bone, (head, q) in mine.items():
+            other_head, other_q = (np.array(v) for v in theirs[bone])
+            dj = np.abs(head - other_head).max()
+            dq = min(np.abs(q - other_q).max(), np.abs(q + other_q).max())  # q and −q are one rotation
+            if dj > worst_joint:
+                worst_joint, where["joint"] = dj, (frame, bone)
+            if dq > worst_rotation:
+                worst_rotation, where["rotation"] = dq, (frame, bone)
+    print(f"{cli_frames} frames, {len(cli_poses[0])} animated bones: pose rotations within {worst_rotation:.1e}, "
+          f"joints within {worst_joint:.1e} m")
+    assert worst_rotation <= ROTATION_TOLERANCE, (worst_rotation, where)
+    assert worst_joint <= JOINT_TOLERANCE, (worst_joint, where)

@@ -2,6 +2,7 @@
 import importlib.util
 import sys
 
+import numpy as np
 import pytest
 
 from a2b_paths import ROOT
@@ -24,18 +25,20 @@ def test_scene_fps(fps, base, expected):
     assert timing.scene_fps(fps, base) == pytest.approx(expected, rel=1e-15)
 
 
-def test_frame_seconds_are_exact_for_ntsc_rates():
+def test_frame_seconds_are_exact_for_ntsc_rates(a2b_module):
     fps = timing.scene_fps(30, 1.001)
-    # One hour of 29.97 fps: frame 107893 (= 1 + 3600 · 29.97…) is at 3600.0 s, not 3603.6.
-    assert timing.frame_seconds(1 + 107892, 1, fps) == pytest.approx(3599.9966, abs=1e-3)
-    assert timing.frame_seconds(1, 1, fps, offset=2.5) == 2.5
+    # One hour of 29.97 fps: frame 107892 is at 3599.9964 s (not 3603.6), exactly 107892 · 1001 / 30000,
+    # also when Blender's float32 fps_base makes fps 29.9700286.
+    for rate in (fps, 30 / float(np.float32(1.001))):
+        assert a2b_module.frame_seconds([0, 107892, 0.5], rate).tolist() == [0.0, 107892 * 1001 / 30000,
+                                                                            0.5 * 1001 / 30000]
 
 
 def test_frames_for_covers_the_recording(a2b_module):
     twenty_seconds = {"frames": 20 * 44100, "sample_rate": 44100}
     frames = timing.frames_for(a2b_module, twenty_seconds, 1, 24.0)
     assert frames[0] == 1 and len(frames) == 480
-    assert timing.frame_seconds(frames[-1], 1, 24.0) < 20.0
+    assert a2b_module.frame_seconds([frames[-1] - 1], 24.0)[0] < 20.0
     assert len(timing.frames_for(a2b_module, twenty_seconds, 10, timing.scene_fps(30, 1.001))) == 600  # ceil(20 · 29.97)
     one_more = {"frames": 20 * 44100 + 1, "sample_rate": 44100}  # frame 480 starts inside the recording
     assert len(timing.frames_for(a2b_module, one_more, 1, 24.0)) == 481

@@ -1,8 +1,10 @@
 """Scene frames ↔ seconds, the convention every part agrees on (DESIGN.md,
 "Time"): scene frame f is at (f − frame_start) / fps + offset seconds of the
 recording, for any fps (fps / fps_base: 23.976, 29.97 … exactly), and the
-96 Hz feature stream is sampled there; how many frames a recording has is the
-core's (_a2b.frame_count). No bpy here: tested with plain pytest.
+96 Hz feature stream is sampled there. The grid itself is the core's, as
+`a2b bake` uses it: how many frames a recording has (_a2b.frame_count) and
+their seconds at the exact rate (_a2b.frame_seconds). No bpy here: tested with
+plain pytest.
 """
 FEATURE_RATE = 96.0
 
@@ -12,11 +14,6 @@ def scene_fps(fps, fps_base=1.0):
     if fps <= 0 or fps_base <= 0:
         raise ValueError(f"scene frame rate {fps}/{fps_base} is not positive")
     return fps / fps_base
-
-
-def frame_seconds(frame, frame_start, fps, offset=0.0):
-    """Seconds into the recording of scene `frame`."""
-    return (frame - frame_start) / fps + offset
 
 
 def frames_for(a2b, info, frame_start, fps):

@@ -139,7 +139,7 @@ class BakeRequest:
         self.frames = np.asarray(frames, dtype=np.float64)
         delay = settings.delay_ms / 1000.0
         # The motion at scene frame f is the pose for recording time t − delay.
-        self.times = (self.frames - self.zero_frame) / self.fps + self.offset - delay
+        self.times = a2b.frame_seconds(self.frames - self.zero_frame, self.fps) + self.offset - delay
 
         self.instrument = settings.instrument
         self.model = bpy.path.abspath(settings.model_path) if settings.model_path else os.path.join(

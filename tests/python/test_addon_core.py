@@ -44,3 +44,18 @@ def test_frames_for_covers_the_recording(a2b_module):
     assert len(timing.frames_for(a2b_module, one_more, 1, 24.0)) == 481
     with pytest.raises(ValueError, match="not positive"):
         timing.scene_fps(0)
+
+
+def test_headless_fps_is_the_clis(a2b_module):
+    """headless.py --fps takes the rate as `a2b bake --fps` does (the core's rational)."""
+    import types
+
+    spec = importlib.util.spec_from_file_location("a2b_headless", ROOT / "addon" / "a2b_blender" / "headless.py")
+    headless = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(headless)
+    for fps, expected in [(24, (24, 1.0)), (29.97, (30, 1.001)), (23.976, (24, 1.001)), (25.5, (51, 2.0))]:
+        scene = types.SimpleNamespace(render=types.SimpleNamespace(fps=0, fps_base=0))
+        headless.set_fps(scene, fps, a2b_module)
+        assert (scene.render.fps, scene.render.fps_base) == expected, fps
+    with pytest.raises(SystemExit):
+        headless.set_fps(scene, 12, a2b_module)  # outside [23.976, 120], as for the CLI

@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -96,8 +97,13 @@ std::string unsupported_codec(const unsigned char* head, size_t n) {
 
 SndfilePtr open_path(const std::string& path, SF_INFO& sfinfo, int64_t& bytes) {
   struct stat st {};
-  if (stat(path.c_str(), &st) != 0) throw InvalidInput(path + ": no such file");
+  if (stat(path.c_str(), &st) != 0)
+    throw InvalidInput(path + (errno == ELOOP ? ": is a symlink loop (a link that leads back to itself)" : ": no such file"));
   if (S_ISDIR(st.st_mode)) throw InvalidInput(path + ": is a folder, expected an audio file");
+  // A pipe, /dev/stdin or /dev/zero has no size and no end a decoder can seek to.
+  if (S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode))
+    throw InvalidInput(path + ": is a pipe, not a file; a2b reads audio from files (save the stream to a file first)");
+  if (!S_ISREG(st.st_mode)) throw InvalidInput(path + ": is a device, not a file; a2b reads audio from files");
   if (st.st_size == 0) throw InvalidInput(path + ": file is empty (0 bytes)");
   bytes = st.st_size;
   sfinfo = SF_INFO{};
@@ -123,6 +129,32 @@ SndfilePtr open_memory(MemoryFile& memory, const std::string& name, SF_INFO& sfi
   return file;
 }
 
+[[noreturn]] void too_long(const std::string& path, double seconds, const AudioLimits& limits) {
+  char msg[160];
+  std::snprintf(msg, sizeof msg, ": is %.0f s long; a2b reads at most %.0f s (%.1f hours)", seconds, limits.max_seconds,
+                limits.max_seconds / 3600);
+  throw InvalidInput(path + msg);
+}
+
+// A file written to a pipe cannot go back to fill in its length: a FLAC's
+// STREAMINFO then says 0 samples, which libsndfile reports as SF_COUNT_MAX.
+// Such a file is measured by decoding it to the end (stopping at the duration
+// limit) and rewound, so that everything after sees its true length.
+void measure_unknown_length(SNDFILE* file, SF_INFO& sfinfo, const std::string& path, const AudioLimits& limits) {
+  if (sfinfo.frames != SF_COUNT_MAX || sfinfo.channels <= 0 || sfinfo.channels > limits.max_channels ||
+      sfinfo.samplerate < limits.min_sample_rate || sfinfo.samplerate > limits.max_sample_rate)
+    return;  // a known length, or a header check_header refuses anyway
+  const int64_t most = static_cast<int64_t>(limits.max_seconds * sfinfo.samplerate);
+  std::vector<float> block(kBlockFrames * sfinfo.channels);
+  int64_t frames = 0;
+  for (sf_count_t got; (got = sf_readf_float(file, block.data(), kBlockFrames)) > 0;) {
+    frames += got;
+    if (frames > most) too_long(path, double(frames) / sfinfo.samplerate, limits);  // at least that long
+  }
+  if (sf_seek(file, 0, SEEK_SET) != 0) throw InvalidInput(path + ": cannot rewind the stream (" + sf_strerror(file) + ")");
+  sfinfo.frames = frames;
+}
+
 // The header's channels, rate and length against `limits`, before any buffer
 // is sized from them.
 void check_header(const SF_INFO& sfinfo, const std::string& path, const AudioLimits& limits) {
@@ -138,12 +170,7 @@ void check_header(const SF_INFO& sfinfo, const std::string& path, const AudioLim
                        std::to_string(int(limits.max_sample_rate)) + " Hz");
   if (sfinfo.frames <= 0) throw InvalidInput(path + ": holds no audio samples");
   const double seconds = double(sfinfo.frames) / sfinfo.samplerate;
-  if (seconds > limits.max_seconds) {
-    char msg[160];
-    std::snprintf(msg, sizeof msg, ": is %.0f s long; a2b reads at most %.0f s (%.1f hours)", seconds,
-                  limits.max_seconds, limits.max_seconds / 3600);
-    throw InvalidInput(path + msg);
-  }
+  if (seconds > limits.max_seconds) too_long(path, seconds, limits);
 }
 
 AudioInfo info_of(const SF_INFO& sfinfo, const std::string& path) {
@@ -158,18 +185,30 @@ AudioInfo info_of(const SF_INFO& sfinfo, const std::string& path) {
 }
 
 // libsndfile accepts a WAV or AIFF whose data chunk is cut short and reads what
-// is there; its log says so ("data : 88200 (should be 49956)"). a2b refuses
-// such a file rather than bake a performance that silently stops early.
-void check_not_truncated(SNDFILE* file, const std::string& path) {
+// is there; its log says so ("data : 88200 (should be 49956)", for AIFF
+// indented: " SSND : 192008 (should be 59920)"). RF64 and W64 declare their
+// sizes elsewhere, and the log compares only the whole file's ("Riff size :
+// 192106 (should be 59992)", "riff : 192104 (should be 60000)"). a2b refuses
+// such a file rather than bake a performance that silently stops early. A
+// size of 0xFFFFFFFF is no size: a WAV written to a pipe, read to its end.
+void check_not_truncated(SNDFILE* file, const SF_INFO& sfinfo, const std::string& path) {
   char log[8192] = {0};
   sf_command(file, SFC_GET_LOG_INFO, log, sizeof log);
-  static const std::regex chunk(R"((?:^|\n)(data|SSND) *: *(\d+) *\(should be (\d+)\))");
+  constexpr long long kStreamed = 0xFFFFFFFFll;
+  static const std::regex chunk(R"((?:^|\n) *(data|SSND) *: *(\d+) *\(should be (\d+)\))");
+  static const std::regex container(R"((?:^|\n) *(riff|Riff size) *: *(\d+) *\(should be (\d+)\))");
+  const int type = sfinfo.format & SF_FORMAT_TYPEMASK;
   std::cmatch m;
   if (std::regex_search(log, m, chunk)) {
     const long long declared = std::stoll(m[2]), present = std::stoll(m[3]);
-    if (present < declared)
+    if (present < declared && declared != kStreamed)
       throw InvalidInput(path + ": file is truncated (header declares " + std::to_string(declared) +
                          " bytes of audio, " + std::to_string(present) + " are present)");
+  } else if ((type == SF_FORMAT_RF64 || type == SF_FORMAT_W64) && std::regex_search(log, m, container)) {
+    const long long declared = std::stoll(m[2]), present = std::stoll(m[3]);
+    if (present < declared && declared != kStreamed)
+      throw InvalidInput(path + ": file is truncated (header declares " + std::to_string(declared) +
+                         " bytes, " + std::to_string(present) + " are present)");
   }
 }
 
@@ -302,10 +341,11 @@ void reserve_in_huge_pages(std::vector<float>& samples, size_t count) {
 
 // Checks the header, then decodes, downmixes, resamples and normalises an
 // open file of `file_bytes` bytes; `path` names it in messages.
-Audio decode(SNDFILE* file, const SF_INFO& sfinfo, const std::string& path, int64_t file_bytes,
+Audio decode(SNDFILE* file, SF_INFO& sfinfo, const std::string& path, int64_t file_bytes,
              const AudioOptions& options) {
+  measure_unknown_length(file, sfinfo, path, options.limits);
   check_header(sfinfo, path, options.limits);
-  check_not_truncated(file, path);
+  check_not_truncated(file, sfinfo, path);
   Audio audio;
   audio.info = info_of(sfinfo, path);
   audio.sample_rate = options.sample_rate;
@@ -397,8 +437,9 @@ AudioInfo probe_audio(const std::string& path, const AudioLimits& limits) {
   SF_INFO sfinfo;
   int64_t bytes = 0;
   SndfilePtr file = open_path(path, sfinfo, bytes);
+  measure_unknown_length(file.get(), sfinfo, path, limits);
   check_header(sfinfo, path, limits);
-  check_not_truncated(file.get(), path);  // `a2b info` refuses what `a2b features` would
+  check_not_truncated(file.get(), sfinfo, path);  // `a2b info` refuses what `a2b features` would
   return info_of(sfinfo, path);
 }
 

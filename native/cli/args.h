@@ -1,7 +1,10 @@
 // A small, strict command-line parser: every option must be known, every
-// value well-formed; the error names the option and what was wrong.
+// value well-formed; the error names the option and what was wrong. "--"
+// ends the options: what follows is positional even if it starts with "-".
+// (`a2b COMMAND --help` is answered in main.cpp, before a command parses.)
 #pragma once
 
+#include <cstdio>
 #include <map>
 #include <set>
 #include <string>
@@ -16,9 +19,12 @@ class Args {
   // `flags`: options without a value; `valued`: options taking one value.
   Args(const std::vector<std::string>& argv, const std::set<std::string>& flags,
        const std::set<std::string>& valued) {
+    bool options_ended = false;
     for (size_t i = 0; i < argv.size(); ++i) {
       const std::string& a = argv[i];
-      if (a.size() > 1 && a[0] == '-' && !is_number(a)) {
+      if (!options_ended && a == "--") {
+        options_ended = true;
+      } else if (!options_ended && a.size() > 1 && a[0] == '-' && !is_number(a)) {
         std::string name = a, value;
         const size_t eq = a.find('=');
         if (eq != std::string::npos) {
@@ -68,10 +74,9 @@ class Args {
   static bool is_number(const std::string& s) {
     return s.size() > 1 && (std::isdigit(static_cast<unsigned char>(s[1])) || s[1] == '.');
   }
-  static std::string trim(double v) {
-    std::string s = std::to_string(v);
-    s.erase(s.find_last_not_of('0') + 1);
-    if (!s.empty() && s.back() == '.') s.pop_back();
+  static std::string trim(double v) {  // 0.1, 43.2, 1e-07: the bound as it was written
+    char s[32];
+    std::snprintf(s, sizeof s, "%.10g", v);
     return s;
   }
   std::map<std::string, std::string> options_;

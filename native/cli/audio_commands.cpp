@@ -6,9 +6,11 @@
 #include "audio/audio.h"
 #include "cli/args.h"
 #include "cli/command.h"
+#include "cli/io_guard.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/npy.h"
+#include "common/utf8.h"
 #include "common/version.h"
 #include "features/mfcc.h"
 
@@ -40,6 +42,7 @@ int run_features(const std::vector<std::string>& argv) {
   const std::string out = args.get("-o", args.get("--output"));
   if (out.empty()) throw InvalidInput("a2b features needs an output file: -o OUT.npy");
   const int threads = static_cast<int>(args.number("--threads", 1, 1, 256));
+  check_outputs({in}, {{"-o", out}, {"-o", out + ".json"}});
 
   AudioOptions audio_options;
   const Audio audio = load_audio(in, audio_options);
@@ -61,13 +64,8 @@ int run_features(const std::vector<std::string>& argv) {
                     ? "none"
                     : resampler_name(resampler_for(audio.info.sample_rate, audio_options.sample_rate,
                                                    audio_options.passband_hz)));
-  std::string source;
-  for (char c : in) {  // JSON string escaping of the path
-    if (c == '"' || c == '\\') source += '\\';
-    source += c;
-  }
-  const std::string sidecar = std::string("{\n  \"a2b_version\": \"") + A2B_VERSION + "\",\n  \"source\": \"" +
-                              source + "\",\n  \"frames\": " + std::to_string(frames) +
+  const std::string sidecar = std::string("{\n  \"a2b_version\": \"") + A2B_VERSION + "\",\n  \"source\": " +
+                              json_string(in) + ",\n  \"frames\": " + std::to_string(frames) +
                               ",\n  \"mfcc\": " + mfcc.options().to_json() + ",\n  \"loudness\": " + loudness + "\n}\n";
   // Both outputs are complete before either is renamed into place.
   AtomicFile meta(out + ".json");

@@ -10,6 +10,8 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "cli/io_guard.h"
+#include "cli/model_check.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "export/bake.h"
@@ -54,8 +56,8 @@ int run_bake(const std::vector<std::string>& argv) {
   const std::string smoothing = args.get("--smoothing", "6");
   if (smoothing == "none" || smoothing == "off")
     o.smoothing_hz = 0;
-  else
-    o.smoothing_hz = args.number("--smoothing", 6, 0, 43.2);
+  else  // 0 is not "none" (say none); far below 0.5 Hz the filter's padding outgrows any clip and freezes it
+    o.smoothing_hz = args.number("--smoothing", 6, 0.5, 43.2);
   o.keypoints_out = args.get("--keypoints-out");
   o.keypoints_in = args.get("--keypoints");
   o.output = args.get("-o", args.get("--output"));
@@ -89,6 +91,9 @@ int run_bake(const std::vector<std::string>& argv) {
                  pct, stage);
     std::fflush(stderr);
   };
+  check_extension("-o", o.output, {".glb", ".gltf"});
+  check_outputs({o.audio, o.model, o.rig, o.keypoints_in}, {{"-o", o.output}, {"--keypoints-out", o.keypoints_out}});
+  if (!o.model.empty()) check_model_instrument(o.model, instrument);
   remove_stale_temp_files(o.output);  // a killed bake's partial GLB
   const BakeResult r = bake(o, progress);
   if (tty) std::fprintf(stderr, "\n");

@@ -9,6 +9,8 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "cli/io_guard.h"
+#include "cli/output_folder.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "dataset/ingest.h"
@@ -46,18 +48,23 @@ int run_dataset(const std::vector<std::string>& argv) {
     takes = keep;
   }
   const std::string ref = args.get("--reference", takes.front());
+  std::vector<std::string> inputs = args.positional();
+  inputs.push_back(ref);
+  check_outputs(inputs, {{"-o", out, Output::kFolder}});
   const auto reference = dataset::reference_pose(ref);
 
   dataset::IngestReport report;
   train::Dataset data = dataset::ingest(takes, reference, o, report);
   namespace fs = std::filesystem;
   std::error_code ec;
+  OutputFolder folder(out);  // a failure while writing leaves no half dataset
   fs::create_directories(out, ec);
   if (!fs::is_directory(out)) throw InvalidInput(out + ": cannot create the dataset folder");
   train::write_dataset(out, data);
   AtomicFile rep((fs::path(out) / "ingest_report.json").string());
   rep.write(report.to_json() + "\n");
   rep.commit();
+  folder.keep();
   if (!args.has("--quiet")) {
     std::fprintf(stderr, "a2b: dataset: %zu take(s), %lld frames, %lld kept (%.3f h), %zu sequences -> %s\n",
                  takes.size(), static_cast<long long>(report.frames), static_cast<long long>(report.kept),

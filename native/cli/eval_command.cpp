@@ -14,6 +14,8 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "cli/io_guard.h"
+#include "cli/output_folder.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "eval/draw.h"
@@ -72,8 +74,8 @@ void write_video(const std::string& path, const std::vector<float>& pred, const 
   const int frames = static_cast<int>(std::min<double>(seconds, T / 96.0) * 24);
   const std::string tmp = path + ".tmp.mp4";
   std::string cmd = "ffmpeg -y -loglevel error -f rawvideo -pix_fmt rgb24 -s 960x540 -r 24 -i - ";
-  if (!audio.empty()) cmd += "-i '" + audio + "' -c:a aac -b:a 64k ";
-  cmd += "-t " + f2(frames / 24.0) + " -c:v libx264 -preset veryfast -crf 32 -pix_fmt yuv420p '" + tmp + "'";
+  if (!audio.empty()) cmd += "-i " + shell_quoted(audio) + " -c:a aac -b:a 64k ";
+  cmd += "-t " + f2(frames / 24.0) + " -c:v libx264 -preset veryfast -crf 32 -pix_fmt yuv420p " + shell_quoted(tmp);
   FILE* pipe = popen(cmd.c_str(), "w");
   if (!pipe) throw Error("cannot start ffmpeg for " + path);
   for (int k = 0; k < frames; ++k) {
@@ -93,6 +95,9 @@ int run_eval(const std::vector<std::string>& argv) {
   const std::string test = args.get("--test"), out = args.get("--out");
   if (test.empty() || out.empty()) throw InvalidInput("a2b eval needs --test DATASET and --out DIR");
   if (args.positional().empty()) throw InvalidInput("a2b eval needs at least one NAME=MODEL.safetensors (the first is the final model)");
+  const double video_seconds = args.number("--video-seconds", 20, 1, 600);  // every option before work
+  check_program("ffmpeg", "the skeleton video");
+  if (args.has("--video-audio")) check_input_file("--video-audio", args.get("--video-audio"));
   const train::Dataset data = train::read_dataset(test);
   const std::vector<std::string> piece = eval::piece_of_sequences(data);
   std::vector<Row> rows;
@@ -109,10 +114,14 @@ int run_eval(const std::vector<std::string>& argv) {
                          " dataset " + test);
     rows.push_back(std::move(r));
   }
+  std::vector<std::string> inputs = {test, args.get("--video-audio")};
+  for (const Row& r : rows) inputs.push_back(r.path);
+  check_outputs(inputs, {{"--out", out, Output::kFolder}});
   if (std::set<std::string>(piece.begin(), piece.end()).size() < 2)
     throw InvalidInput(test + ": the test dataset holds one piece ('" + piece.front() +
                        "'); the other-piece baseline needs at least two");
   namespace fs = std::filesystem;
+  OutputFolder folder(out);  // a failure (ffmpeg's) leaves no PNG behind
   fs::create_directories(out);
   const size_t n = data.sequences.size();
   int64_t total = 0;
@@ -188,7 +197,6 @@ int run_eval(const std::vector<std::string>& argv) {
   sc.color = 0x10A010, sc.label = "CORRELATION";
   for (int l = -48; l <= 48; ++l) sc.x.push_back(l * 1000.0 / 96), sc.y.push_back(corr[l + 48]);
   eval::write_plot_png((fs::path(out) / "fig8_sync.png").string(), {sc}, "SYNC: PREDICTION VS TRUTH, SHIFTED", "MS", "R", -100, 100);
-  const double video_seconds = args.number("--video-seconds", 20, 1, 600);
   write_video((fs::path(out) / "skeleton.mp4").string(), final_pred[0], q0.keypoints, q0.steps, args.get("--video-audio"),
               video_seconds);
 
@@ -246,6 +254,7 @@ int run_eval(const std::vector<std::string>& argv) {
   AtomicFile f((fs::path(out) / "report.md").string());
   f.write(md);
   f.commit();
+  folder.keep();
   std::fprintf(stderr, "a2b: eval: final %.2f px (mean pose %.2f, other piece %.2f), noise/music std %.3f, sync peak %+.0f ms -> %s\n",
                rows[0].px, mean_px, other_px, noise_std / real_std, peak * 1000.0 / 96, out.c_str());
   return 0;

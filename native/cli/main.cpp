@@ -2,9 +2,11 @@
 // errors in one sentence with a non-zero exit. No computation lives here;
 // each command is a file of its own in this folder (see command.h).
 #include <malloc.h>
+#include <signal.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,16 @@ void print_usage(std::FILE* out) {
   std::fprintf(out, "  --version\n      print the version\n");
 }
 
+// `a2b COMMAND --help` (or -h) anywhere before "--": the command's usage, for
+// every command alike, before it parses (and refuses) anything else.
+bool asks_for_help(const std::vector<std::string>& args) {
+  for (const std::string& a : args) {
+    if (a == "--") return false;
+    if (a == "--help" || a == "-h") return true;
+  }
+  return false;
+}
+
 int run(int argc, char** argv) {
   std::vector<std::string> rest(argv + 1, argv + argc);
   if (rest.empty() || rest[0] == "-h" || rest[0] == "--help" || rest[0] == "help") {
@@ -50,8 +62,14 @@ int run(int argc, char** argv) {
     std::printf("a2b %s\n", A2B_VERSION);
     return 0;
   }
-  for (const Command* c : commands())
-    if (name == c->name) return c->run(rest);
+  for (const Command* c : commands()) {
+    if (name != c->name) continue;
+    if (asks_for_help(rest)) {
+      std::printf("usage: a2b %s %s\n\n%s\n", c->name, c->synopsis, c->summary);
+      return 0;
+    }
+    return c->run(rest);
+  }
   throw InvalidInput("unknown command '" + name + "' (a2b --help lists them)");
 }
 
@@ -72,10 +90,16 @@ void keep_freed_memory() {
 
 int main(int argc, char** argv) {
   a2b::cli::keep_freed_memory();
+  // A write to a closed pipe (ffmpeg gone, `a2b info | head -0`) fails with
+  // EPIPE and becomes a sentence, instead of killing a2b with no message.
+  signal(SIGPIPE, SIG_IGN);
   try {
     return a2b::cli::run(argc, argv);
   } catch (const a2b::Error& e) {
     std::fprintf(stderr, "a2b: error: %s\n", e.what());
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {  // a path the checks before work did not foresee
+    std::fprintf(stderr, "a2b: error: %s: %s\n", e.path1().c_str(), e.code().message().c_str());
     return 1;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "a2b: error: out of memory\n");

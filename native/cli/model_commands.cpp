@@ -2,13 +2,17 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "audio/audio.h"
 #include "cli/args.h"
 #include "cli/command.h"
+#include "cli/io_guard.h"
+#include "cli/model_check.h"
 #include "common/atomic_file.h"
+#include "common/atomic_folder.h"
 #include "common/error.h"
 #include "common/npy.h"
 #include "features/mfcc.h"
@@ -19,12 +23,10 @@ namespace {
 
 // One OpenPose JSON per 24 fps frame: frame k is 96 Hz step 4k. a2b's
 // keypoints 0–7 are BODY_25 0–7, 8–28 the right hand, 29–49 the left hand;
-// the BODY_25 points a2b does not predict get (0, 0, 0).
+// the BODY_25 points a2b does not predict get (0, 0, 0). `dir` exists (an
+// AtomicFolder's temporary).
 void write_openpose(const std::string& dir, const std::string& stem, const std::vector<float>& k, int64_t T) {
   namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir)) throw InvalidInput("-o " + dir + ": cannot create the output folder");
   auto point = [&](std::string& s, const float* p, bool present) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%s%.3f,%.3f,%d", s.empty() || s.back() == '[' ? "" : ",", present ? p[0] : 0.0f,
@@ -69,8 +71,13 @@ int run_predict(const std::vector<std::string>& argv) {
                                        : "a2b predict --format openpose needs an output folder: -o DIR");
   InferenceOptions options;
   options.threads = static_cast<int>(args.number("--threads", 1, 1, 256));
+  check_outputs({in, model_path}, {{"-o", out, format == "npy" ? Output::kFile : Output::kReplacedFolder}});
+  // An OpenPose folder is replaced whole: no frame of a longer earlier run stays.
+  std::unique_ptr<AtomicFolder> folder;
+  if (format == "openpose") folder = std::make_unique<AtomicFolder>(out, "_keypoints.json");
 
   const Model model = load_model(model_path);  // a bad model fails before the audio is decoded
+  check_model_instrument(model_path, "");
   const Audio audio = load_audio(in);
   for (const std::string& w : audio.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
   const Mfcc mfcc;
@@ -88,7 +95,8 @@ int run_predict(const std::vector<std::string>& argv) {
                  out.c_str(), static_cast<long long>(T));
   } else {
     const std::string stem = std::filesystem::path(in).stem().string();
-    write_openpose(out, stem, keypoints, T);
+    write_openpose(folder->temp_path(), stem, keypoints, T);
+    folder->commit();
     std::fprintf(stderr, "a2b: %s: %lld frames at 24 fps -> %s/\n", in.c_str(), static_cast<long long>((T + 3) / 4),
                  out.c_str());
   }

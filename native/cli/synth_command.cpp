@@ -7,6 +7,8 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "cli/io_guard.h"
+#include "cli/output_folder.h"
 #include "common/error.h"
 #include "synth/generator.h"
 #include "synth/performer.h"
@@ -50,6 +52,7 @@ int run_synth(const std::vector<std::string>& argv) {
   synth::Rng rng(seed ^ 0xA5A5A5A5ull);
   synth::RenderOptions ro;
   const std::string soundfont = args.get("--soundfont", synth::kDefaultSoundfont);
+  check_input_file("--soundfont", soundfont);
   if (args.has("--vary")) ro = synth::RenderOptions::random(rng, soundfont);
   ro.soundfont = soundfont;
   ro.program = static_cast<int>(args.number("--program", -1, 0, 127));
@@ -68,7 +71,10 @@ int run_synth(const std::vector<std::string>& argv) {
   synth::TakeOptions to;
   to.render = ro, to.performer = po, to.corruption = co, to.split = split;
   to.lead_seconds = args.number("--lead", 0, 0, 600);
+  check_outputs({args.get("--score"), soundfont}, {{"--out", out, Output::kFolder}});
+  OutputFolder folder(out);
   const synth::Performance perf = synth::write_take(out, score, to);
+  folder.keep();
   size_t right = 0;
   for (const auto& n : score.notes) right += n.hand == synth::kRightHand;
   if (!args.has("--quiet"))

@@ -5,6 +5,7 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "cli/io_guard.h"
 #include "common/error.h"
 #include "train/checkpoint.h"
 #include "train/dataset.h"
@@ -49,6 +50,10 @@ int run_train(const std::vector<std::string>& argv) {
   o.command = "a2b train";
   for (const std::string& a : argv) o.command += " " + a;
 
+  check_outputs({args.positional()[0]}, {{"-o", o.output},
+                                         {"--curve", o.curve + ".csv"},
+                                         {"--curve", o.curve + ".png"},
+                                         {"-o", o.checkpoint}});
   const train::Dataset data = train::read_dataset(args.positional()[0]);
   const train::TrainResult r = train::train(data, o);
   std::fprintf(stderr, "a2b: train: best epoch %d, validation %.5f (%.2f px; constant-mean %.5f) -> %s, %s.csv, %s.png\n",

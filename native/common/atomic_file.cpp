@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
@@ -16,7 +17,16 @@ namespace fs = std::filesystem;
 
 namespace {
 std::atomic<unsigned> temp_counter{0};
+
+// ".<name>.tmp-": the start of every temporary name for `name`. A file name
+// may have 255 bytes, and the temporary's "." + ".tmp-<pid>-<n>" adds up to
+// 24 more, so a long name is cut to leave room: a valid 250-byte output name
+// gets a valid temporary.
+std::string temp_prefix(const std::string& name) {
+  constexpr size_t kNameMax = 255, kAdded = 1 + 5 + 7 + 1 + 10;  // ".", ".tmp-", pid, "-", counter
+  return "." + name.substr(0, std::min(name.size(), kNameMax - kAdded)) + ".tmp-";
 }
+}  // namespace
 
 AtomicFile::AtomicFile(std::string final_path) : final_path_(std::move(final_path)) {
   if (final_path_.empty()) throw InvalidInput("output path is empty");
@@ -27,7 +37,7 @@ AtomicFile::AtomicFile(std::string final_path) : final_path_(std::move(final_pat
     throw InvalidInput(final_path_ + ": folder '" + dir.string() + "' does not exist");
   if (fs::is_directory(dest, ec))
     throw InvalidInput(final_path_ + ": is a folder, expected a file name");
-  temp_path_ = (dir / ("." + dest.filename().string() + ".tmp-" + std::to_string(getpid()) + "-" +
+  temp_path_ = (dir / (temp_prefix(dest.filename().string()) + std::to_string(getpid()) + "-" +
                        std::to_string(temp_counter++)))
                    .string();
   file_ = std::fopen(temp_path_.c_str(), "wb");
@@ -64,7 +74,7 @@ void check_output_path(const std::string& final_path) {
 int remove_stale_temp_files(const std::string& final_path) {
   const fs::path dest(final_path);
   const fs::path dir = dest.parent_path().empty() ? fs::path(".") : dest.parent_path();
-  const std::string prefix = "." + dest.filename().string() + ".tmp-";
+  const std::string prefix = temp_prefix(dest.filename().string());
   std::error_code ec;
   int removed = 0;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {

@@ -61,6 +61,9 @@ constexpr size_t kMaxPeoplePerFrame = 256;
 // the highest gets a slot (about 660 bytes): 1,000,000 frames are 11.6 hours
 // at 24 fps, 4.6 hours at 60 fps.
 constexpr int64_t kMaxTakeFrames = 1'000'000;
+// An OpenPose point further than this many image widths (heights) from the
+// image's origin drops its frame ("absurd_coordinates"): no detector puts one there.
+constexpr float kMaxCoordinateImageMultiple = 10;
 // Rig arrays: the shipped rigs have 51 bones, 61 shapes and 2 props; IK and
 // export cost grow with every bone and shape.
 constexpr size_t kMaxRigBones = 1024;

@@ -102,7 +102,7 @@ NpyLayout parse_header(const std::string& header, uint64_t data_bytes, const std
   // data as it is formed (each factor is checked by division first), so it
   // cannot overflow; a zero dimension makes an empty array.
   uint64_t nonzero = 1;
-  bool empty = false;
+  bool empty = false, too_big = false;  // too big for the data, unless a zero dimension makes it empty
   const uint64_t item = out.is_double ? 8 : 4;
   for (size_t i = 0; i < dims.size();) {
     if (!std::isdigit(static_cast<unsigned char>(dims[i]))) {
@@ -118,13 +118,14 @@ NpyLayout parse_header(const std::string& header, uint64_t data_bytes, const std
                          " dimensions; a2b reads at most that many");
     const uint64_t n = end - i > 18 ? UINT64_MAX : std::stoull(dims.substr(i, end - i));
     if (n == 0) empty = true;
-    else if (n > data_bytes / (nonzero * item))
-      throw InvalidInput(path + ": .npy shape (" + shown + ") needs more than the " + std::to_string(data_bytes) +
-                         " bytes of data the file holds");
+    else if (too_big || n > data_bytes / (nonzero * item)) too_big = true;
     else nonzero *= n;
     out.shape.push_back(static_cast<size_t>(n));
     i = end;
   }
+  if (too_big && !empty)
+    throw InvalidInput(path + ": .npy shape (" + shown + ") needs more than the " + std::to_string(data_bytes) +
+                       " bytes of data the file holds");
   out.count = empty ? 0 : static_cast<size_t>(nonzero);
   // A shape of no dimensions, "()", is one value: checked here, as no factor was.
   if (out.count * item > data_bytes) throw InvalidInput(path + ": .npy data is truncated");

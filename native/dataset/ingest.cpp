@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <set>
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -13,6 +14,7 @@
 #include "audio/audio.h"
 #include "common/error.h"
 #include "common/limits.h"
+#include "common/utf8.h"
 #include "features/mfcc.h"
 #include "model/model.h"
 
@@ -135,7 +137,11 @@ Frames read_frames(const Sidecar& side, const IngestOptions& o) {
       continue;
     }
     fr.drop[k] = people[k].empty() ? "no_person" : "";
-    // Coordinates in the image's scale.
+    // Coordinates in the image's scale; a point far outside the image (3e38,
+    // an overflow to Inf) drops its frame, rather than fill the dataset with NaN.
+    const float far_x = limits::kMaxCoordinateImageMultiple * side.width;
+    const float far_y = limits::kMaxCoordinateImageMultiple * side.height;
+    bool absurd = false;
     for (Detection& d : people[k])
       for (int i = 0; i < 50; ++i) {
         if (d.c[i] <= 0) {
@@ -147,7 +153,12 @@ Frames read_frames(const Sidecar& side, const IngestOptions& o) {
         if (std::abs(x) > 1.5f || std::abs(y) > 1.5f) any_large = true;
         if (side.scale == "unit") x *= side.width, y *= side.height;
         else if (side.scale == "signed") x = (x + 1) * 0.5f * side.width, y = (y + 1) * 0.5f * side.height;
+        if (!(std::abs(x) <= far_x && std::abs(y) <= far_y)) absurd = true;
       }
+    if (absurd) {
+      fr.drop[k] = "absurd_coordinates";
+      people[k].clear();
+    }
   }
   bool any_point = false;
   for (const auto& ps : people)
@@ -203,7 +214,9 @@ Frames read_frames(const Sidecar& side, const IngestOptions& o) {
   }
   if (!o.filter) {
     for (int64_t k = 0; k < n; ++k)
-      if (fr.drop[k] != "missing_file" && fr.drop[k] != "malformed" && fr.drop[k] != "no_person") fr.drop[k] = "";
+      if (fr.drop[k] != "missing_file" && fr.drop[k] != "malformed" && fr.drop[k] != "no_person" &&
+          fr.drop[k] != "absurd_coordinates")
+        fr.drop[k] = "";
     return fr;
   }
 
@@ -236,6 +249,14 @@ Frames read_frames(const Sidecar& side, const IngestOptions& o) {
     last = k;
   }
   return fr;
+}
+
+// `base`, or base-2, base-3, … when taken; the result is added to `taken`.
+std::string unique_name(const std::string& base, std::set<std::string>& taken) {
+  std::string name = base;
+  for (int n = 2; taken.count(name); ++n) name = base + "-" + std::to_string(n);
+  taken.insert(name);
+  return name;
 }
 
 }  // namespace
@@ -355,7 +376,7 @@ std::string IngestReport::to_json() const {
     j["takes"].push_back({{"path", t.path}, {"frames", t.frames}, {"kept", t.kept}, {"sequences", t.sequences},
                           {"several_people", t.several_people}, {"dropped", t.dropped}, {"alignment", t.alignment},
                           {"seconds_kept", t.seconds_kept}});
-  return j.dump(2);
+  return j.dump(2, ' ', false, json::error_handler_t::replace);  // take paths need not be UTF-8
 }
 
 train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<float, 16>& reference,
@@ -366,7 +387,9 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
     for (const std::string& t : take_folders(in)) takes.push_back(t);
   train::Dataset data;
   const Mfcc mfcc;
+  std::set<std::string> names;  // of the takes so far: two "take" folders must not write one take_000
   for (const std::string& take : takes) {
+    const std::string take_name = unique_name(valid_utf8(fs::path(take).filename().string()), names);
     const Sidecar side = read_sidecar(take);
     if (data.instrument.empty()) data.instrument = side.instrument;
     Frames fr = read_frames(side, o);
@@ -437,7 +460,7 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
         train::Sequence q;
         char name[32];
         std::snprintf(name, sizeof name, "_%03d", seg++);
-        q.name = fs::path(take).filename().string() + name;
+        q.name = take_name + name;
         q.steps = s1 - s0 + 1;
         q.features.assign(feats.begin() + s0 * 28, feats.begin() + (s1 + 1) * 28);
         q.keypoints.resize(size_t(q.steps) * 100);

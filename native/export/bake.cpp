@@ -9,6 +9,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/npy.h"
+#include "common/utf8.h"
 #include "features/mfcc.h"
 #include "ik/ik.h"
 #include "model/model.h"
@@ -52,7 +53,7 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
     Audio audio = load_audio(o.audio);
     const int64_t num_samples = static_cast<int64_t>(audio.samples.size());
     r.audio_seconds = double(num_samples) / audio.sample_rate;
-    r.clip = std::filesystem::path(o.audio).stem().string();
+    r.clip = valid_utf8(std::filesystem::path(o.audio).stem().string());  // glTF names are UTF-8
     r.warnings = audio.warnings;
     stage("decode");
 

@@ -182,7 +182,7 @@ void write_safetensors(const std::string& path, const SafeTensors& file) {
     offset += bytes;
   }
   if (!file.metadata.empty()) j["__metadata__"] = file.metadata;
-  std::string header = j.dump();
+  std::string header = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);  // paths need not be UTF-8
   header.append((8 - (header.size() + 8) % 8) % 8, ' ');  // data starts 8-byte aligned
   unsigned char len[8];
   for (int i = 0; i < 8; ++i) len[i] = static_cast<unsigned char>((uint64_t(header.size()) >> (8 * i)) & 0xff);

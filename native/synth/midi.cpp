@@ -153,6 +153,8 @@ Score parse_midi(const std::string& bytes, const std::string& name, Instrument i
           const size_t p = tr.pos;
           tr.skip(3, "tempo");
           const int us = (uint8_t(bytes[p]) << 16) | (uint8_t(bytes[p + 1]) << 8) | uint8_t(bytes[p + 2]);
+          if (us == 0)  // 0 µs per quarter note would put every later note at the same instant
+            throw InvalidInput(name + ": track " + std::to_string(t + 1) + " sets the tempo to 0 microseconds per quarter note");
           events.push_back({tick, t, order++, 3, 0, us, 0});
         } else {
           tr.skip(n, "meta event");

@@ -120,7 +120,7 @@ Performance write_take(const std::string& out, const Score& played, const TakeOp
                         {"extra_person", co.extra_person_rate},
                         {"low_confidence", co.low_confidence_rate}}}};
   AtomicFile side((fs::path(out) / kTakeSidecar).string());
-  side.write(j.dump(2) + "\n");
+  side.write(j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");  // paths need not be UTF-8
   side.commit();
   return perf;
 }

@@ -1,0 +1,29 @@
+// A folder a command writes its outputs into, made whole or not at all: if the
+// command fails (an exception leaves its scope before keep()), what it added
+// to the folder is removed again, and the folder too when the command made it.
+// Files that were there before are left alone. (A file the command replaced
+// in the folder went through a temporary + rename, so it is either the old
+// one or the new one, never partial.)
+#pragma once
+
+#include <set>
+#include <string>
+
+namespace a2b::cli {
+
+class OutputFolder {
+ public:
+  explicit OutputFolder(std::string path);
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+
+  void keep() { kept_ = true; }
+
+ private:
+  std::string path_;
+  bool existed_ = false, kept_ = false;
+  std::set<std::string> before_;  // the names in the folder when the command started
+};
+
+}  // namespace a2b::cli

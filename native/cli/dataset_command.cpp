@@ -45,6 +45,9 @@ int run_dataset(const std::vector<std::string>& argv) {
     std::vector<std::string> keep;
     for (size_t i = 0; i < takes.size(); ++i)
       if (std::floor((i + 1) * fraction) > std::floor(i * fraction)) keep.push_back(takes[i]);
+    if (keep.empty())
+      throw InvalidInput("option --fraction: " + args.get("--fraction") + " of " + std::to_string(takes.size()) +
+                         " take(s) keeps none");
     takes = keep;
   }
   const std::string ref = args.get("--reference", takes.front());

@@ -235,6 +235,8 @@ def check(result, out_folder):
     if result.returncode == 1:
         if len(errors) != 1 or not errors[0].startswith("a2b: error: "):
             return f"exit 1 without exactly one 'a2b: error:' sentence: {result.stderr[-500:]!r}"
+        if "\ufffd" in errors[0]:  # every argument is UTF-8, so the message must be
+            return f"a message that is not UTF-8 (garbage?): {errors[0]!r}"
         left = sorted(str(p.relative_to(out_folder)) for p in out_folder.rglob("*"))
         if left:
             return f"exit 1 but left {left[:5]}"
@@ -265,7 +267,7 @@ def fuzz(files, work, seed, runs, seconds, timeout=300, log=None):
         rng.choice(COMMANDS)(line)
         line.junk()
         try:
-            result = subprocess.run([str(CLI), *line.args], capture_output=True, text=True, cwd=out, env=env,
+            result = subprocess.run([str(CLI), *line.args], capture_output=True, text=True, errors="replace", cwd=out, env=env,
                                     timeout=timeout)
         except subprocess.TimeoutExpired:
             result = None

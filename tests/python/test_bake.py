@@ -78,10 +78,14 @@ def tiny_model(a2b_module, tmp_path_factory):
 
 
 @pytest.mark.parametrize("instrument,performer,fps", [("piano", "pianist", 24), ("violin", "violinist", 29.97)])
-def test_bake_glb_passes_validator_and_three(cli, tiny_model, artifacts, tmp_path, instrument, performer, fps):
+def test_bake_glb_passes_validator_and_three(cli, a2b_module, tiny_model, artifacts, tmp_path, instrument, performer,
+                                            fps):
     out = tmp_path / f"{performer}.glb"
     kout = tmp_path / "k.npy"
-    r = cli("bake", EXAMPLE, "--instrument", instrument, "--model", tiny_model, "-o", out, "--fps", fps,
+    model = tmp_path / f"{instrument}.safetensors"  # bake refuses a model of another instrument
+    model_tools.write_safetensors(model, model_tools.random_tensors(3, 16, 5),
+                                  model_tools.metadata(a2b_module, instrument=instrument))
+    r = cli("bake", EXAMPLE, "--instrument", instrument, "--model", model, "-o", out, "--fps", fps,
             "--keypoints-out", kout)
     assert r.returncode == 0, r.stderr
     k = np.load(kout)

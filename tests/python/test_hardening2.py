@@ -78,7 +78,7 @@ def output_at_input_cases():
     """(command line, the input it points an output at): every command with
     each of its outputs pointed at each of its inputs."""
     A, M, R, K = "{audio}", "{model}", "{rig}", "{keypoints}"
-    bake = ["bake", A, "--instrument", "piano", "--model", M, "--rig", R]
+    bake = ["bake", A, "--instrument", "piano", "--model", M, "--rig", R, "-o", "{fresh}/o.glb"]
     cases = [
         (["features", A, "-o", A], "audio"),
         (["predict", A, "--model", M, "-o", A], "audio"),
@@ -88,7 +88,8 @@ def output_at_input_cases():
         (bake + ["--keypoints-out", A], "audio"),
         (bake + ["--keypoints-out", M], "model"),
         (bake + ["--keypoints-out", R], "rig"),
-        (["bake", A, "--instrument", "piano", "--keypoints", K, "--rig", R, "--keypoints-out", K], "keypoints"),
+        (["bake", A, "--instrument", "piano", "--keypoints", K, "--rig", R, "-o", "{fresh}/o.glb", "--keypoints-out", K],
+         "keypoints"),
         (["bake", "{audio_glb}", "--instrument", "piano", "--model", M, "-o", "{audio_glb}"], "audio_glb"),
         (["train", "{dataset}", "-o", "{dataset}/index.json", "--epochs", 1], "dataset"),
         (["train", "{dataset}", "-o", "{dataset}/new.safetensors", "--epochs", 1], "dataset"),
@@ -107,20 +108,24 @@ def output_at_input_cases():
 @pytest.mark.parametrize("args, target", output_at_input_cases())
 @pytest.mark.parametrize("spelling", ["plain", "symlink", "dotdot"])
 def test_every_output_pointed_at_every_input_leaves_it_unchanged(cli, files, tmp_path, args, target, spelling):
-    names = dict(files)
+    # A copy of the inputs for each case, so that a case that destroys one (as
+    # main did) cannot make the next fail for another reason.
+    shutil.copytree(files["audio"].parent, tmp_path / "in", symlinks=True)
+    names = {k: tmp_path / "in" / v.relative_to(files["audio"].parent) for k, v in files.items()}
     names["audio_folder"] = files["audio"].parent
     glb = tmp_path / "take.glb"  # a recording whose name ends in .glb, baked onto itself
     shutil.copy(EXAMPLE, glb)
     names["audio_glb"] = glb
     names["fresh"] = tmp_path / "fresh"
     names["fresh"].mkdir()
+    (tmp_path / "links").mkdir()
     inputs = {k: v for k, v in names.items() if k != "fresh"}
     before = {k: digest(v) for k, v in inputs.items() if v.exists()}
 
     def spell(p):
         p = str(p)
         if spelling == "symlink":  # the same file through a link
-            link = tmp_path / f"link{len(os.listdir(tmp_path))}"
+            link = tmp_path / "links" / f"link{len(os.listdir(tmp_path / 'links'))}"
             os.symlink(p, link)
             return str(link)
         if spelling == "dotdot":
@@ -141,7 +146,7 @@ def test_every_output_pointed_at_every_input_leaves_it_unchanged(cli, files, tmp
     refused(r)
     after = {k: digest(v) for k, v in inputs.items() if v.exists()}
     assert after == before, line
-    assert not (names["fresh"] / "m.safetensors").exists()
+    assert tree(names["fresh"]) == []
 
 
 def test_output_at_a_hard_link_of_the_input(cli, files, tmp_path):

@@ -149,7 +149,12 @@ void measure_unknown_length(SNDFILE* file, SF_INFO& sfinfo, const std::string& p
   int64_t frames = 0;
   for (sf_count_t got; (got = sf_readf_float(file, block.data(), kBlockFrames)) > 0;) {
     frames += got;
-    if (frames > most) too_long(path, double(frames) / sfinfo.samplerate, limits);  // at least that long
+    if (frames > most) {
+      char msg[160];
+      std::snprintf(msg, sizeof msg, ": is longer than %.0f s (its header gives no length; it was read up to the "
+                    "limit); a2b reads at most %.1f hours", limits.max_seconds, limits.max_seconds / 3600);
+      throw InvalidInput(path + msg);
+    }
   }
   if (sf_seek(file, 0, SEEK_SET) != 0) throw InvalidInput(path + ": cannot rewind the stream (" + sf_strerror(file) + ")");
   sfinfo.frames = frames;

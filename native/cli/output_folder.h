@@ -22,6 +22,7 @@ class OutputFolder {
 
  private:
   std::string path_;
+  std::string made_;  // the outermost folder of path_ that did not exist (create_directories makes it too)
   bool existed_ = false, kept_ = false;
   std::set<std::string> before_;  // the names in the folder when the command started
 };

@@ -14,7 +14,7 @@
 #include "cli/model_check.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
-#include "export/bake.h"
+#include "pipeline/bake.h"
 
 namespace a2b::cli {
 namespace {

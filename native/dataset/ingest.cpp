@@ -15,8 +15,8 @@
 #include "common/error.h"
 #include "common/limits.h"
 #include "common/utf8.h"
-#include "features/mfcc.h"
 #include "model/model.h"
+#include "pipeline/pipeline.h"
 
 namespace a2b::dataset {
 
@@ -386,7 +386,6 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
   for (const std::string& in : inputs)
     for (const std::string& t : take_folders(in)) takes.push_back(t);
   train::Dataset data;
-  const Mfcc mfcc;
   std::set<std::string> names;  // of the takes so far: two "take" folders must not write one take_000
   for (const std::string& take : takes) {
     const std::string take_name = unique_name(valid_utf8(fs::path(take).filename().string()), names);
@@ -448,8 +447,9 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
 
     if (!runs.empty()) {
       const Audio audio = load_audio(side.audio.string());
-      const std::vector<float> feats = mfcc.compute(audio.samples.data(), static_cast<int64_t>(audio.samples.size()), o.threads);
-      const int64_t nf = static_cast<int64_t>(feats.size() / 28);
+      const pipeline::Features features = pipeline::compute_features(audio.samples, o.threads, side.audio.string());
+      const std::vector<float>& feats = features.values;
+      const int64_t nf = features.steps;
       const double ratio = 96.0 / side.fps;  // steps per video frame
       int seg = 0;
       for (auto [a, e] : runs) {

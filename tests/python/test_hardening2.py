@@ -395,7 +395,7 @@ def test_empty_keypoint_stream_says_how_long_it_is(cli, files, tmp_path):
     k = tmp_path / "k.npy"
     np.save(k, np.zeros((0, 50, 2), np.float32))
     refused(cli("bake", files["audio"], "--instrument", "piano", "--keypoints", k, "-o", tmp_path / "o.glb"),
-            f"--keypoints {k}: 0 steps")
+            f"--keypoints {k}: holds 0 steps")
 
 
 def test_a_250_character_output_name_is_written(cli, files, tmp_path):

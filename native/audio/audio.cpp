@@ -15,6 +15,7 @@
 
 #include "common/error.h"
 #include "common/limits.h"
+#include "common/open_error.h"
 
 namespace a2b {
 namespace {
@@ -98,7 +99,7 @@ std::string unsupported_codec(const unsigned char* head, size_t n) {
 SndfilePtr open_path(const std::string& path, SF_INFO& sfinfo, int64_t& bytes) {
   struct stat st {};
   if (stat(path.c_str(), &st) != 0)
-    throw InvalidInput(path + (errno == ELOOP ? ": is a symlink loop (a link that leads back to itself)" : ": no such file"));
+    throw InvalidInput(path + ": " + open_error(errno));
   if (S_ISDIR(st.st_mode)) throw InvalidInput(path + ": is a folder, expected an audio file");
   // A pipe, /dev/stdin or /dev/zero has no size and no end a decoder can seek to.
   if (S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode))

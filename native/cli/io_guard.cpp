@@ -11,6 +11,7 @@
 
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/open_error.h"
 
 namespace a2b::cli {
 namespace {
@@ -93,7 +94,7 @@ void check_outputs(const std::vector<std::string>& inputs, const std::vector<Out
 void check_input_file(const std::string& option, const std::string& path) {
   struct stat st {};
   if (stat(path.c_str(), &st) != 0)
-    throw InvalidInput(option + " " + path + ": " + (errno == ELOOP ? "is a symlink loop" : "no such file"));
+    throw InvalidInput(option + " " + path + ": " + open_error(errno));
   if (S_ISDIR(st.st_mode)) throw InvalidInput(option + " " + path + ": is a folder, expected a file");
   if (access(path.c_str(), R_OK) != 0) throw InvalidInput(option + " " + path + ": cannot be read (permission denied)");
 }

@@ -2,7 +2,10 @@
 
 #include <sys/stat.h>
 
+#include <cerrno>
 #include <cstdio>
+
+#include "common/open_error.h"
 
 namespace a2b {
 
@@ -14,7 +17,7 @@ bool read_whole_file(const std::string& path, uint64_t max_bytes, const char* wh
   };
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) {
-    why = std::string("cannot open the ") + what + " file (no such file)";
+    why = std::string("cannot open the ") + what + " file (" + open_error(errno) + ")";
     return false;
   }
   if (S_ISDIR(st.st_mode)) {
@@ -25,7 +28,7 @@ bool read_whole_file(const std::string& path, uint64_t max_bytes, const char* wh
   if (S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) > max_bytes) return too_large(std::to_string(st.st_size));
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) {
-    why = std::string("cannot open the ") + what + " file";
+    why = std::string("cannot open the ") + what + " file (" + open_error(errno) + ")";
     return false;
   }
   // Read in blocks (a pipe has no size) and stop one byte past the limit.

@@ -2,12 +2,14 @@
 
 #include <cctype>
 #include <cstdint>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/limits.h"
+#include "common/open_error.h"
 
 namespace a2b {
 
@@ -152,7 +154,7 @@ void to_floats(const NpyLayout& layout, const char* data, NpyArray& array) {
 
 NpyArray read_npy(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw InvalidInput(path + ": cannot open the file");
+  if (!in) throw InvalidInput(path + ": cannot open the file (" + open_error(errno) + ")");
   const auto file_size = static_cast<uint64_t>(in.tellg());
   in.seekg(0);
   unsigned char prefix[12] = {0};

@@ -1,6 +1,7 @@
 #include "model/safetensors.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 
@@ -9,6 +10,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/limits.h"
+#include "common/open_error.h"
 
 namespace a2b {
 
@@ -138,7 +140,7 @@ Layout parse_header(const std::string& header, uint64_t data_size, const std::st
 
 SafeTensors read_safetensors(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) fail(path, "cannot open the model file");
+  if (!in) fail(path, "cannot open the model file (" + open_error(errno) + ")");
   const auto file_size = static_cast<uint64_t>(in.tellg());
   in.seekg(0);
   unsigned char len_bytes[8] = {0};

@@ -368,7 +368,9 @@ def test_pipes_devices_and_symlink_loops_are_named(cli, tmp_path):
     refused(r, "/dev/stdin: is a pipe")
     loop = tmp_path / "loop.wav"
     os.symlink(loop, loop)
-    refused(cli("info", loop), "symlink loop")
+    refused(cli("info", loop), f"{loop}: a symlink loop")
+    refused(cli("model", "info", loop), f"{loop}: cannot open the model file (a symlink loop")
+    refused(cli("synth", "--score", loop, "--out", tmp_path / "t"), f"{loop}: cannot open the MIDI file (a symlink loop")
     take = tmp_path / "take"
     take.mkdir()
     (take / "take.json").write_text(json.dumps({"image_width": 1920, "image_height": 1080, "fps": 24,

@@ -112,7 +112,7 @@ def test_every_output_pointed_at_every_input_leaves_it_unchanged(cli, files, tmp
     # main did) cannot make the next fail for another reason.
     shutil.copytree(files["audio"].parent, tmp_path / "in", symlinks=True)
     names = {k: tmp_path / "in" / v.relative_to(files["audio"].parent) for k, v in files.items()}
-    names["audio_folder"] = files["audio"].parent
+    names["audio_folder"] = tmp_path / "in"
     glb = tmp_path / "take.glb"  # a recording whose name ends in .glb, baked onto itself
     shutil.copy(EXAMPLE, glb)
     names["audio_glb"] = glb
@@ -145,7 +145,7 @@ def test_every_output_pointed_at_every_input_leaves_it_unchanged(cli, files, tmp
     assert r.returncode == 1, (line, r.stderr)
     refused(r)
     after = {k: digest(v) for k, v in inputs.items() if v.exists()}
-    assert after == before, line
+    assert after[target] == before[target] and after == before, line
     assert tree(names["fresh"]) == []
 
 

@@ -102,9 +102,7 @@ SndfilePtr open_path(const std::string& path, SF_INFO& sfinfo, int64_t& bytes) {
     throw InvalidInput(path + ": " + open_error(errno));
   if (S_ISDIR(st.st_mode)) throw InvalidInput(path + ": is a folder, expected an audio file");
   // A pipe, /dev/stdin or /dev/zero has no size and no end a decoder can seek to.
-  if (S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode))
-    throw InvalidInput(path + ": is a pipe, not a file; a2b reads audio from files (save the stream to a file first)");
-  if (!S_ISREG(st.st_mode)) throw InvalidInput(path + ": is a device, not a file; a2b reads audio from files");
+  if (const std::string why = not_a_file(path); !why.empty()) throw InvalidInput(path + ": " + why);
   if (st.st_size == 0) throw InvalidInput(path + ": file is empty (0 bytes)");
   bytes = st.st_size;
   sfinfo = SF_INFO{};

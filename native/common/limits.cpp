@@ -20,6 +20,10 @@ bool read_whole_file(const std::string& path, uint64_t max_bytes, const char* wh
     why = std::string("cannot open the ") + what + " file (" + open_error(errno) + ")";
     return false;
   }
+  if (const std::string not_file = not_a_file(path); !not_file.empty()) {  // a FIFO would block the open
+    why = not_file;
+    return false;
+  }
   if (S_ISDIR(st.st_mode)) {
     why = std::string("is a folder, expected a ") + what + " file";
     return false;

@@ -153,6 +153,7 @@ void to_floats(const NpyLayout& layout, const char* data, NpyArray& array) {
 }  // namespace
 
 NpyArray read_npy(const std::string& path) {
+  if (const std::string why = not_a_file(path); !why.empty()) throw InvalidInput(path + ": " + why);
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw InvalidInput(path + ": cannot open the file (" + open_error(errno) + ")");
   const auto file_size = static_cast<uint64_t>(in.tellg());

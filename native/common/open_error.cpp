@@ -1,5 +1,7 @@
 #include "common/open_error.h"
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cstring>
 
@@ -17,6 +19,14 @@ std::string open_error(int err) {
     default:
       return std::strerror(err);
   }
+}
+
+std::string not_a_file(const std::string& path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0 || S_ISREG(st.st_mode) || S_ISDIR(st.st_mode)) return "";
+  if (S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode))
+    return "is a pipe, not a file; a2b reads files (save the stream to a file first)";
+  return "is a device, not a file";
 }
 
 }  // namespace a2b

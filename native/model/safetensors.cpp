@@ -139,6 +139,7 @@ Layout parse_header(const std::string& header, uint64_t data_size, const std::st
 }  // namespace
 
 SafeTensors read_safetensors(const std::string& path) {
+  if (const std::string why = not_a_file(path); !why.empty()) fail(path, why);  // a FIFO would block the open
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) fail(path, "cannot open the model file (" + open_error(errno) + ")");
   const auto file_size = static_cast<uint64_t>(in.tellg());

@@ -363,7 +363,11 @@ def test_pipes_devices_and_symlink_loops_are_named(cli, tmp_path):
     fifo = tmp_path / "fifo.wav"
     os.mkfifo(fifo)
     refused(cli("info", fifo), f"{fifo}: is a pipe")
+    refused(cli("model", "info", fifo), f"{fifo}: is a pipe")  # (the open would wait for a writer)
+    refused(cli("synth", "--score", fifo, "--out", tmp_path / "t"), f"{fifo}: is a pipe")
     refused(cli("info", "/dev/zero"), "/dev/zero: is a device")
+    refused(cli("bake", EXAMPLE, "--instrument", "piano", "--rig", "/dev/zero", "-o", tmp_path / "o.glb"),
+            "/dev/zero: is a device")
     r = subprocess.run([str(CLI), "info", "/dev/stdin"], input="", capture_output=True, text=True)
     refused(r, "/dev/stdin: is a pipe")
     loop = tmp_path / "loop.wav"

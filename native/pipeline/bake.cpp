@@ -7,6 +7,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/npy.h"
+#include "common/utf8.h"
 #include "motion/motion.h"
 #include "pipeline/pipeline.h"
 
@@ -43,6 +44,8 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
     NpyArray a = read_npy(o.keypoints_in);
     if (a.shape.size() != 3 || a.shape[1] != 50 || a.shape[2] != 2)
       throw InvalidInput("--keypoints " + o.keypoints_in + ": expected shape [T, 50, 2]");
+    if (a.shape[0] == 0)  // (an empty stream would read as none given, and the bake look for a model)
+      throw InvalidInput("--keypoints " + o.keypoints_in + ": holds 0 steps; it must cover the recording at 96 Hz");
     so.keypoints = std::move(a.data);
     so.keypoints_name = "--keypoints " + o.keypoints_in;
   }
@@ -50,7 +53,7 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
   pipeline::KeypointStream stream = pipeline::keypoint_stream(so, report);
   if (!o.keypoints_out.empty())
     write_npy(o.keypoints_out, stream.keypoints.data(), {static_cast<size_t>(stream.steps), 50, 2});
-  r.clip = std::filesystem::path(o.audio).stem().string();
+  r.clip = valid_utf8(std::filesystem::path(o.audio).stem().string());  // glTF names are UTF-8
   r.warnings = stream.warnings;
   r.steps = stream.steps;
   r.audio_seconds = stream.seconds();

@@ -94,20 +94,37 @@ def save_blend(bpy, path):
                 os.remove(leftover)
 
 
+def load_addon():
+    """Registers the add-on this script belongs to and returns its module. An
+    installed copy (in one of Blender's add-on folders) is enabled as Blender
+    enables add-ons, through addon_utils: imported plainly, it lacks the
+    '__addon_enabled__' mark and Blender warns of a "possible name collision"
+    each time it scans its add-ons. The staged build folder, which is no
+    add-on folder, is imported from beside this file."""
+    import importlib
+
+    import addon_utils
+
+    folder, name = os.path.split(os.path.dirname(os.path.abspath(__file__)))
+    if any(os.path.isdir(p) and os.path.samefile(p, folder) for p in addon_utils.paths()):
+        module = addon_utils.enable(name, default_set=False)
+        if module is None:
+            fail(f"the add-on '{name}' in {folder} could not be enabled (Blender says why above)")
+        return module
+    sys.path.insert(0, folder)
+    module = importlib.import_module(name)
+    module.register()
+    return module
+
+
 def main():
     args = parse(sys.argv)
     import bpy
 
-    here = os.path.dirname(os.path.abspath(__file__))
-    sys.path.insert(0, os.path.dirname(here))
-    import a2b_blender
-
     if "bpy" in sys.modules and not bpy.app.background:
         fail("headless.py runs in the background: blender -b … or python with the bpy module")
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    a2b_blender.register()
-    from a2b_blender.core import native
-
+    native = load_addon().core.native
     if native.problem():
         fail(native.problem())
     scene = bpy.context.scene

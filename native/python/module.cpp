@@ -29,4 +29,5 @@ PYBIND11_MODULE(_a2b, m) {
   a2b::python::bind_audio(m);
   a2b::python::bind_bake(m);
   a2b::python::bind_model(m);
+  a2b::python::bind_rig(m);
 }

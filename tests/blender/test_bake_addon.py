@@ -190,7 +190,7 @@ def test_bake_from_a_trimmed_sound_strip_at_29_97_fps(blender, inputs):
         frames = [k.co[0] for k in fc.keyframe_points]
         values = [k.co[1] for k in fc.keyframe_points]
         from a2b_blender.core import native
-        from a2b_blender.scene.bake import rig_file
+        from a2b_blender.core.paths import rig_file
         fps = 30 / 1.001
         times = [(f - 100) / fps for f in frames]
         ref = native.load().bake_poses(rig_file("violin"), times, audio=settings.audio_path, model=settings.model_path)

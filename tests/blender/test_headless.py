@@ -4,6 +4,7 @@ with the bpy module; the GLB passes the Khronos validator, the render shows
 the performer (not background only) and is kept as an artefact; a failure
 exits non-zero with one line and writes no .blend."""
 import json
+import os
 import subprocess
 import sys
 
@@ -117,3 +118,28 @@ def test_headless_failure_is_one_line_and_writes_nothing(runner, tmp_path, tiny_
     errors = [line for line in proc.stderr.splitlines() if line.startswith("a2b: error:")]
     assert len(errors) == 1 and "not an audio file a2b can read" in errors[0], proc.stderr[-2000:]
     assert not out.exists()
+
+
+def test_installed_headless_runs_without_the_name_collision_warning(tmp_path, tiny_model):
+    """The headless.py of the add-on installed from the zip (Debian's Blender:
+    a legacy add-on in the user's scripts folder) bakes without Blender's
+    "found module but without '__addon_enabled__' field" warning."""
+    from test_packaging import addon_zip
+
+    user = tmp_path / "user"
+    env = {**os.environ, "BLENDER_USER_RESOURCES": str(user), "BLENDER_USER_SCRIPTS": str(user / "scripts")}
+    install = subprocess.run([BLENDER, "-b", "--factory-startup", "--python-exit-code", "1", "--python-expr",
+                              f"import bpy; bpy.ops.preferences.addon_install(filepath={str(addon_zip())!r})"],
+                             capture_output=True, text=True, timeout=600, env=env)
+    assert install.returncode == 0, install.stdout[-2000:] + install.stderr[-2000:]
+    installed = user / "scripts" / "addons" / "a2b_blender" / "headless.py"
+    assert installed.exists()
+    out = tmp_path / "scene.blend"
+    proc = subprocess.run([BLENDER, "-b", "--factory-startup", "--python-exit-code", "1", "-P", str(installed), "--",
+                           "--audio", str(ROOT / "examples" / "piano_phrase.flac"), "--instrument", "piano",
+                           "--model", str(tiny_model), "--out", str(out)],
+                          capture_output=True, text=True, timeout=900, env=env, cwd=tmp_path)
+    output = proc.stdout + proc.stderr
+    assert proc.returncode == 0, output[-3000:]
+    assert out.exists()
+    assert "__addon_enabled__" not in output and "name collision" not in output, output[-3000:]

@@ -37,8 +37,8 @@ import sys, math
 sys.path.insert(0, {here!r})
 import mixamo_like
 from mathutils import Matrix, Vector
-from a2b_blender.scene.bake import load_bone_map
-mixamo = load_bone_map("mixamo")
+from a2b_blender.core import native, paths
+mixamo = native.load().load_bone_map(paths.bone_map_file("mixamo"))
 GROUPS = {groups!r}
 
 def group_of(bone):
@@ -89,7 +89,7 @@ def test_mixamo_bones_point_where_the_a2b_bones_point(blender, inputs):  # noqa:
                 for character, turn in characters:
                     prefix = character.pose.bones[0].name.split(":")[0] + ":"
                     spin = Matrix.Rotation(math.radians(turn), 3, "Z")
-                    for a2b_bone, target in mixamo["bones"].items():
+                    for a2b_bone, target in mixamo.bones.items():
                         if target is None:
                             continue
                         source = direction(performer, a2b_bone, graph)
@@ -102,7 +102,7 @@ def test_mixamo_bones_point_where_the_a2b_bones_point(blender, inputs):  # noqa:
                         motion[group] = max(motion.get(group, 0.0), degrees(first[a2b_bone], source))
                     # The hips: where the performer's are, scaled by the legs' length, turned with the character.
                     legs = ("thigh.L", "shin.L", "thigh.R", "shin.R")
-                    ratio = (sum(character.data.bones[prefix + mixamo["bones"][b]].length for b in legs) * 0.01
+                    ratio = (sum(character.data.bones[prefix + mixamo.bones[b]].length for b in legs) * 0.01
                              / sum(performer.data.bones[b].length for b in legs))
                     ev = character.evaluated_get(graph)
                     placed = ev.matrix_world @ ev.pose.bones[prefix + "Hips"].head

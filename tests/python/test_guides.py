@@ -28,7 +28,7 @@ OUTPUTS = {
                           "my_violin.curve.csv", "my_violin.curve.png", "eval/report.md", "eval/skeleton.mp4",
                           "mine.glb"],
     "guide-blender.md": ["blender-user/config/userpref.blend", "blender-user/scripts/addons/a2b_blender/",
-                         "take_unity.fbx", "take.blend"],
+                         "take_unity.fbx", "take.blend", "human.glb", "human_map.json"],
 }
 
 

@@ -7,6 +7,8 @@ import importlib
 import os
 import sys
 
+from . import paths
+
 _module = None
 _problem = None
 
@@ -17,9 +19,8 @@ def running_python():
 
 def _built_for():
     """Python versions of the _a2b binaries in the add-on folder, e.g. ['3.11']."""
-    folder = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     versions = []
-    for path in glob.glob(os.path.join(folder, "_a2b.cpython-*")):
+    for path in glob.glob(os.path.join(paths.ADDON_DIR, "_a2b.cpython-*")):
         tag = os.path.basename(path).split(".")[1]  # cpython-311-x86_64-linux-gnu
         digits = tag.split("-")[1]
         versions.append(digits[0] + "." + digits[1:])

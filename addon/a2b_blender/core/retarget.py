@@ -125,7 +125,9 @@ def continuous(q):
 class Rig:
     """Bones as the retarget needs them, parents before children: name →
     (parent it inherits rotation from or None, rest quaternion, head, tail,
-    pose basis of an undriven bone)."""
+    pose basis of an undriven bone, and optionally `axis`: the direction that
+    must point where the a2b bone points when it is not the bone's own Y axis —
+    for a control, the axis of the deform bone it moves, scene/controls.py)."""
 
     def __init__(self, bones):
         self.order = [b["name"] for b in bones]
@@ -134,12 +136,13 @@ class Rig:
         self.head = {b["name"]: np.asarray(b["head"], dtype=np.float64) for b in bones}
         self.tail = {b["name"]: np.asarray(b["tail"], dtype=np.float64) for b in bones}
         self.basis = {b["name"]: unit(b.get("basis", IDENTITY)) for b in bones}
+        self.aim = {b["name"]: unit(b["axis"]) for b in bones if b.get("axis") is not None}
 
     def root(self):
         return next(name for name in self.order if self.parent[name] is None)
 
     def axis(self, name):
-        return qrotate(self.rest[name], AXIS_Y)
+        return self.aim[name] if name in self.aim else qrotate(self.rest[name], AXIS_Y)
 
     def length(self, name):
         return float(np.linalg.norm(self.tail[name] - self.head[name]))

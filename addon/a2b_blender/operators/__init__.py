@@ -6,12 +6,13 @@ import traceback
 
 import bpy
 
-from ..core import native
-from ..panels import active_sound_strip
+from ..core import native, paths
 from ..properties import models_folder
 from ..scene import bake as baking
+from ..scene import bone_maps
 from ..scene.export import export_clip
 from ..scene.performer import build_performer
+from ..scene.sound import active_sound_strip
 
 
 def _refuse(cls, why):
@@ -41,7 +42,7 @@ class A2B_OT_add_performer(bpy.types.Operator):
     def execute(self, context):
         settings = context.scene.a2b
         try:
-            armature = build_performer(context, native.load(), baking.rig_file(settings.instrument),
+            armature = build_performer(context, native.load(), paths.rig_file(settings.instrument),
                                        tuple(context.scene.cursor.location))
         except native.load().InvalidInput as error:
             self.report({"ERROR"}, str(error))
@@ -89,9 +90,85 @@ class A2B_OT_bake_performance(bpy.types.Operator):
             return {"CANCELLED"}
         finally:
             wm.progress_end()
-        for warning in result.get("warnings", []):  # a silent recording, channels that cancel in the mix
+        for warning in result.get("warnings", []) + request.warnings:  # a silent recording, loose controls …
             self.report({"WARNING"}, warning)
         self.report({"INFO"}, f"Baked {len(request.frames)} frames into action '{action.name}'")
+        return {"FINISHED"}
+
+
+def _target_armature(context):
+    target = context.scene.a2b.target or context.active_object
+    return target if target is not None and target.type == "ARMATURE" else None
+
+
+class A2B_OT_propose_bone_map(bpy.types.Operator):
+    bl_idname = "a2b.propose_bone_map"
+    bl_label = "Propose"
+    bl_description = "Propose a bone map from the target armature's bone names, to correct under Bone Map"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if native.problem():
+            return _refuse(cls, native.problem())
+        return True if _target_armature(context) else _refuse(cls, "Choose an armature under Performer")
+
+    def execute(self, context):
+        a2b, settings, armature = native.load(), context.scene.a2b, _target_armature(context)
+        bone_map = bone_maps.propose(a2b, armature)
+        bone_maps.fill_pairs(a2b, settings, bone_map)
+        settings.bone_map = "EDITED"
+        placed = sum(1 for t in bone_map.bones.values() if t)
+        self.report({"INFO"}, f"Proposed a bone map for '{armature.name}': {placed} of {len(bone_map.bones)} bones "
+                              "placed")
+        return {"FINISHED"}
+
+
+class _BoneMapFile:
+    """A file browser for a bone-map JSON (each operator declares filepath itself:
+    Blender 3.4 reads an operator's properties from its own class only)."""
+
+    def invoke(self, context, event):
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+
+class A2B_OT_save_bone_map(_BoneMapFile, bpy.types.Operator):
+    bl_idname = "a2b.save_bone_map"
+    bl_label = "Save Bone Map"
+    bl_description = "Save the edited bone map as a bone-map JSON file"
+    bl_options = {"REGISTER"}
+    filepath: bpy.props.StringProperty(subtype="FILE_PATH")
+    filter_glob: bpy.props.StringProperty(default="*.json", options={"HIDDEN"})
+
+    def execute(self, context):
+        settings, armature = context.scene.a2b, _target_armature(context)
+        try:
+            bone_maps.save(native.load(), settings, bpy.path.abspath(self.filepath),
+                           armature.name if armature else "edited")
+        except bone_maps.BoneMapError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"Saved the bone map to {os.path.basename(self.filepath)}")
+        return {"FINISHED"}
+
+
+class A2B_OT_load_bone_map(_BoneMapFile, bpy.types.Operator):
+    bl_idname = "a2b.load_bone_map"
+    bl_label = "Load Bone Map"
+    bl_description = "Load a bone-map JSON file into the edited bone map"
+    bl_options = {"REGISTER", "UNDO"}
+    filepath: bpy.props.StringProperty(subtype="FILE_PATH")
+    filter_glob: bpy.props.StringProperty(default="*.json", options={"HIDDEN"})
+
+    def execute(self, context):
+        try:
+            bone_maps.load(native.load(), context.scene.a2b, bpy.path.abspath(self.filepath))
+        except bone_maps.BoneMapError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        context.scene.a2b.bone_map = "EDITED"
+        self.report({"INFO"}, f"Loaded the bone map {os.path.basename(self.filepath)}")
         return {"FINISHED"}
 
 
@@ -122,4 +199,5 @@ class A2B_OT_export_clip(bpy.types.Operator):
         return {"FINISHED"}
 
 
-CLASSES = (A2B_OT_add_performer, A2B_OT_bake_performance, A2B_OT_export_clip)
+CLASSES = (A2B_OT_add_performer, A2B_OT_bake_performance, A2B_OT_propose_bone_map, A2B_OT_save_bone_map,
+           A2B_OT_load_bone_map, A2B_OT_export_clip)

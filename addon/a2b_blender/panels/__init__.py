@@ -4,6 +4,7 @@ Bake and Export, as Blender's own panels are laid out."""
 import bpy
 
 from ..core import native
+from ..scene.sound import active_sound_strip
 
 
 class A2B_PT_main(bpy.types.Panel):
@@ -78,6 +79,39 @@ class A2B_PT_performer(_SubPanel, bpy.types.Panel):
         layout.operator("a2b.add_performer", icon="ARMATURE_DATA")
         layout.prop(settings, "target")
         layout.prop(settings, "bone_map")
+        row = layout.row(align=True)
+        row.operator("a2b.propose_bone_map", icon="BONE_DATA")
+        row.operator("a2b.load_bone_map", text="Load", icon="FILE_FOLDER")
+        row.operator("a2b.save_bone_map", text="Save", icon="FILE_TICK")
+
+
+class A2B_PT_bone_map(bpy.types.Panel):
+    """The edited bone map, one row per a2b bone: the target's bone it drives, picked from the armature."""
+    bl_label = "Bone Map"
+    bl_idname = "A2B_PT_bone_map"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "a2b"
+    bl_parent_id = "A2B_PT_performer"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene.a2b.bone_map == "EDITED"
+
+    def draw(self, context):
+        settings = context.scene.a2b
+        layout = self.layout
+        armature = settings.target or context.active_object
+        if len(settings.bone_pairs) == 0:
+            layout.label(text="Press Propose, or Load a bone map", icon="INFO")
+            return
+        column = layout.column(align=True)
+        for pair in settings.bone_pairs:
+            if armature is not None and armature.type == "ARMATURE":
+                column.prop_search(pair, "target", armature.data, "bones", text=pair.a2b_bone)
+            else:
+                column.prop(pair, "target", text=pair.a2b_bone)
 
 
 class A2B_PT_bake(_SubPanel, bpy.types.Panel):
@@ -112,12 +146,4 @@ class A2B_PT_export(_SubPanel, bpy.types.Panel):
         layout.operator("a2b.export_clip", icon="EXPORT")
 
 
-def active_sound_strip(scene):
-    editor = scene.sequence_editor
-    if editor is None:
-        return None
-    strip = editor.active_strip
-    return strip if strip is not None and strip.type == "SOUND" else None
-
-
-CLASSES = (A2B_PT_main, A2B_PT_source, A2B_PT_performer, A2B_PT_bake, A2B_PT_export)
+CLASSES = (A2B_PT_main, A2B_PT_source, A2B_PT_performer, A2B_PT_bone_map, A2B_PT_bake, A2B_PT_export)

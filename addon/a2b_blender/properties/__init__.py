@@ -1,16 +1,22 @@
 """Settings: Scene.a2b (what to bake, onto what, how) and the add-on
 preferences (where the models are)."""
-import os
-
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
+                       StringProperty)
+
+from ..core import paths
 
 ADDON_PACKAGE = __package__.rsplit(".", 1)[0]
-ADDON_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def _is_armature(self, obj):
     return obj.type == "ARMATURE"
+
+
+class A2B_BonePair(bpy.types.PropertyGroup):
+    """One row of the bone map edited in the panel: an a2b bone and the target's bone it drives."""
+    a2b_bone: StringProperty(name="a2b Bone", description="The a2b (Rigify metarig) bone")
+    target: StringProperty(name="Target Bone", description="The target armature's bone it drives; empty: none")
 
 
 class A2B_Settings(bpy.types.PropertyGroup):
@@ -40,8 +46,15 @@ class A2B_Settings(bpy.types.PropertyGroup):
         name="Bone Map", description="How the target's bones are named",
         items=[("a2b", "a2b / Rigify Metarig", "The a2b performer's own bone names (Rigify human metarig)"),
                ("mixamo", "Mixamo", "Mixamo characters (mixamorig:, mixamorig1: or mixamorig_ prefixes)"),
-               ("rigify", "Rigify (DEF-)", "A generated Rigify rig's deform bones")],
+               ("rigify", "Rigify (DEF-)", "A generated Rigify rig's deform bones (refused: its constraints move "
+                "them; use Proposed to key its FK controls)"),
+               ("PROPOSED", "Proposed", "A map a2b proposes from the target's bone names when it bakes (Rigify "
+                "controls, Mixamo, Unreal, CC/iClone, VRM and other names)"),
+               ("EDITED", "Edited", "The map under Bone Map below: proposed, corrected by hand, loaded or saved as "
+                "a bone-map JSON")],
         default="a2b")
+    bone_pairs: CollectionProperty(type=A2B_BonePair, name="Bone Map",
+                                   description="The edited bone map: a2b bone → target bone")
     start_frame: IntProperty(
         name="Start Frame", default=1,
         description="Scene frame at which the recording's first sample plays (File source)")
@@ -67,7 +80,7 @@ class A2B_Settings(bpy.types.PropertyGroup):
 
 
 def default_models_folder():
-    return os.path.join(ADDON_DIR, "models")
+    return paths.MODELS_DIR
 
 
 class A2B_Preferences(bpy.types.AddonPreferences):
@@ -92,7 +105,7 @@ def models_folder(context):
     return bpy.path.abspath(folder)
 
 
-CLASSES = (A2B_Settings, A2B_Preferences)
+CLASSES = (A2B_BonePair, A2B_Settings, A2B_Preferences)
 
 
 def register_properties():

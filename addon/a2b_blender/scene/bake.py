@@ -2,7 +2,6 @@
 only then change the scene — a new Action named after the clip (the user's
 actions, NLA tracks and keys stay as they were), the sound strip at the bake's
 start, the frame range. A failure anywhere leaves the scene as it was."""
-import json
 import os
 
 import bpy
@@ -10,8 +9,8 @@ import numpy as np
 from mathutils import Vector
 
 from ..anim.keys import ActionWriter, check_finite
-from ..core import retarget, timing
-from . import sound
+from ..core import paths, retarget, timing
+from . import bone_maps, controls, sound
 
 
 class BakeError(Exception):
@@ -35,43 +34,25 @@ def part_of(bone):
     return "bake_body"
 
 
-def addon_dir():
-    return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def rig_file(instrument):
-    return os.path.join(addon_dir(), "rigs", "pianist.json" if instrument == "piano" else "violinist.json")
-
-
-def load_bone_map(kind):
-    """a2b bone → target bone name matcher for `kind` ('a2b', 'mixamo', 'rigify')."""
-    if kind == "a2b":
-        return None
-    with open(os.path.join(addon_dir(), "rigs", "maps", f"{kind}.json")) as f:
-        return json.load(f)
-
-
 def find_target(available, name, bone_map):
-    """The target bone that a2b bone `name` drives, among `available`, or None."""
+    """The target bone that a2b bone `name` drives, among `available` (the
+    rig's bone names, a list), or None; a bone map matches as the core does."""
     if bone_map is None:
         return name if name in available else None
-    wanted = bone_map["bones"].get(name)
-    if wanted is None:
-        return None
-    candidates = [wanted] + [prefix + wanted for prefix in bone_map.get("prefixes", [])]
-    return next((c for c in candidates if c in available), None)
+    return bone_map.find_target(name, available) or None
 
 
 def resolve_bones(armature, names, bone_map):
     """{a2b bone: target pose bone name}; raises BakeError naming what is missing."""
-    available = set(armature.pose.bones.keys())
+    available = armature.pose.bones.keys()
     resolved, missing = {}, []
     for name in names:
-        if bone_map is not None and bone_map["bones"].get(name) is None:
-            continue  # the target rig has no such bone: its rotation is not baked
+        wanted = name if bone_map is None else bone_map.bones.get(name)
+        if wanted is None:
+            continue  # the bone map says the target rig has no such bone: its rotation is not baked
         target = find_target(available, name, bone_map)
         if target is None:
-            missing.append(name if bone_map is None else bone_map["bones"][name])
+            missing.append(wanted)
         else:
             resolved[name] = target
     if missing:
@@ -87,11 +68,11 @@ class BakeRequest:
     def __init__(self, context, settings, a2b, models_folder):
         scene = context.scene
         self.scene = scene
+        self.warnings = []  # said after the bake
+        self.switched = {}  # Rigify's switches set for the bake: {(pose bone, property): previous value}
         self.fps = timing.scene_fps(scene.render.fps, scene.render.fps_base)
         if settings.source == "STRIP":
-            from ..panels import active_sound_strip
-
-            strip = active_sound_strip(scene)
+            strip = sound.active_sound_strip(scene)
             if strip is None:
                 raise BakeError("no active sound strip: select one in the Sequencer, or bake from a file")
             self.audio, offset, self.clip, self.temporary = sound.strip_source(scene, strip)
@@ -147,7 +128,7 @@ class BakeRequest:
         if not os.path.isfile(self.model):
             raise BakeError(f"{self.model}: no such model file (set Model under Bake, or the models folder in the "
                             "add-on preferences)")
-        self.rig = rig_file(settings.instrument)
+        self.rig = paths.rig_file(settings.instrument)
 
         armature = settings.target or context.active_object
         if armature is None or armature.type != "ARMATURE":
@@ -162,7 +143,10 @@ class BakeRequest:
         self.parts = {part for part in PARTS if getattr(settings, part)}
         if not self.parts:
             raise BakeError("nothing to bake: tick at least one of Body, Arms, Hands, Fingers")
-        self.bone_map = load_bone_map(settings.bone_map)
+        try:
+            self.bone_map = bone_maps.for_bake(a2b, settings, armature)
+        except bone_maps.BoneMapError as error:
+            raise BakeError(str(error)) from None
         self.smoothing = settings.smoothing_hz
 
 
@@ -186,24 +170,46 @@ def a2b_channels(request, result):
     """{pose bone: {property: values [F, n]}} for an a2b rig: the core's pose rotations as they are."""
     names = [b for b in result["bones"] if part_of(b) in request.parts]
     resolve_bones(request.armature, names, None)
+    # Only bones with constraints can be overridden: the probe turns just those.
+    constrained = [b for b in names if any(not c.mute and c.influence > 0
+                                           for c in request.armature.pose.bones[b].constraints)]
+    if constrained:
+        refuse_overridden(request.armature, controls.probe(bpy.context, request.armature,
+                                                           {b: b for b in constrained}).overridden)
     index = {b: i for i, b in enumerate(result["bones"])}
     return {b: {"rotation_quaternion": result["rotations"][:, index[b], :]} for b in names}
 
 
-def target_rig(armature):
-    """The target armature's bones for the retarget (core/retarget.py), parents first."""
-    bones = []
-    for bone in sorted(armature.data.bones, key=lambda b: len(b.parent_recursive)):
-        bones.append({
-            "name": bone.name,
-            # A bone that does not inherit rotation turns from its own rest in armature space.
-            "parent": bone.parent.name if bone.parent is not None and bone.use_inherit_rotation else None,
-            "rest": tuple(bone.matrix_local.to_quaternion()),
-            "head": tuple(bone.head_local),
-            "tail": tuple(bone.tail_local),
-            "basis": tuple(armature.pose.bones[bone.name].matrix_basis.to_quaternion()),
-        })
-    return retarget.Rig(bones)
+def measured_target(request, pairs, keyed):
+    """The target's keyed bones as keying them moves them (scene/controls.py):
+    Rigify's IK/FK switches set to FK first (put back by SceneChanges if the
+    bake fails); refuses bones a constraint overrides, and controls whose
+    deform bone does not follow them, by name."""
+    armature = request.armature
+    request.switched = controls.switch_to_fk(armature)
+    try:
+        followers = {t: controls.follower_of(armature, a, t) for a, t in pairs.items()}
+        measured = controls.probe(bpy.context, armature, followers)
+        refuse_overridden(armature, [b for b in measured.overridden if b in keyed])
+        refuse_unfollowed(armature, measured.unfollowed)
+    except BaseException:
+        controls.restore_switches(armature, request.switched)
+        raise
+    for bone, carrier in measured.loose.items():
+        request.warnings.append(f"'{bone}' turns with '{carrier}' only in part (constraints): its keys may be off")
+    return measured
+
+
+def refuse_overridden(armature, overridden):
+    if overridden:
+        raise BakeError(f"armature '{armature.name}': constraints decide the pose of {controls.shown(overridden)}, "
+                        "so keys there would move nothing: bake onto the rig's controls (Bone Map: Proposed)")
+
+
+def refuse_unfollowed(armature, unfollowed):
+    if unfollowed:
+        pairs_shown = controls.shown(f"{d} does not turn with {c}" for c, d in unfollowed.items())
+        raise BakeError(f"armature '{armature.name}': {pairs_shown}: key the bones that move the deform bones")
 
 
 def retargeted_channels(request, result):
@@ -214,18 +220,22 @@ def retargeted_channels(request, result):
     ticked = [b for b in result["bones"] if part_of(b) in request.parts]
     required = resolve_bones(armature, ticked, bone_map)  # a missing bone of a ticked part is an error
     source = retarget.Rig(result["rig"]["bones"])
-    available = set(armature.pose.bones.keys())
+    available = armature.pose.bones.keys()
     pairs = {name: t for name in source.order if (t := find_target(available, name, bone_map)) is not None}
     keyed = set(required.values()) | {pairs[b] for b in pairs if b not in result["bones"]
                                       and part_of(b) in request.parts}  # the legs: posed as a2b's rest
     local = {b: result["rotations"][:, i, :] for i, b in enumerate(result["bones"])}
     up = armature.matrix_world.to_3x3().inverted_safe() @ Vector((0.0, 0.0, 1.0))
+    target = measured_target(request, pairs, keyed)
     try:
-        bases, placement = retarget.retarget(source, target_rig(armature), pairs, local, tuple(up))
+        bases, placement = retarget.retarget(source, target.rig(), pairs, local, tuple(up))
     except retarget.RetargetError as error:
+        controls.restore_switches(armature, request.switched)
         raise BakeError(f"armature '{armature.name}': {error}") from None
     channels = {t: {"rotation_quaternion": bases[t]} for t in pairs.values() if t in keyed}
-    if placement is not None and "bake_body" in request.parts:
+    # The hips are placed only when nothing keyed carries them: Rigify's hips
+    # control hangs from the spine's FK pivot, and moving it bends the spine.
+    if placement is not None and "bake_body" in request.parts and target.parent[placement[0]] is None:
         hips, location = placement
         channels.setdefault(hips, {})["location"] = np.tile(location, (len(request.frames), 1))
     return channels
@@ -252,6 +262,7 @@ class SceneChanges:
         self.had_editor = scene.sequence_editor is not None
         self.range = (scene.frame_start, scene.frame_end)
         self.strip = None
+        self.switched = request.switched
 
     def restore(self):
         armature, scene = self.request.armature, self.request.scene
@@ -276,6 +287,7 @@ class SceneChanges:
             pose_bone.rotation_quaternion, pose_bone.rotation_euler = quaternion, euler
             pose_bone.rotation_axis_angle = axis_angle
         scene.frame_start, scene.frame_end = self.range
+        controls.restore_switches(armature, self.switched)
 
 
 def apply(request, result):

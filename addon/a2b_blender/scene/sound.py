@@ -12,6 +12,15 @@ def strips(scene):
     return editor.strips if hasattr(editor, "strips") else editor.sequences
 
 
+def active_sound_strip(scene):
+    """The Sequencer's active strip when it is a sound strip, else None."""
+    editor = scene.sequence_editor
+    if editor is None:
+        return None
+    strip = editor.active_strip
+    return strip if strip is not None and strip.type == "SOUND" else None
+
+
 def find_sound_strip(scene, filepath, frame):
     """A sound strip that already plays `filepath` from scene `frame` (an
     earlier bake's), or None: a re-bake reuses it rather than play the

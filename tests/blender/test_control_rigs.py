@@ -9,7 +9,9 @@ Blender of the matrix (issue 16):
   imported: the proposed map places its bones, and the mapped bones follow;
 - a target bone a constraint overrides is refused by name.
 
-Tolerance 0.05° for both, as for Mixamo (test_retarget_mixamo.py): keying a
+Tolerance 0.05° for both (for the assimp human, plus the angle by which its
+shoulder line is off square as its imported clip poses it, which the
+retarget follows: measured 0.06°), as for Mixamo (test_retarget_mixamo.py): keying a
 control turns its deform bone by the same turn (measured by the bake's probe,
 scene/controls.py), so the directions are equal by construction and what is
 left is float32 rounding (measured on Blender 3.4: below 0.001° on Rigify's
@@ -123,8 +125,23 @@ def test_the_assimp_human_follows_through_the_proposed_map(blender, inputs, assi
         baked = bake_onto(human, "EDITED")
         pairs = {a: t for a, t in proposal.items() if t}
         errors, motion = compare(performer, human, pairs, FRAMES)
+        scene.frame_set(1)
+        # The retarget takes the rig's left from its upper arms' heads as posed when the bake measures
+        # the rig (its mapped bones at rest, the others as the imported clip left them; core/retarget.py,
+        # 1.): how far that line is from the performer's, seen from above.
+        for bone in pairs.values():
+            human.pose.bones[bone].rotation_mode = "QUATERNION"
+            human.pose.bones[bone].rotation_quaternion = (1.0, 0.0, 0.0, 0.0)
+        human.pose.bones[pairs["spine"]].location = (0.0, 0.0, 0.0)
+        bpy.context.view_layer.update()
+        def across(obj, left, right):
+            ev = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+            v = obj.matrix_world.to_3x3() @ (ev.pose.bones[left].head - ev.pose.bones[right].head)
+            return math.atan2(v.y, v.x)
+        skew = abs(math.degrees(across(performer, "upper_arm.L", "upper_arm.R")
+                                - across(human, pairs["upper_arm.L"], pairs["upper_arm.R"])))
         result({"performer": performer_bake, "baked": baked, "proposal": proposal, "errors": errors,
-                "motion": motion})
+                "motion": motion, "skew": skew})
     """.replace("FRAMES", repr(FRAMES)).replace("HUMAN", repr(str(assimp_human)))))
     report(f"{blender.name} assimp human", info["errors"], info["motion"])
     assert info["performer"][0] == ["FINISHED"], info["performer"]
@@ -135,7 +152,12 @@ def test_the_assimp_human_follows_through_the_proposed_map(blender, inputs, assi
         "B_UpperArm_Left", "B_ForeArm_Right", "B_Hip_Left", "B_Finger1_Left"), p
     assert p["f_index.01.L"] == "" and p["thumb.03.R"] == ""
     assert set(info["errors"]) >= {"spine", "head", "arms", "hands", "fingers", "legs"}, info["errors"]
-    assert max(info["errors"].values()) < ASSIMP_DEGREES, info["errors"]
+    # The human's shoulders are not quite square to its armature as its clip leaves it posed (skew,
+    # printed): its bones point where the performer's do in the frame its upper arms make, so the
+    # skew adds to the tolerance.
+    print(f"the human's shoulder line is {info['skew']:.3f}° off the performer's")
+    assert info["skew"] < 0.5, info["skew"]
+    assert max(info["errors"].values()) < ASSIMP_DEGREES + info["skew"], info["errors"]
     assert min(info["motion"][g] for g in ("arms", "hands", "fingers")) > 5, info["motion"]
 
 

@@ -25,6 +25,7 @@ inline py::array_t<float> to_numpy(std::vector<float>&& values, std::vector<py::
 void bind_audio(py::module_& m);
 void bind_bake(py::module_& m);
 void bind_model(py::module_& m);
+void bind_motion(py::module_& m);
 void bind_rig(py::module_& m);
 
 }  // namespace a2b::python

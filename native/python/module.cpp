@@ -29,5 +29,6 @@ PYBIND11_MODULE(_a2b, m) {
   a2b::python::bind_audio(m);
   a2b::python::bind_bake(m);
   a2b::python::bind_model(m);
+  a2b::python::bind_motion(m);
   a2b::python::bind_rig(m);
 }

@@ -11,7 +11,8 @@ holding a NaN or an infinity is refused before anything is written.
 """
 import numpy as np
 
-_LINEAR = 1  # the 'LINEAR' item of FCurve keyframe interpolation, as foreach_set wants it
+# Keyframe interpolation items as foreach_set wants them ('LINEAR', 'BEZIER').
+_LINEAR, _BEZIER = 1, 2
 
 
 class NonFiniteKeys(ValueError):
@@ -56,8 +57,11 @@ class ActionWriter:
             self._groups[name] = groups.new(name)
         return self._groups[name]
 
-    def add_channel(self, data_path, index, frames, values, group=None):
-        """One F-curve with a key at each of `frames` (scene frames, float)."""
+    def add_channel(self, data_path, index, frames, values, group=None, slopes=None):
+        """One F-curve with a key at each of `frames` (scene frames, float):
+        linear, or with `slopes` (value per frame at each key) Bezier, each
+        handle a third of the way to the neighbouring key along that slope —
+        the cubic Hermite segments the core's key reduction measured."""
         frames = np.asarray(frames, dtype=np.float32)
         values = np.asarray(values, dtype=np.float32)
         if frames.shape != values.shape or frames.ndim != 1:
@@ -76,7 +80,10 @@ class ActionWriter:
         co[0::2] = frames
         co[1::2] = values
         points.foreach_set("co", co)
-        points.foreach_set("interpolation", np.full(len(frames), _LINEAR, dtype=np.int32))
+        if slopes is None:
+            points.foreach_set("interpolation", np.full(len(frames), _LINEAR, dtype=np.int32))
+        else:
+            _set_handles(points, frames, values, np.asarray(slopes, dtype=np.float64))
         fcurve.update()
         return fcurve
 
@@ -101,6 +108,25 @@ class ActionWriter:
 
         bpy.data.actions.remove(self.action)
         self.action = None
+
+
+def _set_handles(points, frames, values, slopes):
+    """Bezier keys with free handles a third of the way to each neighbour."""
+    gaps = np.diff(frames.astype(np.float64))
+    before = np.concatenate([gaps[:1], gaps]) / 3.0 if len(gaps) else np.ones(len(frames)) / 3.0
+    after = np.concatenate([gaps, gaps[-1:]]) / 3.0 if len(gaps) else np.ones(len(frames)) / 3.0
+    left = np.empty(2 * len(frames), dtype=np.float32)
+    right = np.empty(2 * len(frames), dtype=np.float32)
+    left[0::2], left[1::2] = frames - before, values - slopes * before
+    right[0::2], right[1::2] = frames + after, values + slopes * after
+    points.foreach_set("interpolation", np.full(len(frames), _BEZIER, dtype=np.int32))
+    # Free handles stay where they are put (auto ones are recomputed). The
+    # handle types are not reachable by foreach_set (it reads and writes 0s):
+    # one by one.
+    for point in points:
+        point.handle_left_type = point.handle_right_type = "FREE"
+    points.foreach_set("handle_left", left)
+    points.foreach_set("handle_right", right)
 
 
 def action_fcurves(action):

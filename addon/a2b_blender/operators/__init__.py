@@ -92,7 +92,8 @@ class A2B_OT_bake_performance(bpy.types.Operator):
             wm.progress_end()
         for warning in result.get("warnings", []) + request.warnings:  # a silent recording, loose controls …
             self.report({"WARNING"}, warning)
-        self.report({"INFO"}, f"Baked {len(request.frames)} frames into action '{action.name}'")
+        context.scene.a2b.last_bake = baking.readout(request, action)
+        self.report({"INFO"}, f"Baked {context.scene.a2b.last_bake}")
         return {"FINISHED"}
 
 
@@ -109,9 +110,8 @@ class A2B_OT_propose_bone_map(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if native.problem():
-            return _refuse(cls, native.problem())
-        return True if _target_armature(context) else _refuse(cls, "Choose an armature under Performer")
+        problem = native.problem() or (None if _target_armature(context) else "Choose an armature under Performer")
+        return _refuse(cls, problem) if problem else True
 
     def execute(self, context):
         a2b, settings, armature = native.load(), context.scene.a2b, _target_armature(context)

@@ -85,13 +85,10 @@ class A2B_PT_performer(_SubPanel, bpy.types.Panel):
         row.operator("a2b.save_bone_map", text="Save", icon="FILE_TICK")
 
 
-class A2B_PT_bone_map(bpy.types.Panel):
+class A2B_PT_bone_map(_SubPanel, bpy.types.Panel):
     """The edited bone map, one row per a2b bone: the target's bone it drives, picked from the armature."""
     bl_label = "Bone Map"
     bl_idname = "A2B_PT_bone_map"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "a2b"
     bl_parent_id = "A2B_PT_performer"
     bl_options = {"DEFAULT_CLOSED"}
 
@@ -129,7 +126,19 @@ class A2B_PT_bake(_SubPanel, bpy.types.Panel):
         column = layout.column(heading="Parts", align=True)
         for part in ("bake_body", "bake_arms", "bake_hands", "bake_fingers"):
             column.prop(settings, part)
+        layout.prop(settings, "sync_audio")
+        layout.prop(settings, "reduce_keys")
+        curves = layout.column()
+        curves.enabled = settings.reduce_keys
+        curves.prop(settings, "reduce_tolerance", text="Tolerance (°)")
+        curves.prop(settings, "key_interpolation")
+        curves.row().prop(settings, "key_step", expand=True)
+        curves.prop(settings, "drop_constant", text="Drop Constant")
         layout.operator("a2b.bake_performance", icon="RENDER_ANIMATION")
+        if settings.last_bake:
+            box = layout.box()
+            for line in _wrap(settings.last_bake, 36):
+                box.label(text=line)
 
 
 class A2B_PT_export(_SubPanel, bpy.types.Panel):

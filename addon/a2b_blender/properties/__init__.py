@@ -59,11 +59,36 @@ class A2B_Settings(bpy.types.PropertyGroup):
         name="Start Frame", default=1,
         description="Scene frame at which the recording's first sample plays (File source)")
     smoothing_hz: FloatProperty(
-        name="Smoothing", default=6.0, min=0.0, soft_max=20.0, unit="NONE",
+        name="Smoothing (Hz)", default=6.0, min=0.0, soft_max=20.0, unit="NONE",
         description="Cut-off of the zero-phase low-pass on the predicted motion, in Hz; 0 turns it off")
     delay_ms: FloatProperty(
-        name="Delay", default=0.0, soft_min=-500.0, soft_max=500.0,
+        name="Delay (ms)", default=0.0, soft_min=-500.0, soft_max=500.0,
         description="Shifts the motion against the audio, in milliseconds (positive: the motion comes later)")
+    reduce_keys: BoolProperty(
+        name="Reduce Keys", default=False,
+        description="Thin the keys to what the tolerance needs (off: a key on every frame)")
+    reduce_tolerance: FloatProperty(
+        name="Tolerance", default=0.5, min=0.0, max=90.0, soft_max=5.0, precision=2,
+        description="Largest turn, in degrees, by which a reduced bone may differ from the bake in any frame")
+    key_interpolation: EnumProperty(
+        name="Keys", description="How the reduced keys interpolate",
+        items=[("BEZIER", "Bezier", "Smooth curves, handles along the baked motion"),
+               ("LINEAR", "Linear", "Straight lines between keys")],
+        default="BEZIER")
+    key_step: EnumProperty(
+        name="On", description="Which frames may hold a key",
+        items=[("ONES", "Ones", "Any frame"), ("TWOS", "Twos", "Every second frame from the first")],
+        default="ONES")
+    drop_constant: BoolProperty(
+        name="Drop Constant Channels", default=True,
+        description="A channel that never moves gets no F-curve; its value is set on the bone")
+    sync_audio: BoolProperty(
+        name="Sync to Audio", default=True,
+        description="Set the scene's playback to sync with the audio (frames are dropped when the viewport is "
+                    "slow), so that the motion stays with the recording")
+    last_bake: StringProperty(
+        name="Last Bake", default="", options={"SKIP_SAVE"},
+        description="What the last bake made: take, frames, frame rate, keys, bones")
     bake_body: BoolProperty(name="Body", default=True, description="Bake the spine, neck and head")
     bake_arms: BoolProperty(name="Arms", default=True, description="Bake shoulders, upper arms and forearms")
     bake_hands: BoolProperty(name="Hands", default=True, description="Bake the hands' rotation")

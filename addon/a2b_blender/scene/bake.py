@@ -8,6 +8,7 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
+from ..anim import curves
 from ..anim.keys import ActionWriter, check_finite
 from ..core import paths, retarget, timing
 from . import bone_maps, controls, sound
@@ -147,7 +148,18 @@ class BakeRequest:
             self.bone_map = bone_maps.for_bake(a2b, settings, armature)
         except bone_maps.BoneMapError as error:
             raise BakeError(str(error)) from None
+        self.a2b = a2b
+        self.reduction = reduction_of(settings)
+        self.sync_audio = settings.sync_audio
         self.smoothing = settings.smoothing_hz
+
+
+def reduction_of(settings):
+    """The Curves settings as key-reduction options, or None to key every frame."""
+    if not settings.reduce_keys:
+        return None
+    return curves.Reduction(tolerance_degrees=settings.reduce_tolerance, bezier=settings.key_interpolation == "BEZIER",
+                            step=2 if settings.key_step == "TWOS" else 1, drop_constant=settings.drop_constant)
 
 
 def compute(request, a2b, progress=None):
@@ -259,8 +271,11 @@ class SceneChanges:
         self.modes = {b: (armature.pose.bones[b].rotation_mode, tuple(armature.pose.bones[b].rotation_quaternion),
                           tuple(armature.pose.bones[b].rotation_euler), tuple(armature.pose.bones[b].rotation_axis_angle))
                       for b in bones}
+        # A location the bake sets as a constant (key reduction drops its F-curve).
+        self.locations = {b: tuple(pb.location) for b, pb in armature.pose.bones.items()}
         self.had_editor = scene.sequence_editor is not None
         self.range = (scene.frame_start, scene.frame_end)
+        self.sync_mode = scene.sync_mode
         self.strip = None
         self.switched = request.switched
 
@@ -281,13 +296,26 @@ class SceneChanges:
                 armature.animation_data.action_slot = self.slot
         if self.action is not None:
             self.action.use_fake_user = self.fake_user
+        for bone, location in self.locations.items():
+            armature.pose.bones[bone].location = location
         for bone, (mode, quaternion, euler, axis_angle) in self.modes.items():
             pose_bone = armature.pose.bones[bone]
             pose_bone.rotation_mode = mode
             pose_bone.rotation_quaternion, pose_bone.rotation_euler = quaternion, euler
             pose_bone.rotation_axis_angle = axis_angle
         scene.frame_start, scene.frame_end = self.range
+        scene.sync_mode = self.sync_mode
         controls.restore_switches(armature, self.switched)
+
+
+def readout(request, action):
+    """One line on what the bake made, for the report and the panel."""
+    w = request.written
+    fps = f"{request.fps:.3f}".rstrip("0").rstrip(".")
+    line = f"{action.name}: {len(request.frames)} frames at {fps} fps, {w.keys_after} keys on {w.bones} bones"
+    if request.reduction is not None:
+        line += f" (from {w.keys_before}, within {w.degrees:.2f}°)"
+    return line
 
 
 def apply(request, result):
@@ -297,21 +325,19 @@ def apply(request, result):
     changes = SceneChanges(request, [b for b, p in channels.items() if "rotation_quaternion" in p])
     writer = ActionWriter(request.armature, request.clip)
     try:
-        frames = request.frames.astype(np.float32)
-        for bone, properties in channels.items():
-            for name, values in properties.items():
-                path = f'pose.bones["{bone}"].{name}'
-                for c in range(values.shape[1]):
-                    writer.add_channel(path, c, frames, values[:, c], group=bone)
+        request.written = curves.write_channels(writer, channels, request.frames, request.a2b, request.reduction)
         for bone in changes.modes:
             request.armature.pose.bones[bone].rotation_mode = "QUATERNION"
         action = writer.assign()
+        curves.set_constants(request.armature, request.written.constants)
         scene = request.scene
         if request.strip is None and sound.find_sound_strip(scene, request.audio, request.start) is None:
             changes.strip = sound.add_sound_strip(scene, request.clip, request.audio, request.start,
                                                   len(request.frames))
         scene.frame_start = int(request.frames[0])
         scene.frame_end = int(request.frames[-1])
+        if request.sync_audio:
+            scene.sync_mode = "AUDIO_SYNC"  # a slow viewport drops frames rather than drift from the sound
     except BaseException:  # also KeyboardInterrupt: Ctrl+C in a background Blender's console
         changes.restore()
         writer.discard()

@@ -1,6 +1,7 @@
 """Exported clips re-import in a fresh Blender with the same bones and the same
-hand and finger joints, frame for frame: FBX (Unity preset) and GLB, from
-Debian's Blender 3.4 and the bpy 5.0 module."""
+hand and finger joints, frame for frame, and keep the take's name: FBX (Unity
+preset) and GLB, from every Blender of the matrix; the GLB passes the Khronos
+validator and names its clip after the take."""
 import json
 import sys
 import textwrap
@@ -8,7 +9,7 @@ import textwrap
 import pytest
 
 from a2b_paths import ROOT
-from blender_run import run_in_blender
+from blender_run import RUNNERS, run_in_blender
 
 sys.path.insert(0, str(ROOT / "tests" / "python"))
 
@@ -55,16 +56,25 @@ def baked_and_ready_to_export(instrument, model, fmt, out):
     """)
 
 
-@pytest.mark.parametrize("runner", ["blender-3.4", "bpy-5.0"])
+@pytest.mark.parametrize("runner", RUNNERS)
 @pytest.mark.parametrize("fmt, ext", [("FBX_UNITY", "fbx"), ("GLB", "glb")])
 def test_export_reimports_with_the_same_joints(runner, fmt, ext, tmp_path, tiny_model):
     out = tmp_path / f"clip.{ext}"
     baked = run_in_blender(baked_and_ready_to_export("violin", tiny_model, fmt, out) + textwrap.dedent("""
         bpy.ops.a2b.export_clip()
     """) + heads("settings.target") + textwrap.dedent(f"""
-        result({{"bones": len(arm.data.bones), "heads": heads(arm, {HAND_BONES!r}, {FRAMES!r})}})
+        result({{"bones": len(arm.data.bones), "heads": heads(arm, {HAND_BONES!r}, {FRAMES!r}),
+                 "take": arm.animation_data.action.name}})
     """), tmp_path, runner=runner)
     assert out.exists()
+    if ext == "glb":
+        from test_bake import validate
+
+        report = validate(out)
+        assert report["errors"] == 0, report["messages"]
+        data = out.read_bytes()
+        document = json.loads(data[20:20 + int.from_bytes(data[12:16], "little")])
+        assert [a["name"] for a in document["animations"]] == [baked["take"]]
     # The exported clip starts at time 0 (the bake's start frame, 1, is moved
     # to 0 for the export). The FBX importer puts time 0 at frame 1 (its
     # default animation offset), the glTF importer at frame 0. Debian's 3.4
@@ -82,9 +92,11 @@ def test_export_reimports_with_the_same_joints(runner, fmt, ext, tmp_path, tiny_
         from a2b_blender.anim.keys import action_fcurves
         first_key = min(fc.keyframe_points[0].co[0] for fc in action_fcurves(action)) if action else None
     """).replace("IMPORTER", importer) + heads("arms[0]") + textwrap.dedent(f"""
-        result({{"bones": len(arm.data.bones), "heads": heads(arm, {HAND_BONES!r}, [f - 1 + {time_zero} for f in {FRAMES!r}]), "first_key": first_key}})
+        result({{"bones": len(arm.data.bones), "heads": heads(arm, {HAND_BONES!r}, [f - 1 + {time_zero} for f in {FRAMES!r}]), "first_key": first_key,
+                 "clip": action.name if action else None}})
     """), tmp_path, runner=runner)
     assert back["bones"] == baked["bones"]
+    assert back["clip"] and baked["take"] in back["clip"], (back["clip"], baked["take"])
     worst, where = 0.0, None
     for frame in FRAMES:
         for name, head in baked["heads"][str(frame)].items():

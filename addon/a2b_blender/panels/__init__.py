@@ -127,6 +127,8 @@ class A2B_PT_bake(_SubPanel, bpy.types.Panel):
         for part in ("bake_body", "bake_arms", "bake_hands", "bake_fingers"):
             column.prop(settings, part)
         layout.prop(settings, "sync_audio")
+        layout.prop(settings, "take_strips")
+        layout.prop(settings, "earlier_takes")
         layout.prop(settings, "reduce_keys")
         curves = layout.column()
         curves.enabled = settings.reduce_keys

@@ -82,6 +82,15 @@ class A2B_Settings(bpy.types.PropertyGroup):
     drop_constant: BoolProperty(
         name="Drop Constant Channels", default=True,
         description="A channel that never moves gets no F-curve; its value is set on the bone")
+    take_strips: BoolProperty(
+        name="Take Strips", default=False,
+        description="Put each bake into an NLA track of its own (named after the take) and mute the earlier "
+                    "takes' tracks")
+    earlier_takes: EnumProperty(
+        name="Earlier Takes", description="What the sound strips of this armature's earlier takes do",
+        items=[("MUTE", "Mute", "Only the new take is heard"),
+               ("KEEP", "Keep Playing", "The earlier takes' sound strips keep playing")],
+        default="MUTE")
     sync_audio: BoolProperty(
         name="Sync to Audio", default=True,
         description="Set the scene's playback to sync with the audio (frames are dropped when the viewport is "

@@ -11,7 +11,7 @@ from mathutils import Vector
 from ..anim import curves
 from ..anim.keys import ActionWriter, check_finite
 from ..core import paths, retarget, timing
-from . import bone_maps, controls, sound
+from . import bone_maps, controls, sound, takes
 
 
 class BakeError(Exception):
@@ -151,6 +151,8 @@ class BakeRequest:
         self.a2b = a2b
         self.reduction = reduction_of(settings)
         self.sync_audio = settings.sync_audio
+        self.mute_earlier = settings.earlier_takes == "MUTE"
+        self.take_strips = settings.take_strips
         self.smoothing = settings.smoothing_hz
 
 
@@ -276,11 +278,16 @@ class SceneChanges:
         self.had_editor = scene.sequence_editor is not None
         self.range = (scene.frame_start, scene.frame_end)
         self.sync_mode = scene.sync_mode
+        self.muted_strips, self.track, self.muted_tracks = [], None, []
         self.strip = None
         self.switched = request.switched
 
     def restore(self):
         armature, scene = self.request.armature, self.request.scene
+        for item in self.muted_strips + self.muted_tracks:
+            item.mute = False
+        if self.track is not None:
+            armature.animation_data.nla_tracks.remove(self.track)
         if self.strip is not None:
             strip_sound = self.strip.sound
             sound.strips(scene).remove(self.strip)
@@ -331,9 +338,15 @@ def apply(request, result):
         action = writer.assign()
         curves.set_constants(request.armature, request.written.constants)
         scene = request.scene
-        if request.strip is None and sound.find_sound_strip(scene, request.audio, request.start) is None:
-            changes.strip = sound.add_sound_strip(scene, request.clip, request.audio, request.start,
-                                                  len(request.frames))
+        heard = request.strip or sound.find_sound_strip(scene, request.audio, request.start)
+        if heard is None:
+            heard = changes.strip = sound.add_sound_strip(scene, request.clip, request.audio, request.start,
+                                                          len(request.frames))
+        takes.tag(heard, request.armature)
+        if request.mute_earlier:
+            changes.muted_strips = takes.mute_earlier_sounds(sound.strips(scene), request.armature, heard)
+        if request.take_strips:
+            changes.track, changes.muted_tracks = takes.push_take(request.armature, action, request.start)
         scene.frame_start = int(request.frames[0])
         scene.frame_end = int(request.frames[-1])
         if request.sync_audio:

@@ -3,7 +3,9 @@ only, Unity and Unreal presets) and glTF (animations, sampled constraints),
 passing only the options the running exporter has (they differ between
 Blender versions: `export_animation_mode` is not in 3.4, for one)."""
 import contextlib
+import json
 import os
+import struct
 
 import bpy
 import numpy as np
@@ -73,6 +75,42 @@ def clip_at_time_zero(scene, action):
         scene.frame_start, scene.frame_end = start, end
 
 
+@contextlib.contextmanager
+def scene_named(scene, name):
+    """The FBX exporter names its animation stack (the clip Unity and Unreal
+    show) after the scene: the scene takes the take's name for the export."""
+    before = scene.name
+    scene.name = name
+    try:
+        yield
+    finally:
+        scene.name = before
+
+
+def name_gltf_clips(path, name):
+    """Names the animations of a written .glb or .gltf after the take (the
+    exporter calls a merged clip "Animation")."""
+    with open(path, "rb") as f:
+        data = f.read()
+    if data[:4] != b"glTF":  # .gltf: the JSON itself
+        document = json.loads(data)
+        for animation in document.get("animations", []):
+            animation["name"] = name
+        with open(path, "w") as f:
+            json.dump(document, f)
+        return
+    (length,) = struct.unpack_from("<I", data, 12)
+    document = json.loads(data[20:20 + length])
+    for animation in document.get("animations", []):
+        animation["name"] = name
+    text = json.dumps(document, separators=(",", ":")).encode()
+    text += b" " * (-len(text) % 4)  # chunks are 4-byte aligned, JSON padded with spaces
+    rest = data[20 + length:]
+    with open(path, "wb") as f:
+        f.write(struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(text) + len(rest)))
+        f.write(struct.pack("<I4s", len(text), b"JSON") + text + rest)
+
+
 def _write(fmt, filepath):
     if fmt.startswith("FBX"):
         op = bpy.ops.export_scene.fbx
@@ -97,8 +135,11 @@ def export_clip(context, armature, fmt, path):
     select_performer(context, armature)
     action = armature.animation_data.action if armature.animation_data else None
     try:
-        with clip_at_time_zero(context.scene, action):
+        take = action.name if action is not None else context.scene.name
+        with clip_at_time_zero(context.scene, action), scene_named(context.scene, take):
             _write(fmt, temp)
+        if not fmt.startswith("FBX"):
+            name_gltf_clips(temp, take)
         if fmt == "GLTF" and os.path.exists(temp_bin):  # the separate buffer is named after the file
             with open(temp) as f:
                 text = f.read()

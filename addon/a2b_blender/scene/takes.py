@@ -1,0 +1,52 @@
+"""Takes: each bake of an armature is a take, named after its recording.
+A new take's sound is the one heard: the sound strips of the armature's
+earlier takes are muted (option: kept playing). With Take Strips, each take
+also goes into an NLA track of its own on the armature, and the tracks of
+the earlier takes are muted, so that the new take alone plays while the
+earlier ones stay one click away (unmute in the NLA editor)."""
+TAKE_OF = "a2b_take_of"  # custom property: the armature a sound strip or an Action is a take of
+
+
+def tag(item, armature):
+    item[TAKE_OF] = armature.name
+
+
+def is_take_of(item, armature):
+    return item.get(TAKE_OF) == armature.name
+
+
+def _is_take_track(track, armature):
+    """NLA tracks hold no custom properties: a take's track is one whose strips play takes' Actions."""
+    return any(strip.action is not None and is_take_of(strip.action, armature) for strip in track.strips)
+
+
+def mute_earlier_sounds(strips, armature, keep):
+    """Mutes the sound strips of `armature`'s earlier takes except `keep`;
+    returns the strips it muted (to unmute if the bake fails)."""
+    muted = []
+    for strip in strips or ():
+        if strip != keep and is_take_of(strip, armature) and not strip.mute:
+            strip.mute = True
+            muted.append(strip)
+    return muted
+
+
+def push_take(armature, action, start):
+    """An NLA track named after the take, with the action as a strip from
+    frame `start`; the tracks of earlier takes are muted. Returns (the new
+    track, the tracks it muted)."""
+    data = armature.animation_data
+    muted = []
+    for track in data.nla_tracks:
+        if _is_take_track(track, armature) and not track.mute:
+            track.mute = True
+            muted.append(track)
+    track = data.nla_tracks.new()
+    track.name = action.name
+    tag(action, armature)
+    strip = track.strips.new(action.name, int(start), action)
+    strip.name = action.name
+    slot = getattr(data, "action_slot", None)
+    if slot is not None and hasattr(strip, "action_slot"):
+        strip.action_slot = slot
+    return track, muted

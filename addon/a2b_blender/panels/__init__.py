@@ -4,6 +4,7 @@ Bake and Export, as Blender's own panels are laid out."""
 import bpy
 
 from ..core import native
+from ..scene.sound import active_sound_strip
 
 
 class A2B_PT_main(bpy.types.Panel):
@@ -78,6 +79,36 @@ class A2B_PT_performer(_SubPanel, bpy.types.Panel):
         layout.operator("a2b.add_performer", icon="ARMATURE_DATA")
         layout.prop(settings, "target")
         layout.prop(settings, "bone_map")
+        row = layout.row(align=True)
+        row.operator("a2b.propose_bone_map", icon="BONE_DATA")
+        row.operator("a2b.load_bone_map", text="Load", icon="FILE_FOLDER")
+        row.operator("a2b.save_bone_map", text="Save", icon="FILE_TICK")
+
+
+class A2B_PT_bone_map(_SubPanel, bpy.types.Panel):
+    """The edited bone map, one row per a2b bone: the target's bone it drives, picked from the armature."""
+    bl_label = "Bone Map"
+    bl_idname = "A2B_PT_bone_map"
+    bl_parent_id = "A2B_PT_performer"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene.a2b.bone_map == "EDITED"
+
+    def draw(self, context):
+        settings = context.scene.a2b
+        layout = self.layout
+        armature = settings.target or context.active_object
+        if len(settings.bone_pairs) == 0:
+            layout.label(text="Press Propose, or Load a bone map", icon="INFO")
+            return
+        column = layout.column(align=True)
+        for pair in settings.bone_pairs:
+            if armature is not None and armature.type == "ARMATURE":
+                column.prop_search(pair, "target", armature.data, "bones", text=pair.a2b_bone)
+            else:
+                column.prop(pair, "target", text=pair.a2b_bone)
 
 
 class A2B_PT_bake(_SubPanel, bpy.types.Panel):
@@ -95,7 +126,21 @@ class A2B_PT_bake(_SubPanel, bpy.types.Panel):
         column = layout.column(heading="Parts", align=True)
         for part in ("bake_body", "bake_arms", "bake_hands", "bake_fingers"):
             column.prop(settings, part)
+        layout.prop(settings, "sync_audio")
+        layout.prop(settings, "take_strips")
+        layout.prop(settings, "earlier_takes")
+        layout.prop(settings, "reduce_keys")
+        curves = layout.column()
+        curves.enabled = settings.reduce_keys
+        curves.prop(settings, "reduce_tolerance", text="Tolerance (°)")
+        curves.prop(settings, "key_interpolation")
+        curves.row().prop(settings, "key_step", expand=True)
+        curves.prop(settings, "drop_constant", text="Drop Constant")
         layout.operator("a2b.bake_performance", icon="RENDER_ANIMATION")
+        if settings.last_bake:
+            box = layout.box()
+            for line in _wrap(settings.last_bake, 36):
+                box.label(text=line)
 
 
 class A2B_PT_export(_SubPanel, bpy.types.Panel):
@@ -112,12 +157,4 @@ class A2B_PT_export(_SubPanel, bpy.types.Panel):
         layout.operator("a2b.export_clip", icon="EXPORT")
 
 
-def active_sound_strip(scene):
-    editor = scene.sequence_editor
-    if editor is None:
-        return None
-    strip = editor.active_strip
-    return strip if strip is not None and strip.type == "SOUND" else None
-
-
-CLASSES = (A2B_PT_main, A2B_PT_source, A2B_PT_performer, A2B_PT_bake, A2B_PT_export)
+CLASSES = (A2B_PT_main, A2B_PT_source, A2B_PT_performer, A2B_PT_bone_map, A2B_PT_bake, A2B_PT_export)

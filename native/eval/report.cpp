@@ -234,11 +234,15 @@ std::vector<float> features_of(std::vector<float> samples) {
 
 }  // namespace
 
-ReportSummary write_report(const ReportOptions& o) {
+void check_report_options(const ReportOptions& o) {
   if (o.test.empty() || o.out.empty()) throw InvalidInput("a2b eval needs --test DATASET and --out DIR");
   if (o.models.empty()) throw InvalidInput("a2b eval needs at least one NAME=MODEL.safetensors (the first is the final model)");
   if (!o.takes.empty() && !fs::is_directory(o.takes)) throw InvalidInput("--takes " + o.takes + ": not a folder");
   if (!o.speech.empty() && !fs::exists(o.speech)) throw InvalidInput("--speech " + o.speech + ": no such file");
+}
+
+ReportSummary write_report(const ReportOptions& o) {
+  check_report_options(o);
   const train::Dataset data = train::read_dataset(o.test);
   const std::vector<std::string> piece = piece_of_sequences(data);
   std::vector<Row> rows;

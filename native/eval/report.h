@@ -35,6 +35,10 @@ struct ReportSummary {
   double noise_ratio = 0, sync_ms = 0;
 };
 
+// The options a report needs (--test, --out, a model; --takes a folder):
+// throws InvalidInput naming the option. write_report calls it first.
+void check_report_options(const ReportOptions& options);
+
 // Computes everything and writes OUT/report.md (atomically, last) with its
 // plots; throws InvalidInput naming the file or option for bad input.
 ReportSummary write_report(const ReportOptions& options);

@@ -9,6 +9,17 @@
 
 namespace a2b::eval {
 
+namespace {
+
+// `text` in single quotes for /bin/sh (the CLI's io_guard has the same rule; eval may not use cli/).
+std::string quoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
 void write_skeleton_video(const std::string& path, const std::vector<float>& pred, const std::vector<float>& truth,
                           int64_t T, const std::string& audio, double seconds) {
   const int W = 960, H = 540;
@@ -17,8 +28,8 @@ void write_skeleton_video(const std::string& path, const std::vector<float>& pre
   char duration[32];
   std::snprintf(duration, sizeof duration, "%.2f", frames / 24.0);
   std::string cmd = "ffmpeg -y -loglevel error -f rawvideo -pix_fmt rgb24 -s 960x540 -r 24 -i - ";
-  if (!audio.empty()) cmd += "-i '" + audio + "' -c:a aac -b:a 64k ";
-  cmd += std::string("-t ") + duration + " -c:v libx264 -preset veryfast -crf 32 -pix_fmt yuv420p '" + tmp + "'";
+  if (!audio.empty()) cmd += "-i " + quoted(audio) + " -c:a aac -b:a 64k ";
+  cmd += std::string("-t ") + duration + " -c:v libx264 -preset veryfast -crf 32 -pix_fmt yuv420p " + quoted(tmp);
   FILE* pipe = popen(cmd.c_str(), "w");
   if (!pipe) throw Error("cannot start ffmpeg for " + path);
   for (int k = 0; k < frames; ++k) {

@@ -23,6 +23,9 @@
 # lead-out of silence, which would flatter the error). Fig. 7's speech is
 # espeak-ng reading a fixed text.
 #
+# Takes are rendered once (a folder with its take.json is kept): after a change
+# to native/synth, remove $A2B_WORK/<instrument>/real-takes and test-takes.
+#
 # Time on this machine (2 cores shared with other work, takes already
 # rendered): see docs/eval/README.md.
 set -euo pipefail

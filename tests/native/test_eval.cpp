@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "eval/eval.h"
+#include "eval/inputs.h"
 #include "eval/metrics.h"
 
 namespace a2b::eval {
@@ -138,6 +139,26 @@ TEST(EvalMetrics, Fig8CorrelationAgainstLag) {
   EXPECT_NEAR(lagged_correlation(constant(v.k, v.T), v.k, v.T, 0), 0, 1e-6);
   // Fig. 7's spread: 0 for a still figure.
   EXPECT_NEAR(motion_std(constant(v.k, v.T), v.T), 0, 1e-3);
+}
+
+// Fig. 7's inputs: a minute each; the noises' colours by how much of their
+// power is in fast changes (white 2 × the variance, pink less, brown far less); silence is zero.
+TEST(EvalMetrics, UntrainedInputsHaveTheirColours) {
+  const std::vector<UntrainedInput> in = untrained_inputs(60, 7);
+  ASSERT_EQ(in.size(), 6u);
+  auto fast_share = [](const std::vector<float>& x) {
+    double v = 0, d = 0;
+    for (size_t i = 1; i < x.size(); ++i) v += double(x[i]) * x[i], d += double(x[i] - x[i - 1]) * (x[i] - x[i - 1]);
+    return d / v;
+  };
+  for (const UntrainedInput& u : in) EXPECT_EQ(u.samples.size(), 60u * 44100) << u.name;
+  EXPECT_NEAR(fast_share(in[0].samples), 2, 0.05);  // white
+  EXPECT_LT(fast_share(in[1].samples), 1.0);        // pink
+  EXPECT_LT(fast_share(in[2].samples), 0.01);       // brown
+  EXPECT_TRUE(in[0].is_noise && in[1].is_noise && in[2].is_noise && !in[3].is_noise);
+  EXPECT_EQ(in[5].name, "silence");
+  for (float v : in[5].samples) ASSERT_EQ(v, 0.f);
+  EXPECT_EQ(untrained_inputs(1, 7)[0].samples, untrained_inputs(1, 7)[0].samples);  // deterministic
 }
 
 TEST(EvalMetrics, MatchEventsOneToOne) {

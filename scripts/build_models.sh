@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Rebuilds the shipped models, models/piano.safetensors and models/violin.safetensors,
-# from synthetic performances (DESIGN.md "The synthetic performer"), with fixed seeds:
+# from synthetic performances (DESIGN.md "The synthetic performer"), with fixed seeds.
+# The defaults are the setting that won on real music (models/README.md: MFCC-28,
+# delay 24 ms, generated + real-score takes); FEATURES=semitone|semitone-relative and
+# DELAY_MS=200 are the other rows of scripts/ablations.sh:
 #
 #   scripts/build_models.sh            # needs a built a2b in build/ (or A2B_BUILD=DIR)
 #
@@ -44,8 +47,8 @@ MODELS=${A2B_MODELS:-$ROOT/models}
 INSTRUMENTS=${INSTRUMENTS:-piano violin}
 GEN_PIECES=${GEN_PIECES:-12}
 GEN_SECONDS=${GEN_SECONDS:-90}
-REAL_PIECES=${REAL_PIECES:-30}
-RENDERS=${RENDERS:-2}
+REAL_PIECES=${REAL_PIECES:-24}
+RENDERS=${RENDERS:-1}
 FEATURES=${FEATURES:-mfcc28}
 DELAY_MS=${DELAY_MS:-24}
 EPOCHS=${EPOCHS:-30}
@@ -77,6 +80,7 @@ make_generated() {  # instrument seed_base
 make_real() {  # instrument seed_base
   local inst=$1 base=$2 scores=$WORK/$1/real-train mids n step i r dir
   ((REAL_PIECES > 0)) || return 0
+  # The train side of the real-music split (the committed test side, docs/eval/<instrument>/scores, is checked against).
   [ -f "$scores/manifest.json" ] || /usr/bin/python3 scripts/real_scores.py --instrument "$inst" --split train --out "$scores"
   mapfile -t mids < <(ls "$scores"/*.mid | sort)
   n=${#mids[@]}

@@ -9,6 +9,7 @@ a temporary name and renamed), exports and renders on request. A failure
 prints one line `a2b: error: …` and exits 1.
 """
 import argparse
+import math
 import os
 import sys
 
@@ -35,13 +36,18 @@ def fail(message):
     sys.exit(1)
 
 
-def set_fps(scene, fps):
-    for base in (1.0, 1.001):  # NTSC rates are N / 1.001
-        whole = fps * base
-        if abs(whole - round(whole)) < 1e-3:
-            scene.render.fps, scene.render.fps_base = int(round(whole)), base
-            return
-    fail(f"--fps {fps:g} is not a whole number of frames per second, nor an NTSC rate")
+def set_fps(scene, fps, a2b):
+    """--fps as `a2b bake --fps` reads it: the core's exact rational num/den,
+    an NTSC rate (den 1001) as N / 1.001, any other as num / den in lowest terms."""
+    try:
+        num, den = a2b.frame_rate(fps)
+    except a2b.InvalidInput as error:
+        fail(str(error))
+    if den == 1001:
+        scene.render.fps, scene.render.fps_base = num // 1000, 1.001
+    else:
+        common = math.gcd(num, den)
+        scene.render.fps, scene.render.fps_base = num // common, den / common
 
 
 # Camera (location, aim) relative to the performer, per instrument: the
@@ -94,24 +100,41 @@ def save_blend(bpy, path):
                 os.remove(leftover)
 
 
+def load_addon():
+    """Registers the add-on this script belongs to and returns its module. An
+    installed copy (in one of Blender's add-on folders) is enabled as Blender
+    enables add-ons, through addon_utils: imported plainly, it lacks the
+    '__addon_enabled__' mark and Blender warns of a "possible name collision"
+    each time it scans its add-ons. The staged build folder, which is no
+    add-on folder, is imported from beside this file."""
+    import importlib
+
+    import addon_utils
+
+    folder, name = os.path.split(os.path.dirname(os.path.abspath(__file__)))
+    if any(os.path.isdir(p) and os.path.samefile(p, folder) for p in addon_utils.paths()):
+        module = addon_utils.enable(name, default_set=False)
+        if module is None:
+            fail(f"the add-on '{name}' in {folder} could not be enabled (Blender says why above)")
+        return module
+    sys.path.insert(0, folder)
+    module = importlib.import_module(name)
+    module.register()
+    return module
+
+
 def main():
     args = parse(sys.argv)
     import bpy
 
-    here = os.path.dirname(os.path.abspath(__file__))
-    sys.path.insert(0, os.path.dirname(here))
-    import a2b_blender
-
     if "bpy" in sys.modules and not bpy.app.background:
         fail("headless.py runs in the background: blender -b … or python with the bpy module")
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    a2b_blender.register()
-    from a2b_blender.core import native
-
+    native = load_addon().core.native
     if native.problem():
         fail(native.problem())
     scene = bpy.context.scene
-    set_fps(scene, args.fps)
+    set_fps(scene, args.fps, native.load())
     settings = scene.a2b
     settings.instrument = args.instrument
     settings.audio_path = os.path.abspath(args.audio)

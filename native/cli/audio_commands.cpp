@@ -6,11 +6,14 @@
 #include "audio/audio.h"
 #include "cli/args.h"
 #include "cli/command.h"
+#include "cli/io_guard.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/npy.h"
+#include "common/utf8.h"
 #include "common/version.h"
 #include "features/feature_set.h"
+#include "pipeline/pipeline.h"
 
 namespace a2b::cli {
 namespace {
@@ -44,16 +47,12 @@ int run_features(const std::vector<std::string>& argv) {
   if (instrument != "piano" && instrument != "violin")
     throw InvalidInput("option --instrument: '" + instrument + "' is not one of piano, violin");
   const features::FeatureSpec spec = features::named(args.get("--features", "mfcc28"), instrument);
+  check_outputs({in}, {{"-o", out}, {"-o", out + ".json"}});
 
   AudioOptions audio_options;
   const Audio audio = load_audio(in, audio_options);
   for (const std::string& w : audio.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
-  std::vector<float> features;
-  try {
-    features = features::compute(spec, audio.samples.data(), static_cast<int64_t>(audio.samples.size()), threads);
-  } catch (const InvalidInput& e) {
-    throw InvalidInput(in + ": " + e.what());
-  }
+  const std::vector<float> features = pipeline::compute_features(spec, audio.samples, threads, in).values;
   const size_t frames = features.size() / spec.dim();
 
   char loudness[256];
@@ -64,14 +63,10 @@ int run_features(const std::vector<std::string>& argv) {
                     ? "none"
                     : resampler_name(resampler_for(audio.info.sample_rate, audio_options.sample_rate,
                                                    audio_options.passband_hz)));
-  std::string source;
-  for (char c : in) {  // JSON string escaping of the path
-    if (c == '"' || c == '\\') source += '\\';
-    source += c;
-  }
-  const std::string sidecar = std::string("{\n  \"a2b_version\": \"") + A2B_VERSION + "\",\n  \"source\": \"" +
-                              source + "\",\n  \"frames\": " + std::to_string(frames) +
-                              ",\n  \"" + (spec.kind == features::Kind::mfcc28 ? "mfcc" : "features") + "\": " + spec.to_json() + ",\n  \"loudness\": " + loudness + "\n}\n";
+  const std::string sidecar = std::string("{\n  \"a2b_version\": \"") + A2B_VERSION + "\",\n  \"source\": " +
+                              json_string(in) + ",\n  \"frames\": " + std::to_string(frames) + ",\n  \"" +
+                              (spec.kind == features::Kind::mfcc28 ? "mfcc" : "features") + "\": " + spec.to_json() +
+                              ",\n  \"loudness\": " + loudness + "\n}\n";
   // Both outputs are complete before either is renamed into place.
   AtomicFile meta(out + ".json");
   meta.write(sidecar);
@@ -83,7 +78,7 @@ int run_features(const std::vector<std::string>& argv) {
 
 const Command info_command{"info", "IN", "format, sample rate, channels and duration of an audio file", &run_info};
 const Command features_command{
-    "features", "IN -o OUT.npy [--features mfcc28|semitone] [--instrument piano|violin] [--threads N]",
+    "features", "IN -o OUT.npy [--features mfcc28|semitone|semitone-relative] [--instrument piano|violin] [--threads N]",
     "MFCC-28 (or the semitone set of the instrument's range) at 96 Hz as float32 [T, D]; the parameters go to "
     "OUT.npy.json", &run_features};
 

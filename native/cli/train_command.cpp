@@ -5,6 +5,7 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "cli/io_guard.h"
 #include "common/error.h"
 #include "features/feature_set.h"
 #include "train/checkpoint.h"
@@ -53,6 +54,10 @@ int run_train(const std::vector<std::string>& argv) {
   o.command = "a2b train";
   for (const std::string& a : argv) o.command += " " + a;
 
+  check_outputs({args.positional()[0]}, {{"-o", o.output},
+                                         {"--curve", o.curve + ".csv"},
+                                         {"--curve", o.curve + ".png"},
+                                         {"-o", o.checkpoint}});
   const train::Dataset data = train::read_dataset(args.positional()[0]);
   const train::TrainResult r = train::train(data, o);
   std::fprintf(stderr, "a2b: train: best epoch %d, validation %.5f (%.2f px; constant-mean %.5f) -> %s, %s.csv, %s.png\n",
@@ -62,7 +67,7 @@ int run_train(const std::vector<std::string>& argv) {
 }
 
 const Command train_command{
-    "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--features mfcc28|semitone] [--epochs N] [--patience N] [--pca-k K | "
+    "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--features mfcc28|semitone|semitone-relative] [--epochs N] [--patience N] [--pca-k K | "
              "--pca-variance F] [--hidden N] [--seq-len N] [--batch N] [--lr X] [--dropout X] [--delay-ms X] "
              "[--seed N] [--clip X] [--curve PREFIX] [--restart] [--quiet]",
     "trains the LSTM on a dataset folder (index.json + .npy pairs); writes the best-on-validation model and the "

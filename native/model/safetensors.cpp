@@ -1,6 +1,7 @@
 #include "model/safetensors.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 
@@ -9,6 +10,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/limits.h"
+#include "common/open_error.h"
 
 namespace a2b {
 
@@ -137,8 +139,9 @@ Layout parse_header(const std::string& header, uint64_t data_size, const std::st
 }  // namespace
 
 SafeTensors read_safetensors(const std::string& path) {
+  if (const std::string why = not_a_file(path); !why.empty()) fail(path, why);  // a FIFO would block the open
   std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) fail(path, "cannot open the model file");
+  if (!in) fail(path, "cannot open the model file (" + open_error(errno) + ")");
   const auto file_size = static_cast<uint64_t>(in.tellg());
   in.seekg(0);
   unsigned char len_bytes[8] = {0};
@@ -182,7 +185,7 @@ void write_safetensors(const std::string& path, const SafeTensors& file) {
     offset += bytes;
   }
   if (!file.metadata.empty()) j["__metadata__"] = file.metadata;
-  std::string header = j.dump();
+  std::string header = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);  // paths need not be UTF-8
   header.append((8 - (header.size() + 8) % 8) % 8, ' ');  // data starts 8-byte aligned
   unsigned char len[8];
   for (int i = 0; i < 8; ++i) len[i] = static_cast<unsigned char>((uint64_t(header.size()) >> (8 * i)) & 0xff);

@@ -35,12 +35,12 @@ ROOT=$PWD
 BUILD=${A2B_BUILD:-$ROOT/build}
 WORK=${A2B_WORK:-$BUILD/models-data}
 A2B=$BUILD/a2b
-FEATURES=${FEATURES:-mfcc28}  # the final models' set (scripts/build_models.sh)
+FEATURES=${FEATURES:-mfcc28}  # the set of the paper's variants below (frames_not_dropped … upsampling_2x)
 EPOCHS=${ABLATION_EPOCHS:-30}
 PATIENCE=${ABLATION_PATIENCE:-10}
 [ -x "$A2B" ] || { echo "ablations.sh: $A2B is missing: build first" >&2; exit 1; }
 for inst in piano violin; do
-  [ -f "$WORK/$inst/dataset-$FEATURES/index.json" ] || { echo "ablations.sh: $WORK/$inst/dataset-$FEATURES is missing: run scripts/build_models.sh first" >&2; exit 1; }
+  [ -d "$WORK/$inst/takes" ] || { echo "ablations.sh: $WORK/$inst/takes is missing: run scripts/build_models.sh first" >&2; exit 1; }
 done
 
 dataset_variant() {  # instrument name features options...

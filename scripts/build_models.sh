@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Rebuilds the shipped models, models/piano.safetensors and models/violin.safetensors,
 # from synthetic performances (DESIGN.md "The synthetic performer"), with fixed seeds.
-# The defaults are the setting that won on real music (models/README.md: MFCC-28,
-# delay 24 ms, generated + real-score takes); FEATURES=semitone|semitone-relative and
-# DELAY_MS=200 are the other rows of scripts/ablations.sh:
+# The defaults are the settings that won on real music (models/README.md):
+# generated + real-score takes for both, piano MFCC-28 with a 200 ms delay, violin
+# the semitone set; PIANO_FEATURES / PIANO_DELAY_MS / VIOLIN_FEATURES /
+# VIOLIN_DELAY_MS choose others (the rows of scripts/ablations.sh):
 #
 #   scripts/build_models.sh            # needs a built a2b in build/ (or A2B_BUILD=DIR)
 #
@@ -30,7 +31,7 @@
 # Then `a2b dataset --features FEATURES` (aligned to a reference take filmed
 # from the reference camera) and `a2b train` with the paper's hyperparameters
 # (LSTM 200, 15 PCA coefficients, seq 60, batch 100, lr 1e-3 piano / 2e-3
-# violin, dropout 0.1 / 0.15, seed 1) and the delay DELAY_MS.
+# violin, dropout 0.1 / 0.15, seed 1) and the instrument's delay.
 # 15 coefficients is the paper's count (its 90 % of the variance); on these
 # synthetic performers 90 % is reached by 2 components (the hands' travel
 # along the keyboard, the bow), which would leave out the fingers and the
@@ -49,8 +50,11 @@ GEN_PIECES=${GEN_PIECES:-12}
 GEN_SECONDS=${GEN_SECONDS:-90}
 REAL_PIECES=${REAL_PIECES:-24}
 RENDERS=${RENDERS:-1}
-FEATURES=${FEATURES:-mfcc28}
-DELAY_MS=${DELAY_MS:-24}
+# The winning setting per instrument (models/README.md).
+PIANO_FEATURES=${PIANO_FEATURES:-mfcc28}
+PIANO_DELAY_MS=${PIANO_DELAY_MS:-200}
+VIOLIN_FEATURES=${VIOLIN_FEATURES:-semitone}
+VIOLIN_DELAY_MS=${VIOLIN_DELAY_MS:-24}
 EPOCHS=${EPOCHS:-30}
 SF2=/usr/share/sounds/sf2
 read -r -a TRAIN_SOUNDFONTS <<< "${SOUNDFONTS:-$SF2/FluidR3_GM.sf2 $SF2/TimGM6mb.sf2 $SF2/sf_GMbank.sf2 /usr/share/sounds/sf3/FluidR3Mono_GM.sf3}"
@@ -97,17 +101,17 @@ make_real() {  # instrument seed_base
   done
 }
 
-make_dataset() {  # instrument
-  local inst=$1
-  [ -f "$WORK/$inst/dataset-$FEATURES/index.json" ] && return
-  "$A2B" dataset "$WORK/$inst/takes" --reference "$WORK/$inst/reference" -o "$WORK/$inst/dataset-$FEATURES" \
-    --features "$FEATURES" --threads 2 --quiet
+make_dataset() {  # instrument features
+  local inst=$1 f=$2
+  [ -f "$WORK/$inst/dataset-$f/index.json" ] && return
+  "$A2B" dataset "$WORK/$inst/takes" --reference "$WORK/$inst/reference" -o "$WORK/$inst/dataset-$f" \
+    --features "$f" --threads 2 --quiet
 }
 
-train_model() {  # instrument
-  local inst=$1
-  nice -n 10 "$A2B" train "$WORK/$inst/dataset-$FEATURES" -o "$MODELS/$inst.safetensors" --instrument "$inst" \
-    --features "$FEATURES" --delay-ms "$DELAY_MS" --epochs "$EPOCHS" --patience 10 --seed 1 --pca-k 15 \
+train_model() {  # instrument features delay_ms
+  local inst=$1 f=$2 ms=$3
+  nice -n 10 "$A2B" train "$WORK/$inst/dataset-$f" -o "$MODELS/$inst.safetensors" --instrument "$inst" \
+    --features "$f" --delay-ms "$ms" --epochs "$EPOCHS" --patience 10 --seed 1 --pca-k 15 \
     --curve "$MODELS/$inst.curve" --quiet
 }
 
@@ -118,9 +122,10 @@ for inst in $INSTRUMENTS; do
   base=$([ "$inst" = violin ] && echo 100 || echo 0)
   make_generated "$inst" "$base"
   make_real "$inst" "$base"
-  make_dataset "$inst"
+  if [ "$inst" = violin ]; then f=$VIOLIN_FEATURES ms=$VIOLIN_DELAY_MS; else f=$PIANO_FEATURES ms=$PIANO_DELAY_MS; fi
+  make_dataset "$inst" "$f"
   echo "== $inst data ready after $(( $(date +%s) - start )) s"
-  train_model "$inst" > "$WORK/$inst.train.log" 2>&1 &
+  train_model "$inst" "$f" "$ms" > "$WORK/$inst.train.log" 2>&1 &
   pids+=($!)
 done
 for p in "${pids[@]}"; do wait "$p"; done

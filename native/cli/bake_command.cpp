@@ -12,6 +12,7 @@
 #include "cli/command.h"
 #include "cli/io_guard.h"
 #include "cli/model_check.h"
+#include "cli/output_folder.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "pipeline/bake.h"
@@ -95,7 +96,9 @@ int run_bake(const std::vector<std::string>& argv) {
   check_outputs({o.audio, o.model, o.rig, o.keypoints_in}, {{"-o", o.output}, {"--keypoints-out", o.keypoints_out}});
   if (!o.model.empty()) check_model_instrument(o.model, instrument);
   remove_stale_temp_files(o.output);  // a killed bake's partial GLB
+  OutputFiles outputs({o.output, o.keypoints_out});  // the keypoints are written first: a failure after removes them
   const BakeResult r = bake(o, progress);
+  outputs.keep();
   if (tty) std::fprintf(stderr, "\n");
   for (const std::string& w : r.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
   std::fprintf(stderr, "a2b: %s: %.2f s, %lld steps at 96 Hz -> %lld frames at %.3f fps, clip '%s' -> %s\n",

@@ -36,4 +36,17 @@ OutputFolder::~OutputFolder() {
   for (const std::string& p : added) fs::remove_all(p, ec);
 }
 
+OutputFiles::OutputFiles(const std::vector<std::string>& paths) {
+  std::error_code ec;
+  for (const std::string& p : paths)
+    if (!p.empty() && !fs::exists(fs::symlink_status(p, ec))) new_.push_back(p);
+}
+
+OutputFiles::~OutputFiles() {
+  if (kept_) return;
+  std::error_code ec;
+  for (const std::string& p : new_)
+    if (fs::is_regular_file(fs::symlink_status(p, ec))) fs::remove(p, ec);
+}
+
 }  // namespace a2b::cli

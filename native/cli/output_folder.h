@@ -8,6 +8,7 @@
 
 #include <set>
 #include <string>
+#include <vector>
 
 namespace a2b::cli {
 
@@ -25,6 +26,23 @@ class OutputFolder {
   std::string made_;  // the outermost folder of path_ that did not exist (create_directories makes it too)
   bool existed_ = false, kept_ = false;
   std::set<std::string> before_;  // the names in the folder when the command started
+};
+
+// The same for files a command writes one after another (a bake's keypoint
+// stream, then its GLB): if the command fails before keep(), each that did not
+// exist when it started is removed (empty paths are skipped).
+class OutputFiles {
+ public:
+  explicit OutputFiles(const std::vector<std::string>& paths);
+  ~OutputFiles();
+  OutputFiles(const OutputFiles&) = delete;
+  OutputFiles& operator=(const OutputFiles&) = delete;
+
+  void keep() { kept_ = true; }
+
+ private:
+  std::vector<std::string> new_;  // the paths that did not exist
+  bool kept_ = false;
 };
 
 }  // namespace a2b::cli

@@ -448,3 +448,23 @@ def test_argument_fuzzer(a2b_module, tmp_path):
     done, failures = cli_fuzz.fuzz(files, tmp_path / "runs", seed=17, runs=40, seconds=50, timeout=120)
     assert done > 0
     assert not failures, "\n".join(f"{why}: a2b {' '.join(line)}" for line, why in failures)
+
+
+def test_a_bake_failing_after_its_keypoints_leaves_neither(files, tmp_path):
+    """The keypoint stream (403 KB) is written before the GLB (680 KB): with
+    files limited to 500 KB the GLB's write fails (EFBIG), and the stream
+    written before it must go too."""
+    import resource
+    import signal
+
+    def limit_file_size():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a failed write, not a kill
+        resource.setrlimit(resource.RLIMIT_FSIZE, (500_000, 500_000))
+
+    out = tmp_path / "out"
+    out.mkdir()
+    r = subprocess.run([str(CLI), "bake", str(files["audio"]), "--instrument", "piano", "--keypoints",
+                        str(files["keypoints"]), "-o", str(out / "o.glb"), "--keypoints-out", str(out / "k.npy")],
+                       capture_output=True, text=True, preexec_fn=limit_file_size)
+    refused(r, "o.glb: write failed")
+    assert tree(out) == []

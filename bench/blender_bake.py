@@ -6,7 +6,7 @@ same keys take through keyframe_insert, in one run.
     build/venvs/bpy-5.0.1/bin/python bench/blender_bake.py -- [--minutes 10]
     ... bench/blender_bake.py -- --target mixamo   # a Mixamo-like character through the bone map (the retarget)
 
-Target: the bake ≤ 5 s on this machine.
+Target: the bake ≤ 5 s on this machine, with and without key reduction.
 """
 import argparse
 import os
@@ -92,15 +92,26 @@ def main():
     insert_rate = insert_frames * len(curves) / (time.perf_counter() - start)
     insert_seconds = keys / insert_rate
 
+    # The same bake with key reduction (the core's, 0.5°, Bezier keys with free handles).
+    settings.reduce_keys = True
+    settings.reduce_tolerance = 0.5
+    start = time.perf_counter()
+    bpy.ops.a2b.bake_performance()
+    reduced_seconds = time.perf_counter() - start
+    reduced = sum(len(fc.keyframe_points) for fc in action_fcurves(arm.animation_data.action))
+
     print(f"\nbake of {args.minutes:g} min at 24 fps onto the violinist in Blender {bpy.app.version_string}: "
           f"{frames} frames, {len(curves)} F-curves, {keys} keys\n")
     print(f"{'':42s} {'seconds':>8s} {'keys/s':>12s}")
     print(f"{'a2b.bake_performance (inference+IK+keys)':42s} {bake_seconds:8.2f} {keys / bake_seconds:12.0f}")
     label = f"the same keys via keyframe_insert{'' if insert_frames == frames else ' (*)'}"
     print(f"{label:42s} {insert_seconds:8.2f} {insert_rate:12.0f}")
+    print(f"{'the bake with key reduction (0.5°, Bezier)':42s} {reduced_seconds:8.2f} {'':>12s}  "
+          f"{reduced} keys: {settings.last_bake.split('(')[-1].rstrip(')')}")
     if insert_frames < frames:
         print(f"(*) {insert_frames} of {frames} frames keyed, the rate extrapolated to the whole clip")
-    print(f"\ntarget: bake <= 5 s ({'met' if bake_seconds <= 5 else 'NOT met'})")
+    print(f"\ntarget: bake <= 5 s ({'met' if bake_seconds <= 5 else 'NOT met'}), with key reduction "
+          f"({'met' if reduced_seconds <= 5 else 'NOT met'})")
 
 
 if __name__ == "__main__":

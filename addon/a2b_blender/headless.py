@@ -3,6 +3,10 @@
     blender -b --factory-startup --python-exit-code 1 -P build/addon/a2b_blender/headless.py -- \\
         --audio take.flac --instrument violin --out scene.blend [--fbx F.fbx] [--glb G.glb] [--render frame.png]
 
+`--audio` may also be a folder: every recording in it (by name) is baked onto
+the one performer, one take (Action) each, all from the start frame (with
+--take-strips each in an NLA track; the last take is the one heard).
+
 or, with the bpy module from PyPI:  python headless.py -- --audio … (same options).
 Adds the performer, bakes the recording onto it, saves the .blend (written to
 a temporary name and renamed), exports and renders on request. A failure
@@ -16,7 +20,8 @@ import sys
 def parse(argv):
     argv = argv[argv.index("--") + 1:] if "--" in argv else []
     parser = argparse.ArgumentParser(prog="headless.py", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--audio", required=True, help="the recording")
+    parser.add_argument("--audio", required=True, help="the recording, or a folder of recordings (one take each)")
+    parser.add_argument("--take-strips", action="store_true", help="put each take in an NLA track of its own")
     parser.add_argument("--instrument", choices=["piano", "violin"], required=True)
     parser.add_argument("--out", required=True, help="the .blend to write")
     parser.add_argument("--model", default="", help="model file (default: the add-on's models/<instrument>.safetensors)")
@@ -117,6 +122,23 @@ def load_addon():
     return module
 
 
+AUDIO_EXTENSIONS = (".wav", ".flac", ".ogg", ".mp3", ".aif", ".aiff")
+
+
+def recordings_of(args):
+    """The recordings to bake: --audio itself, or the audio files of the folder it names, by name."""
+    if not os.path.isdir(args.audio):
+        return [os.path.abspath(args.audio)]
+    found = sorted(os.path.join(args.audio, n) for n in os.listdir(args.audio)
+                   if n.lower().endswith(AUDIO_EXTENSIONS) and not n.startswith("."))
+    if not found:
+        fail(f"--audio {args.audio}: the folder holds no recordings ({', '.join(AUDIO_EXTENSIONS)})")
+    if len(found) > 1 and (args.fbx or args.glb):
+        fail(f"--audio {args.audio}: {len(found)} recordings make {len(found)} takes; --fbx and --glb export one "
+             "clip: export each take from the .blend (a2b.export_clip)")
+    return [os.path.abspath(f) for f in found]
+
+
 def main():
     args = parse(sys.argv)
     import bpy
@@ -131,7 +153,8 @@ def main():
     set_fps(scene, args.fps)
     settings = scene.a2b
     settings.instrument = args.instrument
-    settings.audio_path = os.path.abspath(args.audio)
+    settings.take_strips = args.take_strips
+    recordings = recordings_of(args)
     settings.start_frame = args.start
     settings.smoothing_hz = args.smoothing
     if args.model:
@@ -149,10 +172,11 @@ def main():
             fail(f"{what} was cancelled")
 
     run(bpy.ops.a2b.add_performer, "adding the performer")
-    run(bpy.ops.a2b.bake_performance, "the bake")
+    for number, recording in enumerate(recordings, 1):
+        settings.audio_path = recording
+        run(bpy.ops.a2b.bake_performance, f"the bake of {os.path.basename(recording)}")
+        print(f"a2b: take {number} of {len(recordings)}: {settings.last_bake}", flush=True)
     armature = settings.target
-    print(f"a2b: baked {scene.frame_end - scene.frame_start + 1} frames into '{armature.animation_data.action.name}'",
-          flush=True)
 
     save_blend(bpy, os.path.abspath(args.out))
     print(f"a2b: saved {args.out}", flush=True)

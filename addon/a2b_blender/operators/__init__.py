@@ -12,7 +12,7 @@ from ..scene import bake as baking
 from ..scene import bone_maps
 from ..scene.export import export_clip
 from ..scene.performer import build_performer
-from ..scene.sound import active_sound_strip
+from ..scene.sound import active_sound_strip, sound_strips
 
 
 def _refuse(cls, why):
@@ -74,26 +74,66 @@ class A2B_OT_bake_performance(bpy.types.Operator):
         return True
 
     def execute(self, context):
-        a2b = native.load()
-        wm = context.window_manager
+        return {"FINISHED"} if _bake_once(self, context) else {"CANCELLED"}
+
+
+def _bake_once(operator, context, part=(0.0, 1.0)):
+    """One bake with the scene's settings, reported through `operator`;
+    `part` is the share of the progress bar it fills. True when it baked."""
+    a2b = native.load()
+    wm = context.window_manager
+    low, high = part
+    try:
+        request = baking.BakeRequest(context, context.scene.a2b, a2b, models_folder(context))
+        wm.progress_begin(0, 100)
+        result = baking.compute(request, a2b, progress=lambda f: wm.progress_update(int(100 * (low + (high - low) * f))))
+        action = baking.apply(request, result)
+    except (baking.BakeError, ValueError) as error:
+        operator.report({"ERROR"}, str(error))
+        return False
+    except Exception as error:  # a bug: say so, with the traceback on the console
+        traceback.print_exc()
+        operator.report({"ERROR"}, f"a2b: unexpected error: {error}")
+        return False
+    finally:
+        wm.progress_end()
+    for warning in result.get("warnings", []) + request.warnings:  # a silent recording, loose controls …
+        operator.report({"WARNING"}, warning)
+    context.scene.a2b.last_bake = baking.readout(request, action)
+    operator.report({"INFO"}, f"Baked {context.scene.a2b.last_bake}")
+    return True
+
+
+class A2B_OT_bake_all_strips(bpy.types.Operator):
+    bl_idname = "a2b.bake_all_strips"
+    bl_label = "Bake Every Sound Strip"
+    bl_description = ("Bake every sound strip of the Sequencer onto the armature, one take (Action) each, in the "
+                      "order they start")
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if not _object_mode_and_native(cls, context, "bake"):
+            return False
+        if not sound_strips(context.scene):
+            return _refuse(cls, "The Sequencer has no sound strips")
+        return True if _target_armature(context) else _refuse(cls, "Add a performer, or choose an armature")
+
+    def execute(self, context):
+        scene, settings = context.scene, context.scene.a2b
+        editor = scene.sequence_editor
+        before = (settings.source, editor.active_strip)
+        todo = sound_strips(scene)
+        settings.source = "STRIP"
         try:
-            request = baking.BakeRequest(context, context.scene.a2b, a2b, models_folder(context))
-            wm.progress_begin(0, 100)
-            result = baking.compute(request, a2b, progress=lambda f: wm.progress_update(int(90 * f)))
-            action = baking.apply(request, result)
-        except (baking.BakeError, ValueError) as error:
-            self.report({"ERROR"}, str(error))
-            return {"CANCELLED"}
-        except Exception as error:  # a bug: say so, with the traceback on the console
-            traceback.print_exc()
-            self.report({"ERROR"}, f"a2b: unexpected error: {error}")
-            return {"CANCELLED"}
+            for n, strip in enumerate(todo):
+                editor.active_strip = strip
+                if not _bake_once(self, context, (n / len(todo), (n + 1) / len(todo))):
+                    self.report({"ERROR"}, f"stopped at sound strip '{strip.name}' ({n} of {len(todo)} baked)")
+                    return {"CANCELLED"} if n == 0 else {"FINISHED"}
         finally:
-            wm.progress_end()
-        for warning in result.get("warnings", []) + request.warnings:  # a silent recording, loose controls …
-            self.report({"WARNING"}, warning)
-        context.scene.a2b.last_bake = baking.readout(request, action)
-        self.report({"INFO"}, f"Baked {context.scene.a2b.last_bake}")
+            settings.source, editor.active_strip = before
+        self.report({"INFO"}, f"Baked {len(todo)} sound strips into {len(todo)} takes")
         return {"FINISHED"}
 
 
@@ -199,5 +239,5 @@ class A2B_OT_export_clip(bpy.types.Operator):
         return {"FINISHED"}
 
 
-CLASSES = (A2B_OT_add_performer, A2B_OT_bake_performance, A2B_OT_propose_bone_map, A2B_OT_save_bone_map,
+CLASSES = (A2B_OT_add_performer, A2B_OT_bake_performance, A2B_OT_bake_all_strips, A2B_OT_propose_bone_map, A2B_OT_save_bone_map,
            A2B_OT_load_bone_map, A2B_OT_export_clip)

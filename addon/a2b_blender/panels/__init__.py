@@ -137,6 +137,7 @@ class A2B_PT_bake(_SubPanel, bpy.types.Panel):
         curves.row().prop(settings, "key_step", expand=True)
         curves.prop(settings, "drop_constant", text="Drop Constant")
         layout.operator("a2b.bake_performance", icon="RENDER_ANIMATION")
+        layout.operator("a2b.bake_all_strips", icon="SEQUENCE")
         if settings.last_bake:
             box = layout.box()
             for line in _wrap(settings.last_bake, 36):

@@ -343,10 +343,11 @@ def apply(request, result):
             heard = changes.strip = sound.add_sound_strip(scene, request.clip, request.audio, request.start,
                                                           len(request.frames))
         takes.tag(heard, request.armature)
+        span = (request.frames[0], request.frames[-1] + 1)
         if request.mute_earlier:
-            changes.muted_strips = takes.mute_earlier_sounds(sound.strips(scene), request.armature, heard)
+            changes.muted_strips = takes.mute_earlier_sounds(sound.strips(scene), request.armature, heard, span)
         if request.take_strips:
-            changes.track, changes.muted_tracks = takes.push_take(request.armature, action, request.start)
+            changes.track, changes.muted_tracks = takes.push_take(request.armature, action, request.start, span)
         scene.frame_start = int(request.frames[0])
         scene.frame_end = int(request.frames[-1])
         if request.sync_audio:

@@ -21,6 +21,12 @@ def active_sound_strip(scene):
     return strip if strip is not None and strip.type == "SOUND" else None
 
 
+def sound_strips(scene):
+    """The Sequencer's sound strips, in the order they start (then by channel)."""
+    return sorted((s for s in strips(scene) or () if s.type == "SOUND"),
+                  key=lambda s: (s.frame_final_start, s.channel))
+
+
 def find_sound_strip(scene, filepath, frame):
     """A sound strip that already plays `filepath` from scene `frame` (an
     earlier bake's), or None: a re-bake reuses it rather than play the

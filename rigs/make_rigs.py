@@ -305,14 +305,17 @@ def pianist():
     white_len, black_len = 0.150, 0.095
     width = whites * 0.0235
     # Centre the keyboard between E4 and F4 at x = 0 (the performer's midline).
+    # The bass is on the performer's left, +X (they face -Y): A0's outer edge at
+    # +X, the keys rising in pitch along -X (keyboard.direction = -1).
     e4 = [x for (x, blk), m in zip(layout, range(21, 109)) if m == 64][0]
-    left = -(e4 + 0.0235 / 2)
+    left = -(e4 + 0.0235 / 2)  # the -X end (C8's outer edge)
     front = key_mid_y + white_len / 2  # the front edge faces the player (+Y)
     keyboard = {
         "keys": 88, "lowest_midi": 21, "white_width": 0.0235, "white_length": white_len,
         "white_height": 0.022, "black_width": 0.0137, "black_length": black_len, "black_height": 0.012,
-        "origin": r([left, front, top_z]),
-        "comment": "origin: the front-left-top corner of the lowest key (A0); keys run along +X, their fronts face the player",
+        "origin": r([-left, front, top_z]), "direction": -1,
+        "comment": "origin: the front-top corner of the lowest key (A0) on its outer side, at the performer's left (+X); "
+                   "the keys rise in pitch along -X (direction -1), their fronts face the player",
         "wrist_height": round(float(np.mean([p.bones[f"hand.{s}"]["head"][2] for s in "LR"])) - top_z, 5),
     }
     bench_z = 0.50

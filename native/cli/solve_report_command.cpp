@@ -68,7 +68,8 @@ int run_solve_report(const std::vector<std::string>& argv) {
   for (const synth::Note& n : score.notes) in.notes.push_back({n.start, n.end, n.pitch, n.hand});
   for (int64_t f = 0; f < solved; ++f) in.poses.push_back(solver.solve(k.data() + f * 100));
   if (!piano) in.truth_bow_travel = ik::truth_bow_travel(truth_k, in.fps, in.notes);
-  const ik::SolveReport report = ik::measure_solve(in);
+  ik::SolveReport report = ik::measure_solve(in);
+  if (piano) report.image_within_white_key = ik::image_hand_within_white_key(k, in.fps, in.notes);
 
   const std::string title = args.get("--title", args.get("--score"));
   write_text(args.get("-o"), ik::report_json(report));

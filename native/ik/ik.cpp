@@ -16,7 +16,7 @@ namespace a2b::ik {
 Camera rest_camera(const rig::Rig& rig, double scale, double u0, double v0) {
   const Vec3 r = rig.rest_point(rig.keypoints[2].at), l = rig.rest_point(rig.keypoints[5].at);
   Camera c;
-  c.scale = scale;
+  c.scale = c.scale_z = scale;
   c.u0 = u0;
   c.v0 = v0;
   c.x0 = 0.5 * (r.x() + l.x());
@@ -24,7 +24,7 @@ Camera rest_camera(const rig::Rig& rig, double scale, double u0, double v0) {
   return c;
 }
 
-Camera align_camera(const rig::Rig& rig, const float* k, int64_t frames) {
+Camera align_camera_to_shoulders(const rig::Rig& rig, const float* k, int64_t frames) {
   Camera c = rest_camera(rig);
   const Vec3 r = rig.rest_point(rig.keypoints[2].at), l = rig.rest_point(rig.keypoints[5].at);
   const double rig_width = std::hypot(l.x() - r.x(), l.z() - r.z());
@@ -39,10 +39,45 @@ Camera align_camera(const rig::Rig& rig, const float* k, int64_t frames) {
     ++n;
   }
   if (n == 0 || !(width / n > 1e-3) || !(rig_width > 1e-6)) return c;
-  c.scale = width / n / rig_width;
+  c.scale = c.scale_z = width / n / rig_width;
   c.u0 = mu / n;
   c.v0 = mv / n;
   return c;
+}
+
+Camera piano_camera(const rig::Rig& rig, const float* k, int64_t frames) {
+  Camera c = align_camera_to_shoulders(rig, k, frames);
+  if (!rig.keyboard || rig.keyboard->direction > 0) return c;
+  const rig::Keyboard& kb = *rig.keyboard;
+  const std::vector<rig::Keyboard::Key> keys = kb.layout();
+  const double metres_per_semitone = std::fabs(keys.back().centre.x() - keys.front().centre.x()) / (keys.size() - 1);
+  c.scale = kPianoPxPerSemitone / metres_per_semitone;
+  c.u0 = kPianoMiddleCu;
+  c.x0 = 0;
+  for (const rig::Keyboard::Key& key : keys)
+    if (key.midi == 60) c.x0 = key.centre.x();
+  c.scale_z = c.scale;
+  // Up: the shoulders' mean (c.v0 ↔ c.z0) and the pressed fingertips' level ↔ the key tops.
+  std::vector<float> tips;
+  for (int64_t f = 0; f < frames; ++f)
+    for (int s = 0; s < 2; ++s)
+      for (int j = 0; j < 5; ++j) {
+        const int t = (s == 0 ? 8 : 29) + 4 + 4 * j;
+        if (!motion::missing(k[f * 100 + 2 * t], k[f * 100 + 2 * t + 1])) tips.push_back(k[f * 100 + 2 * t + 1]);
+      }
+  const double drop_m = c.z0 - kb.origin.z();
+  if (tips.size() < 50 || !(drop_m > 0.05)) return c;
+  const size_t at = tips.size() * 9 / 10;
+  std::nth_element(tips.begin(), tips.begin() + at, tips.end());
+  const double scale_z = (tips[at] - c.v0) / drop_m;
+  // A clip whose fingertips are not below its shoulders is no pianist's: up as across.
+  if (scale_z > 0.5 * c.scale && scale_z < 3 * c.scale) c.scale_z = scale_z;
+  return c;
+}
+
+Camera align_camera(const rig::Rig& rig, const float* k, int64_t frames) {
+  if (rig.instrument == "piano" && rig.keyboard && rig.keyboard->direction < 0) return piano_camera(rig, k, frames);
+  return align_camera_to_shoulders(rig, k, frames);
 }
 
 Pose rest_pose(const rig::Rig& rig) {

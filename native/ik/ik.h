@@ -47,12 +47,13 @@ using rig::Vec3;
 using Vec2 = Eigen::Vector2d;
 
 struct Camera {
-  double scale = 750;        // pixels per metre
+  double scale = 750;        // pixels per metre across (u)
+  double scale_z = 750;      // pixels per metre up (v); equal to scale but for the piano's camera
   double u0 = 960, v0 = 420;  // the pixel of (x0, z0)
   double x0 = 0, z0 = 0;
-  Vec2 project(const Vec3& p) const { return {u0 + scale * (p.x() - x0), v0 - scale * (p.z() - z0)}; }
+  Vec2 project(const Vec3& p) const { return {u0 + scale * (p.x() - x0), v0 - scale_z * (p.z() - z0)}; }
   // The point at depth y seen at pixel (u, v).
-  Vec3 unproject(double u, double v, double y) const { return {x0 + (u - u0) / scale, y, z0 + (v0 - v) / scale}; }
+  Vec3 unproject(double u, double v, double y) const { return {x0 + (u - u0) / scale, y, z0 + (v0 - v) / scale_z}; }
 };
 
 // A camera that frames the rig's rest shoulders at (u0, v0) with `scale` px/m.
@@ -60,6 +61,23 @@ Camera rest_camera(const rig::Rig& rig, double scale = 750, double u0 = 960, dou
 // Paper §5 "alignment": the scale from the clip's average shoulder width over the
 // rig's, the average shoulder midpoint onto the rig's. Falls back to rest_camera
 // when no frame shows both shoulders. `keypoints` is [frames × 100] pixels.
+Camera align_camera_to_shoulders(const rig::Rig& rig, const float* keypoints, int64_t frames);
+
+// a2b's image frame for the piano (DESIGN.md "Keypoints", synth/performer.cpp):
+// middle C under u = 960, 10.5 px per semitone, the pitch rising toward the
+// image's left (the performer faces the camera).
+constexpr double kPianoMiddleCu = 960, kPianoPxPerSemitone = 10.5;
+
+// The piano's camera: across, the keyboard of the image frame onto the rig's
+// keys (a hand over a note in the image is over its key); up, two levels the
+// clip shows — the shoulders' mean onto the rig's shoulders and the pressed
+// fingertips' (the 90th percentile of the fingertips' v) onto the key tops —
+// so that the arm's drop from the shoulder to the keys is the rig's own.
+// Without fingertips, up is scaled as across. Needs a keyboard rising along −X.
+Camera piano_camera(const rig::Rig& rig, const float* keypoints, int64_t frames);
+
+// The camera a bake uses: piano_camera for a piano rig whose keys rise along −X,
+// else align_camera_to_shoulders.
 Camera align_camera(const rig::Rig& rig, const float* keypoints, int64_t frames);
 
 struct PropPose {

@@ -149,6 +149,22 @@ std::vector<double> truth_bow_travel(const std::vector<float>& k, double fps, co
   return out;
 }
 
+double image_hand_within_white_key(const std::vector<float>& k, double fps, const std::vector<PlayedNote>& notes) {
+  const int frames = static_cast<int>(k.size() / 100);
+  const double white_px = kPianoPxPerSemitone * 12 / 7;
+  int n = 0, within = 0;
+  for (const PlayedNote& note : notes) {
+    const int f = static_cast<int>(std::lround(note.start * fps));
+    if (f < 0 || f >= frames) continue;
+    const double u = kPianoMiddleCu - kPianoPxPerSemitone * (note.pitch - 60);
+    double best = 1e300;
+    for (int j = 0; j < 5; ++j) best = std::min(best, std::fabs(k[100 * f + 2 * fingertip(note.hand, j)] - u));
+    ++n;
+    if (best <= white_px) ++within;
+  }
+  return n ? double(within) / n : -1;
+}
+
 SolveReport measure_solve(const ReportInput& in) {
   if (!in.rig) throw InvalidInput("measure_solve: no rig");
   const rig::Rig& rig = *in.rig;
@@ -205,6 +221,8 @@ std::string report_json(const SolveReport& r) {
                   "  \"hand_within_white_key\": %.4f,\n  \"hand_to_note_cm\": ",
                   r.penetration_share, r.key_travel_cm, r.onsets, r.hand_within_white_key);
     j += b + stat_json(r.hand_to_note_cm);
+    std::snprintf(b, sizeof b, ",\n  \"image_within_white_key\": %.4f", r.image_within_white_key);
+    j += b;
   } else {
     j += ",\n  \"violin_pitch_deg\": " + stat_json(r.violin_pitch_deg) + ",\n  \"chin_gap_cm\": " + stat_json(r.chin_gap_cm) +
          ",\n  \"bow_contact_cm\": " + stat_json(r.bow_contact_cm) + ",\n  \"bow_travel_ratio\": " + stat_json(r.bow_travel_ratio);
@@ -235,6 +253,10 @@ std::string report_markdown(const SolveReport& r, const std::string& title) {
                   100 * r.hand_within_white_key, r.onsets);
     m += b;
     m += "| nearest fingertip of the playing hand to the key (x) | " + stat_text(r.hand_to_note_cm, " cm") + " | ≤ 2.35 cm |\n";
+    if (r.image_within_white_key >= 0) {
+      std::snprintf(b, sizeof b, "| the same in the 2D keypoints themselves (image frame) | %.1f %% | — |\n", 100 * r.image_within_white_key);
+      m += b;
+    }
   } else {
     m += "| violin long axis above horizontal | " + stat_text(r.violin_pitch_deg, "°") + " | near level |\n";
     m += "| chin rest to jaw | " + stat_text(r.chin_gap_cm, " cm") + " | contact |\n";

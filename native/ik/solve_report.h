@@ -41,6 +41,7 @@ struct SolveReport {
   int onsets = 0;
   double hand_within_white_key = 0;  // share of onsets with a fingertip of the playing hand within one white key (x)
   Stat hand_to_note_cm;              // that fingertip's x distance to the key's centre
+  double image_within_white_key = -1;  // the same in the keypoints themselves (image frame; −1: not measured)
   // Violin.
   Stat violin_pitch_deg;           // the violin's long axis above the horizontal (negative: drooping)
   Stat chin_gap_cm;                // chin rest to the jaw (the head's chin point)
@@ -68,6 +69,11 @@ struct ReportInput {
 // synthetic violinist draws a 400 px bow; its wrist rides the bow).
 std::vector<double> truth_bow_travel(const std::vector<float>& keypoints, double fps,
                                      const std::vector<PlayedNote>& notes, double bow_px = 400);
+
+// The share of onsets at which the keypoints [frames × 100] show a fingertip
+// of the playing hand within one white key of the note in a2b's piano image
+// frame (kPianoMiddleCu, kPianoPxPerSemitone; a white key is 12/7 semitones).
+double image_hand_within_white_key(const std::vector<float>& keypoints, double fps, const std::vector<PlayedNote>& notes);
 
 SolveReport measure_solve(const ReportInput& in);
 std::string report_json(const SolveReport& r);

@@ -132,15 +132,16 @@ std::vector<Keyboard::Key> Keyboard::layout() const {
   static const bool black_pc[12] = {false, true, false, true, false, false, true, false, true, false, true, false};
   std::vector<Key> out;
   int whites = 0;
+  const double step = direction * white_width;
   for (int m = lowest_midi; m < lowest_midi + keys; ++m) {
     Key k;
     k.midi = m;
     k.black = black_pc[m % 12];
     if (k.black) {
-      k.centre = origin + Vec3(whites * white_width, -black_length / 2, black_height / 2);
+      k.centre = origin + Vec3(whites * step, -black_length / 2, black_height / 2);
       k.size = Vec3(black_width, black_length, black_height);
     } else {
-      k.centre = origin + Vec3((whites + 0.5) * white_width, -white_length / 2, -white_height / 2);
+      k.centre = origin + Vec3((whites + 0.5) * step, -white_length / 2, -white_height / 2);
       k.size = Vec3(white_width * 0.96, white_length, white_height);
       ++whites;
     }
@@ -149,13 +150,14 @@ std::vector<Keyboard::Key> Keyboard::layout() const {
   return out;
 }
 
-double Keyboard::x_min() const { return origin.x(); }
-double Keyboard::x_max() const {
+double Keyboard::width() const {
   int whites = 0;
   static const bool black_pc[12] = {false, true, false, true, false, false, true, false, true, false, true, false};
   for (int m = lowest_midi; m < lowest_midi + keys; ++m) whites += !black_pc[m % 12];
-  return origin.x() + whites * white_width;
+  return whites * white_width;
 }
+double Keyboard::x_min() const { return direction > 0 ? origin.x() : origin.x() - width(); }
+double Keyboard::x_max() const { return direction > 0 ? origin.x() + width() : origin.x(); }
 
 namespace {
 
@@ -339,6 +341,8 @@ Rig parse_rig_json(const nlohmann::json& j, const std::string& path) {
       kb.black_height = k.value("black_height", kb.black_height);
       kb.wrist_height = k.value("wrist_height", kb.wrist_height);
       kb.origin = vec3(need(k, "origin", path, "keyboard"), path, "keyboard.origin");
+      kb.direction = whole_number(k, "direction", 1, -1, 1, path, "keyboard.direction");
+      if (kb.direction == 0) throw RigError(path + ": keyboard.direction must be 1 (+X) or -1 (-X), not 0");
       rig.keyboard = kb;
     }
     if (rig.instrument == "piano" && !rig.keyboard)

@@ -61,7 +61,10 @@ struct Keyboard {
   int keys = 88, lowest_midi = 21;
   double white_width = 0.0235, white_length = 0.150, white_height = 0.022;
   double black_width = 0.0137, black_length = 0.095, black_height = 0.012;
-  Vec3 origin = Vec3::Zero();   // front-left-top corner of the lowest key
+  Vec3 origin = Vec3::Zero();   // front-top corner of the lowest key, on its outer side
+  // The keys rise in pitch along +X (1) or −X (−1). A performer facing −Y has
+  // their left at +X, where a piano's bass is: −1.
+  int direction = 1;
   double wrist_height = 0.09;   // the wrists' height over the key tops at rest
   struct Key {
     int midi;
@@ -71,6 +74,7 @@ struct Keyboard {
   std::vector<Key> layout() const;  // 88 keys, standard widths
   double x_min() const;             // the keyboard's extent along X
   double x_max() const;
+  double width() const;             // along X, white keys only
   double y_front() const { return origin.y(); }
   double y_back() const { return origin.y() - white_length; }
 };

@@ -201,7 +201,9 @@ Errors round_trip(const std::string& name, int random_count, uint32_t seed, bool
     const std::vector<float> k = project(rig, p, truth);
     clip.insert(clip.end(), k.begin(), k.end());
   }
-  const a2b::ik::Camera cam = a2b::ik::align_camera(rig, clip.data(), static_cast<int64_t>(poses.size()));
+  // The clip is projected through rest_camera, not a2b's piano image frame, so the
+  // shoulder alignment (not align_camera's piano camera) is the one that explains it.
+  const a2b::ik::Camera cam = a2b::ik::align_camera_to_shoulders(rig, clip.data(), static_cast<int64_t>(poses.size()));
   const a2b::ik::Solver solver(rig, cam, options);
   Errors e;
   int worst_frame = -1, worst_k = -1, worst_tip_frame = -1;

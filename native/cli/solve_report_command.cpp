@@ -66,9 +66,12 @@ int run_solve_report(const std::vector<std::string>& argv) {
   in.rig = &rig;
   in.fps = 24;
   for (const synth::Note& n : score.notes) in.notes.push_back({n.start, n.end, n.pitch, n.hand});
-  for (int64_t f = 0; f < solved; ++f) in.poses.push_back(solver.solve(k.data() + f * 100));
+  ik::SolveLog log;
+  for (int64_t f = 0; f < solved; ++f)
+    in.poses.push_back(solver.solve(k.data() + f * 100, f ? &in.poses.back() : nullptr, &log));
   if (!piano) in.truth_bow_travel = ik::truth_bow_travel(truth_k, in.fps, in.notes);
   ik::SolveReport report = ik::measure_solve(in);
+  report.held_hands = log.held_hands;
   if (piano) report.image_within_white_key = ik::image_hand_within_white_key(k, in.fps, in.notes);
 
   const std::string title = args.get("--title", args.get("--score"));

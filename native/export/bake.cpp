@@ -111,11 +111,13 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
   r.animation.name = r.clip;
   r.animation.fps = fps;
   r.animation.frames.reserve(static_cast<size_t>(r.frames));
+  ik::Pose previous;  // the last frame whole, for the solver's continuity
   for (int64_t f = 0; f < r.frames; ++f) {
-    ik::Pose pose = solver.solve(frames.data() + f * 100);
+    ik::Pose pose = solver.solve(frames.data() + f * 100, f ? &previous : nullptr);
     // The clip keeps what the export reads, the local rotations and the
     // props: the armature-space rotations and heads are 60 % of a pose
     // (0.7 GB of a 3-hour clip).
+    previous.local = pose.local, previous.rot.swap(pose.rot), previous.head.swap(pose.head);
     std::vector<rig::Quat>().swap(pose.rot);
     std::vector<rig::Vec3>().swap(pose.head);
     r.animation.frames.push_back(std::move(pose));

@@ -77,7 +77,7 @@ PoseResult poses_at_times(const rig::Rig& rig, const std::vector<double>& times,
   const ik::Solver solver(rig, camera);
   r.poses.reserve(times.size());
   for (int64_t f = 0; f < count; ++f) {
-    r.poses.push_back(solver.solve(frames.data() + f * 100));
+    r.poses.push_back(solver.solve(frames.data() + f * 100, f ? &r.poses.back() : nullptr));
     if ((f & 255) == 0) report(0.55 + 0.45 * double(f) / double(std::max<int64_t>(count, 1)));
   }
   report(1.0);

@@ -178,6 +178,10 @@ void FrameSolve::solve_chain(int s, int f) {
         r[i] = res(next[0]);
         if (m == 2) r[i] = std::min(r[i], res(next[1]));
       }
+      if (prev_) {  // continuity: 2 cm of 2D error per unit of (1 − cos) from the previous frame's direction
+        const Vec3 was = prev_->rot[sv_.finger_[s][f][j]] * Vec3::UnitY();
+        for (int i = 0; i < 2; ++i) r[i] += 0.02 * (1 - cand[i].dot(was));
+      }
       pick = r[1] < r[0] - 1e-4 ? 1 : 0;  // 0.1 mm
     }
     set_finger(s, f, j, cand[pick]);

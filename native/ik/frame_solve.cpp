@@ -6,8 +6,11 @@
 
 namespace a2b::ik {
 
-FrameSolve::FrameSolve(const Solver& solver, const float* kp)
-    : sv_(solver), rig_(solver.rig_), piano_(rig_.instrument == "piano" && rig_.keyboard.has_value()) {
+FrameSolve::FrameSolve(const Solver& solver, const float* kp, const Pose* previous)
+    : sv_(solver),
+      rig_(solver.rig_),
+      piano_(rig_.instrument == "piano" && rig_.keyboard.has_value()),
+      prev_(previous && previous->rot.size() == rig_.bones.size() ? previous : nullptr) {
   pose_.local.assign(rig_.bones.size(), Quat::Identity());
   pose_.rot = sv_.rest_.rot;  // the rest pose's FK, computed once
   pose_.head = sv_.rest_.head;
@@ -68,6 +71,34 @@ Vec3 FrameSolve::reach(const Vec3& from, Vec3 target, double L, double prior_y) 
   const double off = depth_offset(L, std::min(n, L));
   const double y = std::fabs(from.y() + off - prior_y) <= std::fabs(from.y() - off - prior_y) ? off : -off;
   return Vec3(from.x() + d.x(), from.y() + y, from.z() + d.z());
+}
+
+// Continuity (issue "A performer who plays": no pose the neighbours do not
+// support). A hand whose fresh solve puts one of its 21 points more than
+// kJump from where the previous frame had it, while its 2D points lie within
+// kStill of the previous pose's image, has popped to another of the 2D's
+// depth solutions (a mirror image, a finger's other depth, a last-resort pitch
+// onto the keys): it keeps the previous frame's hand and finger rotations
+// under its freshly solved forearm. When the 2D moves on, the fresh solve is
+// taken again. Returns the number of hands held.
+int FrameSolve::hold_hands_that_jump() {
+  if (!prev_) return 0;
+  constexpr double kJump = 0.08, kStill = 0.04;
+  int held = 0;
+  for (int s = 0; s < 2; ++s) {
+    const int base = s == 0 ? 8 : 29;
+    double jump = 0, moved = 0;
+    for (int k = base; k < base + 21; ++k) {
+      const Vec3 was = keypoint(rig_, *prev_, k);
+      jump = std::max(jump, (keypoint(rig_, pose_, k) - was).norm());
+      if (has_[k]) moved = std::max(moved, dist2d(was, T_[k]));
+    }
+    if (jump <= kJump || moved >= kStill) continue;
+    for (int b : sv_.subtree_[sv_.hand_[s]]) pose_.local[b] = prev_->local[b];
+    all_fk();
+    ++held;
+  }
+  return held;
 }
 
 // The props placed for the solved body (props.cpp), and the pose checked finite.

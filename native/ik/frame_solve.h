@@ -11,7 +11,7 @@ namespace a2b::ik {
 
 class FrameSolve {
  public:
-  FrameSolve(const Solver& solver, const float* keypoints);
+  FrameSolve(const Solver& solver, const float* keypoints, const Pose* previous);
 
   // The chains, in the order Solver::solve runs them.
   void keep_hands_over_keyboard();  // piano.cpp
@@ -21,7 +21,8 @@ class FrameSolve {
   void arms();                      // arm.cpp
   void hands();                     // hand.cpp, then fingers.cpp per hand
   void fingertips_on_keys();        // piano.cpp
-  Pose finish();                    // props.cpp: the props placed, the pose checked finite
+  int hold_hands_that_jump();       // frame_solve.cpp: continuity with the previous frame; the hands held
+  Pose finish();                    // the props placed (props.cpp), the pose checked finite
 
   bool piano() const { return piano_; }
 
@@ -59,6 +60,7 @@ class FrameSolve {
   const Solver& sv_;
   const rig::Rig& rig_;
   const bool piano_;
+  const Pose* prev_;  // the previous frame's pose (FK included), or null
   Pose pose_;
   Vec3 T_[50];   // targets in the rig's frame (y unknown, set to 0)
   bool has_[50];  // and their presence

@@ -65,7 +65,10 @@ bool FrameSolve::orient_hand(int s) {
       const int kr = base + 1 + 4 * f;
       if (has_[kr]) r += dist2d(pose_.head[sv_.finger_[s][f][0]], T_[kr]);
     }
-    const double cost = cand[i].cost + 4 * r / hand_len;
+    double cost = cand[i].cost + 4 * r / hand_len;
+    // Continuity: the turn from the previous frame's hand costs as much as a
+    // quarter of the hand's length of 2D error per 90°.
+    if (prev_) cost += 2 * angle_of(prev_->rot[hb].conjugate() * (cand[i].R * unposed)) / M_PI;
     if (cost < best) best = cost, bestR = cand[i].R;
   }
   pose_.local[hb] = Quat::Identity();

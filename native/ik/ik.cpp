@@ -191,8 +191,8 @@ Solver::Solver(const rig::Rig& rig, const Camera& camera, const SolverOptions& o
   }
 }
 
-Pose Solver::solve(const float* keypoints) const {
-  FrameSolve frame(*this, keypoints);
+Pose Solver::solve(const float* keypoints, const Pose* previous, SolveLog* log) const {
+  FrameSolve frame(*this, keypoints, previous);
   if (frame.piano() && options_.keyboard_clamp) frame.keep_hands_over_keyboard();
   frame.torso();
   frame.clavicles();
@@ -200,6 +200,8 @@ Pose Solver::solve(const float* keypoints) const {
   frame.arms();
   frame.hands();  // each hand's orientation, then its fingers
   if (frame.piano() && options_.keyboard_depth) frame.fingertips_on_keys();
+  const int held = frame.hold_hands_that_jump();  // continuity (frame_solve.cpp)
+  if (log) ++log->frames, log->held_hands += held;
   return frame.finish();  // the props placed, the pose checked finite
 }
 

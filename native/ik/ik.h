@@ -107,6 +107,12 @@ Vec3 hinge_axis(const rig::Rig& rig, const Pose& pose, int bone);
 
 class FrameSolve;
 
+// What the solver did that a reader of its output should know.
+struct SolveLog {
+  int64_t frames = 0;
+  int64_t held_hands = 0;  // a hand kept from the previous frame: its fresh solve jumped where its 2D points did not
+};
+
 struct SolverOptions {
   bool keyboard_depth = true;   // piano rigs: fingertips held within the keys' depth (see above)
   bool keyboard_clamp = true;   // piano rigs: keep the hands over the keyboard's extent
@@ -124,7 +130,14 @@ class Solver {
  public:
   Solver(const rig::Rig& rig, const Camera& camera, const SolverOptions& options = {});
   // One frame: 100 floats (x, y pixels per keypoint; NaN or (0, 0) = missing).
-  Pose solve(const float* keypoints) const;
+  // `previous`, the pose solved for the frame before (with its FK), holds
+  // continuity: where the 2D allows two depths (a hand's mirror image, a
+  // finger bone's two exact solutions), the one nearer the previous frame's
+  // wins unless the other reprojects clearly better, so a joint does not pop.
+  // A hand whose solve jumps more than 8 cm from the previous frame where its
+  // 2D points moved less than 4 cm from the previous pose's keeps the previous
+  // frame's hand and finger rotations (counted in `log`).
+  Pose solve(const float* keypoints, const Pose* previous = nullptr, SolveLog* log = nullptr) const;
   const Camera& camera() const { return camera_; }
 
  private:

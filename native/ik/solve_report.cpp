@@ -35,11 +35,18 @@ int prop_index(const rig::Rig& rig, const std::string& name) {
   return -1;
 }
 
-// The joints a pop is looked for at: every bone's head and the 50 keypoints.
-double largest_move(const rig::Rig& rig, const Pose& a, const Pose& b) {
+// The joints a pop is looked for at: every bone's head and the 50 keypoints;
+// the largest move and the joint's name.
+double largest_move(const rig::Rig& rig, const Pose& a, const Pose& b, std::string& joint) {
   double m = 0;
-  for (size_t i = 0; i < a.head.size(); ++i) m = std::max(m, (a.head[i] - b.head[i]).norm());
-  for (int k = 0; k < 50; ++k) m = std::max(m, (keypoint(rig, a, k) - keypoint(rig, b, k)).norm());
+  for (size_t i = 0; i < a.head.size(); ++i) {
+    const double d = (a.head[i] - b.head[i]).norm();
+    if (d > m) m = d, joint = rig.bones[i].name;
+  }
+  for (int k = 0; k < 50; ++k) {
+    const double d = (keypoint(rig, a, k) - keypoint(rig, b, k)).norm();
+    if (d > m) m = d, joint = rig.keypoints[k].name;
+  }
   return m;
 }
 
@@ -172,11 +179,18 @@ SolveReport measure_solve(const ReportInput& in) {
   r.instrument = rig.instrument;
   r.frames = static_cast<int>(in.poses.size());
   r.fps = in.fps;
+  std::map<std::string, int> popped;
   for (size_t f = 1; f < in.poses.size(); ++f) {
-    const double m = largest_move(rig, in.poses[f - 1], in.poses[f]);
+    std::string joint;
+    const double m = largest_move(rig, in.poses[f - 1], in.poses[f], joint);
     r.max_jump_cm = std::max(r.max_jump_cm, 100 * m);
-    if (m > kPopMetres) ++r.pop_frames;
+    if (m > kPopMetres) ++r.pop_frames, ++popped[joint];
   }
+  std::vector<std::pair<int, std::string>> order;
+  for (const auto& [name, n] : popped) order.emplace_back(-n, name);
+  std::sort(order.begin(), order.end());
+  for (size_t i = 0; i < order.size() && i < 5; ++i)
+    r.pop_joints += (i ? ", " : "") + order[i].second + " ×" + std::to_string(-order[i].first);
   Acc elbow[2];
   int locked = 0;
   for (const Pose& p : in.poses)
@@ -211,6 +225,8 @@ std::string report_json(const SolveReport& r) {
   std::snprintf(b, sizeof b, "  \"frames\": %d,\n  \"fps\": %.3f,\n  \"pop_frames\": %d,\n  \"max_jump_cm\": %.3f,\n",
                 r.frames, r.fps, r.pop_frames, r.max_jump_cm);
   j += b;
+  j += "  \"pop_joints\": \"" + r.pop_joints + "\",\n";
+  j += "  \"held_hands\": " + std::to_string(r.held_hands) + ",\n";
   j += "  \"elbow_deg_right\": " + stat_json(r.elbow_deg[0]) + ",\n  \"elbow_deg_left\": " + stat_json(r.elbow_deg[1]) + ",\n";
   std::snprintf(b, sizeof b, "  \"locked_elbow_share\": %.4f", r.locked_elbow_share);
   j += b;
@@ -240,6 +256,10 @@ std::string report_markdown(const SolveReport& r, const std::string& title) {
   std::snprintf(b, sizeof b, "| pops (frames with a joint > 10 cm in one frame) | %d of %d (largest move %.1f cm) | 0 |\n",
                 r.pop_frames, r.frames, r.max_jump_cm);
   m += b;
+  std::snprintf(b, sizeof b, "| hands held from the previous frame (their solve jumped, their 2D did not) | %lld | — |\n",
+                static_cast<long long>(r.held_hands));
+  m += b;
+  if (!r.pop_joints.empty()) m += "| the joints that popped most | " + r.pop_joints + " | — |\n";
   m += "| elbow angle right (180° = straight) | " + stat_text(r.elbow_deg[0], "°") + " | bent |\n";
   m += "| elbow angle left | " + stat_text(r.elbow_deg[1], "°") + " | bent |\n";
   std::snprintf(b, sizeof b, "| elbows over 160° | %.1f %% of arm frames | — |\n", 100 * r.locked_elbow_share);

@@ -7,6 +7,7 @@
 // strings. Poses must carry their FK (rot, head) and props.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,8 @@ struct SolveReport {
   // Every frame.
   int pop_frames = 0;              // frames with a joint moving > 10 cm from the previous frame
   double max_jump_cm = 0;          // the largest such move
+  int64_t held_hands = 0;          // hands the solver held from the previous frame (SolveLog)
+  std::string pop_joints;          // the joints that popped most, "name ×count, …"
   Stat elbow_deg[2];               // interior elbow angle per side (180 = straight), 0 R, 1 L
   double locked_elbow_share = 0;   // share of arm frames with the elbow over 160°
   // Piano.

@@ -56,9 +56,9 @@ int run_solve_report(const std::vector<std::string>& argv) {
     if (a.shape.size() != 3 || a.shape[1] != 50 || a.shape[2] != 2)
       throw InvalidInput("--keypoints " + args.get("--keypoints") + ": expected shape [T, 50, 2]");
     const int64_t T = static_cast<int64_t>(a.shape[0]);
-    const motion::FrameRate fps = motion::frame_rate(24);
-    k = motion::resample(a.data, T, 100, fps);
-    solved = std::min(frames, motion::frame_count(T, fps));
+    // The stream's frames at 24 fps while it lasts (T steps at 96 Hz = T / 4 frames), as many as the truth has.
+    solved = std::min(frames, (T + 3) / 4);
+    k = motion::resample(a.data, T, 100, motion::frame_times(solved, motion::frame_rate(24)));
   }
   const ik::Camera camera = ik::align_camera(rig, k.data(), solved);
   const ik::Solver solver(rig, camera);

@@ -1,0 +1,116 @@
+// The solve judged in 3D on the synthetic performer's TRUE keypoints (issue
+// "A performer who plays"): a short score written here is performed
+// (synth::perform), its keypoints solved frame by frame with continuity, and
+// measured by ik::measure_solve. Each check names the issue's target; where the
+// target is not reached yet the check holds today's level and says so, so a
+// change that loses ground fails (docs/solve/report.md has the full figures).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "ik/ik.h"
+#include "ik/solve_report.h"
+#include "rig/rig.h"
+#include "synth/performer.h"
+#include "synth/score.h"
+
+namespace {
+
+std::string rig_path(const std::string& name) {
+  const std::string here = __FILE__;
+  return here.substr(0, here.rfind("/tests/")) + "/rigs/" + name + ".json";
+}
+
+// Scales in both hands and a held chord within the middle four octaves: 9 s of piano.
+a2b::synth::Score piano_score() {
+  a2b::synth::Score s;
+  s.instrument = a2b::synth::Instrument::piano;
+  const int right[] = {60, 62, 64, 65, 67, 69, 71, 72, 74, 72, 71, 69, 67, 65, 64, 62};
+  const int left[] = {48, 47, 45, 43, 41, 40, 38, 36};
+  for (int i = 0; i < 16; ++i) s.notes.push_back({0.5 + 0.3 * i, 0.5 + 0.3 * i + 0.28, right[i], 80, a2b::synth::kRightHand});
+  for (int i = 0; i < 8; ++i) s.notes.push_back({0.5 + 0.6 * i, 0.5 + 0.6 * i + 0.55, left[i], 70, a2b::synth::kLeftHand});
+  for (int p : {64, 67, 72}) s.notes.push_back({6.0, 8.0, p, 90, a2b::synth::kRightHand});
+  for (int p : {36, 43}) s.notes.push_back({6.0, 8.0, p, 90, a2b::synth::kLeftHand});
+  s.sort();
+  return s;
+}
+
+// A melody over all four strings with a long loud note: 8 s of violin.
+a2b::synth::Score violin_score() {
+  a2b::synth::Score s;
+  s.instrument = a2b::synth::Instrument::violin;
+  const int pitch[] = {55, 59, 62, 66, 69, 73, 76, 79, 76, 69, 62, 55};
+  for (int i = 0; i < 12; ++i) s.notes.push_back({0.5 + 0.4 * i, 0.5 + 0.4 * i + 0.38, pitch[i], 80});
+  s.notes.push_back({5.5, 7.5, 67, 110});
+  s.sort();
+  return s;
+}
+
+a2b::ik::SolveReport solve_truth(const a2b::rig::Rig& rig, const a2b::synth::Score& score) {
+  const a2b::synth::Performance truth = a2b::synth::perform(score, a2b::synth::PerformerOptions{});
+  const int64_t frames = static_cast<int64_t>(truth.frames.size());
+  std::vector<float> k(frames * 100), c(50);
+  for (int64_t f = 0; f < frames; ++f) a2b::synth::person_to_keypoints(truth.frames[f][0], k.data() + f * 100, c.data());
+  const a2b::ik::Solver solver(rig, a2b::ik::align_camera(rig, k.data(), frames));
+  a2b::ik::ReportInput in;
+  in.rig = &rig;
+  for (const a2b::synth::Note& n : score.notes) in.notes.push_back({n.start, n.end, n.pitch, n.hand});
+  a2b::ik::SolveLog log;
+  for (int64_t f = 0; f < frames; ++f)
+    in.poses.push_back(solver.solve(k.data() + f * 100, f ? &in.poses.back() : nullptr, &log));
+  if (rig.instrument == "violin") in.truth_bow_travel = a2b::ik::truth_bow_travel(k, in.fps, in.notes);
+  a2b::ik::SolveReport r = a2b::ik::measure_solve(in);
+  r.held_hands = log.held_hands;
+  if (rig.instrument == "piano") r.image_within_white_key = a2b::ik::image_hand_within_white_key(k, in.fps, in.notes);
+  std::fputs(a2b::ik::report_markdown(r, rig.name + " on true keypoints").c_str(), stdout);
+  return r;
+}
+
+TEST(SolveOnTruth, PianoKeyboardHasItsBassOnThePerformersLeft) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
+  const auto keys = rig.keyboard->layout();
+  // The performer faces −Y, so their left is +X: A0 there, C8 at −X.
+  EXPECT_GT(keys.front().centre.x(), 0.5);
+  EXPECT_LT(keys.back().centre.x(), -0.5);
+  EXPECT_NEAR(rig.keyboard->x_max() - rig.keyboard->x_min(), 52 * rig.keyboard->white_width, 1e-9);
+}
+
+TEST(SolveOnTruth, PianistPlaysOnTheKeys) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
+  const a2b::ik::SolveReport r = solve_truth(rig, piano_score());
+  // Target: no fingertip below a key top by more than the key's travel. Reached
+  // but for a few samples: at most 1 % of fingertip samples, 0.2 cm on average.
+  EXPECT_LE(r.penetration_share, 0.01);
+  EXPECT_LE(r.penetration_cm.mean, 0.2);
+  EXPECT_GT(r.penetration_cm.count, 1000);
+  // Target: ≥ 90 % of onsets with the playing hand within one white key. Not
+  // reached (the truth's own 2D has a fingertip there for only part of the
+  // onsets); held: the solve keeps at least 85 % of what the 2D shows, and half of all onsets.
+  EXPECT_GE(r.hand_within_white_key, 0.85 * r.image_within_white_key);
+  EXPECT_GE(r.hand_within_white_key, 0.5);
+  // Natural arms (a locked arm is 180°): not reached for the right arm on this
+  // piece (176° on average; 147° on the Bach chorale of docs/solve/), the left
+  // is bent (155°); held: the two arms' mean under 168°.
+  EXPECT_LT(0.5 * (r.elbow_deg[0].mean + r.elbow_deg[1].mean), 168);
+  // Target: zero pops. Not reached (17 % of frames here, fingertips); held: under 20 %.
+  EXPECT_LE(r.pop_frames, r.frames / 5);
+}
+
+TEST(SolveOnTruth, ViolinistHoldsContinuity) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
+  const a2b::ik::SolveReport r = solve_truth(rig, violin_score());
+  // Target: zero pops. Not reached; held: under 10 % of frames.
+  EXPECT_LE(r.pop_frames, r.frames / 10);
+  EXPECT_EQ(r.locked_elbow_share, 0.0);
+  // The bow's targets (travel ≥ 0.8 × the truth's, within 10° of
+  // perpendicular) and the violin's (near level, chin contact) are not
+  // reached; the measures must exist and be finite.
+  EXPECT_GT(r.strokes, 5);
+  EXPECT_TRUE(std::isfinite(r.bow_travel_ratio_median));
+  EXPECT_TRUE(std::isfinite(r.violin_pitch_deg.mean));
+}
+
+}  // namespace

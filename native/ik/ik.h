@@ -47,13 +47,18 @@ using rig::Vec3;
 using Vec2 = Eigen::Vector2d;
 
 struct Camera {
-  double scale = 750;        // pixels per metre across (u)
-  double scale_z = 750;      // pixels per metre up (v); equal to scale but for the piano's camera
+  double scale = 750;        // pixels per metre across (u), and up above the shoulders' level z0
+  double scale_z = 750;      // pixels per metre up below z0 (the arms' drop); equal to scale but for the piano's camera
   double u0 = 960, v0 = 420;  // the pixel of (x0, z0)
   double x0 = 0, z0 = 0;
-  Vec2 project(const Vec3& p) const { return {u0 + scale * (p.x() - x0), v0 - scale_z * (p.z() - z0)}; }
+  Vec2 project(const Vec3& p) const {
+    const double dz = p.z() - z0;
+    return {u0 + scale * (p.x() - x0), v0 - (dz >= 0 ? scale : scale_z) * dz};
+  }
   // The point at depth y seen at pixel (u, v).
-  Vec3 unproject(double u, double v, double y) const { return {x0 + (u - u0) / scale, y, z0 + (v0 - v) / scale_z}; }
+  Vec3 unproject(double u, double v, double y) const {
+    return {x0 + (u - u0) / scale, y, z0 + (v0 - v) / (v <= v0 ? scale : scale_z)};
+  }
 };
 
 // A camera that frames the rig's rest shoulders at (u0, v0) with `scale` px/m.
@@ -72,7 +77,8 @@ constexpr double kPianoMiddleCu = 960, kPianoPxPerSemitone = 10.5;
 // keys (a hand over a note in the image is over its key); up, two levels the
 // clip shows — the shoulders' mean onto the rig's shoulders and the pressed
 // fingertips' (the 90th percentile of the fingertips' v) onto the key tops —
-// so that the arm's drop from the shoulder to the keys is the rig's own.
+// so that the arm's drop from the shoulder to the keys is the rig's own (the
+// head and shoulders, above that level, keep the across scale).
 // Without fingertips, up is scaled as across. Needs a keyboard rising along −X.
 Camera piano_camera(const rig::Rig& rig, const float* keypoints, int64_t frames);
 

@@ -97,6 +97,10 @@ HANDWRITTEN = {"piano": "examples/piano_phrase.mid", "violin": "examples/violin_
 # Fiddle tunes: a tenth of ryansMammoth (by a hash of the file name) is held out
 # of training; TEST_TUNES of that tenth are test pieces.
 TEST_TUNES = 8
+# Test pieces taken at most from one collection (evenly spaced through its
+# files), so one composer does not dominate the table and the evaluation stays
+# within minutes.
+TEST_PIECES_PER_COLLECTION = 8
 # Training minutes taken at most from one collection (pieces in a fixed
 # pseudo-random order), so no collection swamps the rest.
 TRAIN_MINUTES_PER_COLLECTION = 20.0
@@ -442,7 +446,15 @@ def pieces_of(instrument, split):
             files = held[:TEST_TUNES] if split == "test" else [f for f in files if not held_out_tune(f)]
         if split == "train":
             files.sort(key=order_key)
+        elif len(files) > TEST_PIECES_PER_COLLECTION:
+            k = TEST_PIECES_PER_COLLECTION
+            files = [files[round(i * (len(files) - 1) / (k - 1))] for i in range(k)]
         yield collection, files, voicing
+
+
+def test_manifest_sha1(test_dir):
+    with open(os.path.join(test_dir, "manifest.json"), "rb") as f:
+        return hashlib.sha1(f.read()).hexdigest()
 
 
 def make_set(instrument, split, out, test_dir=None, log=print):
@@ -513,6 +525,7 @@ def make_set(instrument, split, out, test_dir=None, log=print):
         log("%s %s %s: %d pieces, %.1f min" % (instrument, split, collection,
                                                sum(e["collection"] == collection for e in entries), minutes))
     manifest = {"instrument": instrument, "split": split, "music21": music21.__version__,
+                "checked_against": test_manifest_sha1(test_dir) if split == "train" else None,
                 "corpus": "the corpus inside the music21 wheel (PyPI)",
                 "tempo": "the score's metronome marks, else %g quarter notes per minute" % DEFAULT_QPM,
                 "check": "no file shares a run of %d notes (pitch intervals with rhythm) with the test set" % NGRAM,

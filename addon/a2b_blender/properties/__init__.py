@@ -1,16 +1,22 @@
 """Settings: Scene.a2b (what to bake, onto what, how) and the add-on
 preferences (where the models are)."""
-import os
-
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
+                       StringProperty)
+
+from ..core import paths
 
 ADDON_PACKAGE = __package__.rsplit(".", 1)[0]
-ADDON_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def _is_armature(self, obj):
     return obj.type == "ARMATURE"
+
+
+class A2B_BonePair(bpy.types.PropertyGroup):
+    """One row of the bone map edited in the panel: an a2b bone and the target's bone it drives."""
+    a2b_bone: StringProperty(name="a2b Bone", description="The a2b (Rigify metarig) bone")
+    target: StringProperty(name="Target Bone", description="The target armature's bone it drives; empty: none")
 
 
 class A2B_Settings(bpy.types.PropertyGroup):
@@ -40,17 +46,58 @@ class A2B_Settings(bpy.types.PropertyGroup):
         name="Bone Map", description="How the target's bones are named",
         items=[("a2b", "a2b / Rigify Metarig", "The a2b performer's own bone names (Rigify human metarig)"),
                ("mixamo", "Mixamo", "Mixamo characters (mixamorig:, mixamorig1: or mixamorig_ prefixes)"),
-               ("rigify", "Rigify (DEF-)", "A generated Rigify rig's deform bones")],
+               ("rigify", "Rigify (DEF-)", "A generated Rigify rig's deform bones (refused: its constraints move "
+                "them; use Proposed to key its FK controls)"),
+               ("PROPOSED", "Proposed", "A map a2b proposes from the target's bone names when it bakes (Rigify "
+                "controls, Mixamo, Unreal, CC/iClone, VRM and other names)"),
+               ("EDITED", "Edited", "The map under Bone Map below: proposed, corrected by hand, loaded or saved as "
+                "a bone-map JSON")],
         default="a2b")
+    bone_pairs: CollectionProperty(type=A2B_BonePair, name="Bone Map",
+                                   description="The edited bone map: a2b bone → target bone")
     start_frame: IntProperty(
         name="Start Frame", default=1,
         description="Scene frame at which the recording's first sample plays (File source)")
     smoothing_hz: FloatProperty(
-        name="Smoothing", default=6.0, min=0.0, soft_max=20.0, unit="NONE",
+        name="Smoothing (Hz)", default=6.0, min=0.0, soft_max=20.0, unit="NONE",
         description="Cut-off of the zero-phase low-pass on the predicted motion, in Hz; 0 turns it off")
     delay_ms: FloatProperty(
-        name="Delay", default=0.0, soft_min=-500.0, soft_max=500.0,
+        name="Delay (ms)", default=0.0, soft_min=-500.0, soft_max=500.0,
         description="Shifts the motion against the audio, in milliseconds (positive: the motion comes later)")
+    reduce_keys: BoolProperty(
+        name="Reduce Keys", default=False,
+        description="Thin the keys to what the tolerance needs (off: a key on every frame)")
+    reduce_tolerance: FloatProperty(
+        name="Tolerance", default=0.5, min=0.0, max=90.0, soft_max=5.0, precision=2,
+        description="Largest turn, in degrees, by which a reduced bone may differ from the bake in any frame")
+    key_interpolation: EnumProperty(
+        name="Keys", description="How the reduced keys interpolate",
+        items=[("BEZIER", "Bezier", "Smooth curves, handles along the baked motion"),
+               ("LINEAR", "Linear", "Straight lines between keys")],
+        default="BEZIER")
+    key_step: EnumProperty(
+        name="On", description="Which frames may hold a key",
+        items=[("ONES", "Ones", "Any frame"), ("TWOS", "Twos", "Every second frame from the first")],
+        default="ONES")
+    drop_constant: BoolProperty(
+        name="Drop Constant Channels", default=True,
+        description="A channel that never moves gets no F-curve; its value is set on the bone")
+    take_strips: BoolProperty(
+        name="Take Strips", default=False,
+        description="Put each bake into an NLA track of its own (named after the take) and mute the earlier "
+                    "takes' tracks")
+    earlier_takes: EnumProperty(
+        name="Earlier Takes", description="What the sound strips of this armature's earlier takes do",
+        items=[("MUTE", "Mute", "Only the new take is heard"),
+               ("KEEP", "Keep Playing", "The earlier takes' sound strips keep playing")],
+        default="MUTE")
+    sync_audio: BoolProperty(
+        name="Sync to Audio", default=True,
+        description="Set the scene's playback to sync with the audio (frames are dropped when the viewport is "
+                    "slow), so that the motion stays with the recording")
+    last_bake: StringProperty(
+        name="Last Bake", default="", options={"SKIP_SAVE"},
+        description="What the last bake made: take, frames, frame rate, keys, bones")
     bake_body: BoolProperty(name="Body", default=True, description="Bake the spine, neck and head")
     bake_arms: BoolProperty(name="Arms", default=True, description="Bake shoulders, upper arms and forearms")
     bake_hands: BoolProperty(name="Hands", default=True, description="Bake the hands' rotation")
@@ -67,7 +114,7 @@ class A2B_Settings(bpy.types.PropertyGroup):
 
 
 def default_models_folder():
-    return os.path.join(ADDON_DIR, "models")
+    return paths.MODELS_DIR
 
 
 class A2B_Preferences(bpy.types.AddonPreferences):
@@ -92,7 +139,7 @@ def models_folder(context):
     return bpy.path.abspath(folder)
 
 
-CLASSES = (A2B_Settings, A2B_Preferences)
+CLASSES = (A2B_BonePair, A2B_Settings, A2B_Preferences)
 
 
 def register_properties():

@@ -1,15 +1,40 @@
-#include "eval/draw.h"
+#include "draw/canvas.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "common/atomic_file.h"
-#include "train/plot.h"
 
-namespace a2b::eval {
+namespace a2b::draw {
 
 namespace {
+
+uint32_t crc32(const std::string& bytes, size_t begin) {
+  static uint32_t table[256];
+  static bool ready = false;
+  if (!ready) {
+    for (uint32_t n = 0; n < 256; ++n) {
+      uint32_t c = n;
+      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      table[n] = c;
+    }
+    ready = true;
+  }
+  uint32_t c = 0xFFFFFFFFu;
+  for (size_t i = begin; i < bytes.size(); ++i) c = table[(c ^ static_cast<uint8_t>(bytes[i])) & 0xff] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+void put32(std::string& s, uint32_t v) {
+  for (int i = 3; i >= 0; --i) s += static_cast<char>((v >> (8 * i)) & 0xff);
+}
+
+void chunk(std::string& png, const char* type, const std::string& data) {
+  put32(png, static_cast<uint32_t>(data.size()));
+  std::string body = type + data;
+  png += body;
+  put32(png, crc32(body, 0));
+}
 
 // 3×5 glyphs, one row per 3 bits (letters are drawn upper case).
 const char* glyph(char c) {
@@ -36,6 +61,37 @@ const char* glyph(char c) {
 }
 
 }  // namespace
+
+std::string encode_png(const std::vector<uint8_t>& rgb, int width, int height) {
+  std::string png("\x89PNG\r\n\x1a\n", 8);
+  std::string ihdr;
+  put32(ihdr, width), put32(ihdr, height);
+  ihdr += std::string("\x08\x02\x00\x00\x00", 5);  // 8-bit RGB, no interlace
+  chunk(png, "IHDR", ihdr);
+  // Raw scanlines (filter 0) in zlib stored blocks of ≤ 65535 bytes.
+  std::string raw;
+  for (int y = 0; y < height; ++y) {
+    raw += '\0';
+    raw.append(reinterpret_cast<const char*>(&rgb[size_t(y) * width * 3]), size_t(width) * 3);
+  }
+  std::string z("\x78\x01", 2);
+  for (size_t pos = 0; pos < raw.size() || pos == 0;) {
+    const size_t n = std::min<size_t>(65535, raw.size() - pos);
+    const bool last = pos + n >= raw.size();
+    z += static_cast<char>(last ? 1 : 0);
+    z += static_cast<char>(n & 0xff), z += static_cast<char>(n >> 8);
+    z += static_cast<char>(~n & 0xff), z += static_cast<char>((~n >> 8) & 0xff);
+    z.append(raw, pos, n);
+    pos += n;
+    if (last) break;
+  }
+  uint32_t a = 1, b = 0;
+  for (unsigned char c : raw) a = (a + c) % 65521, b = (b + a) % 65521;
+  put32(z, (b << 16) | a);
+  chunk(png, "IDAT", z);
+  chunk(png, "IEND", "");
+  return png;
+}
 
 Canvas::Canvas(int w, int h, uint32_t bg) : width(w), height(h), rgb(size_t(w) * h * 3) {
   for (size_t i = 0; i < size_t(w) * h; ++i) rgb[3 * i] = bg >> 16, rgb[3 * i + 1] = (bg >> 8) & 0xFF, rgb[3 * i + 2] = bg & 0xFF;
@@ -80,7 +136,7 @@ void Canvas::text(int x, int y, const std::string& s, uint32_t c, int scale) {
   }
 }
 
-std::string Canvas::png() const { return train::encode_png(rgb, width, height); }
+std::string Canvas::png() const { return encode_png(rgb, width, height); }
 
 void Canvas::write_png(const std::string& path) const {
   AtomicFile f(path);
@@ -88,72 +144,4 @@ void Canvas::write_png(const std::string& path) const {
   f.commit();
 }
 
-void draw_skeleton(Canvas& cv, const float* xy, double s, uint32_t color, double t) {
-  static const int body[][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {1, 5}, {5, 6}, {6, 7}, {4, 8}, {7, 29}};
-  auto seg = [&](int a, int b, double th) {
-    cv.line(xy[2 * a] * s, xy[2 * a + 1] * s, xy[2 * b] * s, xy[2 * b + 1] * s, color, th);
-  };
-  for (auto& e : body) seg(e[0], e[1], t);
-  for (int base : {8, 29})
-    for (int f = 0; f < 5; ++f) {
-      int prev = base;
-      for (int j = 1; j <= 4; ++j) {
-        seg(prev, base + 4 * f + j, std::max(1.0, t / 2));
-        prev = base + 4 * f + j;
-      }
-    }
-  for (int i = 0; i < 8; ++i) cv.disc(xy[2 * i] * s, xy[2 * i + 1] * s, t, color);
-}
-
-void write_plot_png(const std::string& path, const std::vector<Line>& lines, const std::string& title,
-                    const std::string& xlabel, const std::string& ylabel, double band_lo, double band_hi, int W, int H) {
-  Canvas cv(W, H);
-  const int left = 80, right = 20, top = 40, bottom = 50;
-  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  for (const Line& l : lines)
-    for (size_t i = 0; i < l.x.size(); ++i)
-      if (std::isfinite(l.y[i])) x0 = std::min(x0, l.x[i]), x1 = std::max(x1, l.x[i]), y0 = std::min(y0, l.y[i]), y1 = std::max(y1, l.y[i]);
-  if (!(x1 > x0)) x0 = 0, x1 = 1;
-  if (!(y1 > y0)) y0 -= 1, y1 += 1;
-  const double pad = 0.05 * (y1 - y0);
-  y0 -= pad, y1 += pad;
-  auto X = [&](double x) { return left + (x - x0) / (x1 - x0) * (W - left - right); };
-  auto Y = [&](double y) { return H - bottom - (y - y0) / (y1 - y0) * (H - top - bottom); };
-  if (band_hi > band_lo) cv.rect(static_cast<int>(X(std::max(band_lo, x0))), top, static_cast<int>(X(std::min(band_hi, x1))), H - bottom, 0xE6F2E6);
-  // Ticks at round steps.
-  auto step_of = [](double range) {
-    const double raw = range / 6, mag = std::pow(10.0, std::floor(std::log10(raw)));
-    for (double m : {1.0, 2.0, 5.0, 10.0})
-      if (m * mag >= raw) return m * mag;
-    return 10 * mag;
-  };
-  char b[64];
-  const double sx = step_of(x1 - x0), sy = step_of(y1 - y0);
-  for (double v = std::ceil(x0 / sx) * sx; v <= x1 + 1e-9; v += sx) {
-    cv.line(X(v), top, X(v), H - bottom, 0xEEEEEE);
-    std::snprintf(b, sizeof b, "%g", std::abs(v) < 1e-12 ? 0.0 : v);
-    cv.text(static_cast<int>(X(v)) - 8, H - bottom + 8, b, 0x333333);
-  }
-  for (double v = std::ceil(y0 / sy) * sy; v <= y1 + 1e-9; v += sy) {
-    cv.line(left, Y(v), W - right, Y(v), 0xEEEEEE);
-    std::snprintf(b, sizeof b, "%g", std::abs(v) < 1e-12 ? 0.0 : v);
-    cv.text(8, static_cast<int>(Y(v)) - 5, b, 0x333333);
-  }
-  if (y0 < 0 && y1 > 0) cv.line(left, Y(0), W - right, Y(0), 0xAAAAAA);
-  cv.line(left, top, left, H - bottom, 0x000000), cv.line(left, H - bottom, W - right, H - bottom, 0x000000);
-  for (const Line& l : lines)
-    for (size_t i = 1; i < l.x.size(); ++i) cv.line(X(l.x[i - 1]), Y(l.y[i - 1]), X(l.x[i]), Y(l.y[i]), l.color, 2);
-  cv.text(left, 12, title, 0x000000, 3);
-  cv.text(W / 2 - 4 * static_cast<int>(xlabel.size()), H - 20, xlabel, 0x000000);
-  cv.text(left + 6, top + 4, ylabel, 0x555555);
-  int ly = top + 20;
-  for (const Line& l : lines) {
-    if (l.label.empty()) continue;
-    cv.rect(W - right - 230, ly + 2, W - right - 210, ly + 8, l.color);
-    cv.text(W - right - 202, ly, l.label, 0x000000);
-    ly += 16;
-  }
-  cv.write_png(path);
-}
-
-}  // namespace a2b::eval
+}  // namespace a2b::draw

@@ -115,11 +115,15 @@ std::vector<ik::Pose> solve(const rig::Rig& rig, const Frames& frames, bool loca
   const ik::Solver solver(rig, frames.camera);
   std::vector<ik::Pose> poses;
   poses.reserve(static_cast<size_t>(frames.count));
+  ik::Pose previous;  // the last frame whole, for the solver's continuity
   for (int64_t f = 0; f < frames.count; ++f) {
-    ik::Pose pose = solver.solve(frames.keypoints.data() + f * 100);
+    ik::Pose pose = solver.solve(frames.keypoints.data() + f * 100, f ? &previous : nullptr);
     if (local_only) {
+      previous.local = pose.local, previous.rot.swap(pose.rot), previous.head.swap(pose.head);
       std::vector<rig::Quat>().swap(pose.rot);
       std::vector<rig::Vec3>().swap(pose.head);
+    } else {
+      previous = pose;
     }
     poses.push_back(std::move(pose));
     if ((f & 255) == 0) report(progress, double(f) / double(frames.count), "ik");

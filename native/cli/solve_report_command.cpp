@@ -8,6 +8,8 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "cli/io_guard.h"
+#include "cli/output_folder.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/npy.h"
@@ -33,6 +35,12 @@ int run_solve_report(const std::vector<std::string>& argv) {
   if (!args.has("--score") || !args.has("--instrument") || !args.has("-o"))
     throw InvalidInput("solve-report needs --score PIECE.mid, --instrument piano|violin and -o REPORT.json");
   const synth::Instrument instrument = synth::parse_instrument(args.get("--instrument"));
+  const std::string rig_path = args.get("--rig", instrument == synth::Instrument::piano ? "rigs/pianist.json"
+                                                                                        : "rigs/violinist.json");
+  if (args.has("--glb")) check_extension("--glb", args.get("--glb"), {".glb", ".gltf"});
+  check_outputs({args.get("--score"), rig_path, args.get("--keypoints")},
+                {{"-o", args.get("-o")}, {"--markdown", args.get("--markdown")}, {"--glb", args.get("--glb")}});
+  OutputFiles outputs({args.get("-o"), args.get("--markdown"), args.get("--glb")});  // all or none
   const bool piano = instrument == synth::Instrument::piano;
   synth::Score score = synth::read_midi(args.get("--score"), instrument);
   const double seconds = args.number("--seconds", 1e9, 1, 1e6);
@@ -41,7 +49,7 @@ int run_solve_report(const std::vector<std::string>& argv) {
     if (n.end <= seconds) kept.push_back(n);
   if (kept.empty()) throw InvalidInput(args.get("--score") + ": no note ends within --seconds " + args.get("--seconds"));
   score.notes = kept;
-  const rig::Rig rig = rig::load_rig(args.get("--rig", piano ? "rigs/pianist.json" : "rigs/violinist.json"));
+  const rig::Rig rig = rig::load_rig(rig_path);
   if (rig.instrument != synth::instrument_name(instrument))
     throw InvalidInput(rig.path + ": a " + rig.instrument + " rig, but --instrument is " + args.get("--instrument"));
 
@@ -84,6 +92,7 @@ int run_solve_report(const std::vector<std::string>& argv) {
     clip.frames = std::move(in.poses);
     exporter::write_gltf(args.get("--glb"), rig, clip);
   }
+  outputs.keep();
   std::fputs(ik::report_markdown(report, title).c_str(), stdout);
   return 0;
 }

@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "common/limits.h"
+#include "common/utf8.h"
 
 namespace a2b::rig {
 namespace {
@@ -21,7 +22,7 @@ json parse_json(const std::string& text, const std::string& path, const char* wh
   try {
     return json::parse(text);
   } catch (const json::exception& e) {
-    throw RigError(path + ": not valid JSON (" + e.what() + ")");
+    throw RigError(path + ": not valid JSON (" + valid_utf8(e.what()) + ")");  // it quotes the bytes it read
   }
 }
 

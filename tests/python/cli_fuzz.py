@@ -222,7 +222,17 @@ def eval_(c):
     c.option("--title", c.rng.choice(["t", "", "--help"]), p=0.2)
 
 
-COMMANDS = [bake, features, info, model, predict, synth, dataset, train, eval_]
+def solve_report(c):
+    c.args = ["solve-report", "--score", c.file("midi"), "--instrument", c.rng.choice(["piano", "violin", "oboe"]),
+              "--seconds", c.number(["2", "3"])]
+    c.option("-o", c.output("r.json"), p=0.9)
+    c.option("--markdown", c.output("r.md"), p=0.3)
+    c.option("--glb", c.output(c.rng.choice(["s.glb", "s.txt"])), p=0.3)
+    c.option("--keypoints", c.file("keypoints"), p=0.3)
+    c.option("--rig", c.file("rig"), p=0.3)
+
+
+COMMANDS = [bake, features, info, model, predict, synth, dataset, train, eval_, solve_report]
 
 
 def check(result, out_folder):

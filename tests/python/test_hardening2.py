@@ -101,6 +101,11 @@ def output_at_input_cases():
         (["synth", "--generate", 2, "--soundfont", "{soundfont}", "--out", "{soundfont}"], "soundfont"),
         (["eval", "--test", "{dataset}", "--out", "{dataset}", "m={model}"], "dataset"),
         (["eval", "--test", "{dataset}", "--out", "{model}", "m={model}"], "model"),
+        (["solve-report", "--score", "{midi}", "--instrument", "piano", "-o", "{midi}"], "midi"),
+        (["solve-report", "--score", "{midi}", "--instrument", "piano", "--rig", R, "-o", "{fresh}/r.json",
+          "--markdown", R], "rig"),
+        (["solve-report", "--score", "{midi}", "--instrument", "piano", "--keypoints", K, "-o", "{fresh}/r.json",
+          "--markdown", K], "keypoints"),
     ]
     return [pytest.param(args, target, id=f"{i:02d}-{args[0]}-{target}") for i, (args, target) in enumerate(cases)]
 
@@ -138,7 +143,7 @@ def test_every_output_pointed_at_every_input_leaves_it_unchanged(cli, files, tmp
         if s.startswith("{"):
             key, rest = s[1:].split("}", 1)
             # An output (after an output option) is spelled `spelling`'s way; an input as it is.
-            is_output = line and line[-1] in ("-o", "--out", "--keypoints-out", "--curve")
+            is_output = line and line[-1] in ("-o", "--out", "--keypoints-out", "--curve", "--markdown", "--glb")
             s = (spell(names[key]) if is_output else str(names[key])) + rest
         line.append(s)
     r = cli(*line)
@@ -397,6 +402,13 @@ def test_messages_say_what_is_wrong(cli, tmp_path, monkeypatch, args, words):
     assert tree(tmp_path) == []
 
 
+def test_a_message_quoting_a_files_bytes_is_utf8(cli, files, tmp_path):
+    rig = tmp_path / "rig.json"
+    rig.write_bytes(b"\xb2\xff not json")  # the JSON parser's message quotes the byte it stopped at
+    refused(cli("bake", files["audio"], "--instrument", "piano", "--model", files["model"], "--rig", rig,
+                "-o", tmp_path / "o.glb"), f"{rig}: not valid JSON", "last read: '\ufffd'")
+
+
 def test_empty_keypoint_stream_says_how_long_it_is(cli, files, tmp_path):
     k = tmp_path / "k.npy"
     np.save(k, np.zeros((0, 50, 2), np.float32))
@@ -411,7 +423,7 @@ def test_a_250_character_output_name_is_written(cli, files, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == [name, name + ".json"]
 
 
-COMMANDS = ["bake", "dataset", "eval", "features", "info", "model", "predict", "synth", "train"]
+COMMANDS = ["bake", "dataset", "eval", "features", "info", "model", "predict", "solve-report", "synth", "train"]
 
 
 @pytest.mark.parametrize("command", COMMANDS)

@@ -94,3 +94,50 @@ class Model:
     def predict(self, features: npt.ArrayLike, threads: int = 1, sequential: bool = False,
                 warmup: int = 384) -> npt.NDArray[np.float32]:
         """Keypoints [T, 50, 2], delay applied."""
+
+
+class BoneMap:
+    """A bone map (rigs/maps/*.json): a2b bone name → the target rig's bone name (rig::BoneMap)."""
+
+    @property
+    def path(self) -> str: ...
+
+    @property
+    def target(self) -> str: ...
+
+    @property
+    def prefixes(self) -> list[str]: ...
+
+    @property
+    def bones(self) -> dict[str, Optional[str]]: ...
+
+    def find_target(self, a2b_name: str, target_bones: list[str]) -> str:
+        """The bone among target_bones that a2b bone a2b_name drives, or ''."""
+
+    def source_of(self, target_name: str) -> str:
+        """The a2b bone that target bone target_name is driven by, or ''."""
+
+    def to_json(self) -> str:
+        """The map as bone-map JSON text."""
+
+
+def load_bone_map(path: str) -> BoneMap:
+    """Reads and checks a bone map; InvalidInput names the file and what is wrong."""
+
+
+def parse_bone_map(text: str, path: str) -> BoneMap:
+    """The same from JSON text; path names it in messages."""
+
+
+def propose_bone_map(names: list[str], parents: list[str] = [], target: str = "proposed") -> BoneMap:
+    """A bone map proposed from a rig's bone names (and parents, '' for a root)."""
+
+
+def mappable_bones() -> list[str]:
+    """The a2b bones a bone map places."""
+
+
+def reduce_keys(values: npt.ArrayLike, kind: str = "rotation", tolerance_degrees: float = 0.5,
+                tolerance_distance: float = 1e-4, bezier: bool = True, step: int = 1,
+                drop_constant: bool = True) -> dict:
+    """Key reduction of a channel group [frames, components]: {'keys', 'slopes', 'constant', 'max_deviation'}."""

@@ -38,6 +38,10 @@ def parse(argv):
 
 def fail(message):
     print(f"a2b: error: {message}", file=sys.stderr, flush=True)
+    if "bpy" in sys.modules and running_as_bpy_module():
+        # The bpy 4.5 module can hang in its exit handlers (even before any sound was played): leave without them.
+        sys.stdout.flush()
+        os._exit(1)
     sys.exit(1)
 
 

@@ -126,22 +126,51 @@ class A2B_PT_bake(_SubPanel, bpy.types.Panel):
         column = layout.column(heading="Parts", align=True)
         for part in ("bake_body", "bake_arms", "bake_hands", "bake_fingers"):
             column.prop(settings, part)
-        layout.prop(settings, "sync_audio")
-        layout.prop(settings, "take_strips")
-        layout.prop(settings, "earlier_takes")
-        layout.prop(settings, "reduce_keys")
-        curves = layout.column()
-        curves.enabled = settings.reduce_keys
-        curves.prop(settings, "reduce_tolerance", text="Tolerance (°)")
-        curves.prop(settings, "key_interpolation")
-        curves.row().prop(settings, "key_step", expand=True)
-        curves.prop(settings, "drop_constant", text="Drop Constant")
         layout.operator("a2b.bake_performance", icon="RENDER_ANIMATION")
         layout.operator("a2b.bake_all_strips", icon="SEQUENCE")
         if settings.last_bake:
             box = layout.box()
             for line in _wrap(settings.last_bake, 36):
                 box.label(text=line)
+
+
+class A2B_PT_curves(_SubPanel, bpy.types.Panel):
+    """Key reduction: the curves an animator edits."""
+    bl_label = "Curves"
+    bl_idname = "A2B_PT_curves"
+    bl_parent_id = "A2B_PT_bake"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw_header(self, context):
+        self.layout.prop(context.scene.a2b, "reduce_keys", text="")
+
+    def draw(self, context):
+        settings = context.scene.a2b
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.enabled = settings.reduce_keys
+        layout.prop(settings, "reduce_tolerance", text="Tolerance (°)")
+        layout.prop(settings, "key_interpolation")
+        layout.row().prop(settings, "key_step", expand=True)
+        layout.prop(settings, "drop_constant", text="Drop Constant")
+
+
+class A2B_PT_takes(_SubPanel, bpy.types.Panel):
+    """Takes and playback: NLA tracks per take, what earlier takes' sounds do, audio sync."""
+    bl_label = "Takes & Playback"
+    bl_idname = "A2B_PT_takes"
+    bl_parent_id = "A2B_PT_bake"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        settings = context.scene.a2b
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(settings, "sync_audio")
+        layout.prop(settings, "take_strips")
+        layout.prop(settings, "earlier_takes", text="Earlier")
 
 
 class A2B_PT_export(_SubPanel, bpy.types.Panel):
@@ -158,4 +187,5 @@ class A2B_PT_export(_SubPanel, bpy.types.Panel):
         layout.operator("a2b.export_clip", icon="EXPORT")
 
 
-CLASSES = (A2B_PT_main, A2B_PT_source, A2B_PT_performer, A2B_PT_bone_map, A2B_PT_bake, A2B_PT_export)
+CLASSES = (A2B_PT_main, A2B_PT_source, A2B_PT_performer, A2B_PT_bone_map, A2B_PT_bake, A2B_PT_curves, A2B_PT_takes,
+           A2B_PT_export)

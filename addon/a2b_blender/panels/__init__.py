@@ -38,6 +38,14 @@ def _wrap(text, width):
     return lines + [line] if line else lines
 
 
+def _split(panel, context):
+    """(Scene.a2b, the panel's layout with labels left of the fields, as Blender's own panels)."""
+    layout = panel.layout
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    return context.scene.a2b, layout
+
+
 class _SubPanel:
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
@@ -134,21 +142,22 @@ class A2B_PT_bake(_SubPanel, bpy.types.Panel):
                 box.label(text=line)
 
 
-class A2B_PT_curves(_SubPanel, bpy.types.Panel):
+class _BakeOptions(_SubPanel):
+    """A closed sub-panel of Bake, so that the Bake buttons stay in view."""
+    bl_parent_id = "A2B_PT_bake"
+    bl_options = {"DEFAULT_CLOSED"}
+
+
+class A2B_PT_curves(_BakeOptions, bpy.types.Panel):
     """Key reduction: the curves an animator edits."""
     bl_label = "Curves"
     bl_idname = "A2B_PT_curves"
-    bl_parent_id = "A2B_PT_bake"
-    bl_options = {"DEFAULT_CLOSED"}
 
     def draw_header(self, context):
         self.layout.prop(context.scene.a2b, "reduce_keys", text="")
 
     def draw(self, context):
-        settings = context.scene.a2b
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        settings, layout = _split(self, context)
         layout.enabled = settings.reduce_keys
         layout.prop(settings, "reduce_tolerance", text="Tolerance (°)")
         layout.prop(settings, "key_interpolation")
@@ -156,18 +165,13 @@ class A2B_PT_curves(_SubPanel, bpy.types.Panel):
         layout.prop(settings, "drop_constant", text="Drop Constant")
 
 
-class A2B_PT_takes(_SubPanel, bpy.types.Panel):
+class A2B_PT_takes(_BakeOptions, bpy.types.Panel):
     """Takes and playback: NLA tracks per take, what earlier takes' sounds do, audio sync."""
     bl_label = "Takes & Playback"
     bl_idname = "A2B_PT_takes"
-    bl_parent_id = "A2B_PT_bake"
-    bl_options = {"DEFAULT_CLOSED"}
 
     def draw(self, context):
-        settings = context.scene.a2b
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        settings, layout = _split(self, context)
         layout.prop(settings, "sync_audio")
         layout.prop(settings, "take_strips")
         layout.prop(settings, "earlier_takes", text="Earlier")

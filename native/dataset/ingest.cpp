@@ -15,6 +15,7 @@
 #include "common/error.h"
 #include "common/limits.h"
 #include "common/utf8.h"
+#include "features/feature_set.h"
 #include "model/model.h"
 #include "pipeline/pipeline.h"
 
@@ -391,6 +392,9 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
     const std::string take_name = unique_name(valid_utf8(fs::path(take).filename().string()), names);
     const Sidecar side = read_sidecar(take);
     if (data.instrument.empty()) data.instrument = side.instrument;
+    // The semitone set spans the instrument's range: the first take's instrument decides.
+    data.features = features::named(o.features, data.instrument.empty() ? "piano" : data.instrument);
+    const int dim = data.features.dim();
     Frames fr = read_frames(side, o);
     const int64_t n = static_cast<int64_t>(fr.chosen.size());
     TakeReport tr;
@@ -447,7 +451,8 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
 
     if (!runs.empty()) {
       const Audio audio = load_audio(side.audio.string());
-      const pipeline::Features features = pipeline::compute_features(audio.samples, o.threads, side.audio.string());
+      const pipeline::Features features =
+          pipeline::compute_features(data.features, audio.samples, o.threads, side.audio.string());
       const std::vector<float>& feats = features.values;
       const int64_t nf = features.steps;
       const double ratio = 96.0 / side.fps;  // steps per video frame
@@ -462,7 +467,7 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
         std::snprintf(name, sizeof name, "_%03d", seg++);
         q.name = take_name + name;
         q.steps = s1 - s0 + 1;
-        q.features.assign(feats.begin() + s0 * 28, feats.begin() + (s1 + 1) * 28);
+        q.features.assign(feats.begin() + s0 * dim, feats.begin() + (s1 + 1) * dim);
         q.keypoints.resize(size_t(q.steps) * 100);
         for (int64_t s = s0; s <= s1; ++s) {
           double pos = s / ratio;  // video frame (fractional)

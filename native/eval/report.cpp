@@ -16,7 +16,7 @@
 #include "eval/inputs.h"
 #include "eval/metrics.h"
 #include "eval/video.h"
-#include "features/mfcc.h"
+#include "features/feature_set.h"
 #include "model/model.h"
 #include "synth/score.h"
 #include "train/dataset.h"
@@ -74,14 +74,14 @@ struct Row {
 
 // Where a sequence starts in its take, in steps: the step whose features
 // are the sequence's first ones (a2b dataset computes them from the take's
-// audio with the same MFCC; it drops frames, so a take may give several
+// audio with the same features; it drops frames, so a take may give several
 // sequences). −1 when none matches.
-int64_t offset_in_take(const std::vector<float>& take_features, const train::Sequence& q) {
-  const int64_t n = static_cast<int64_t>(take_features.size() / 28), probe = std::min<int64_t>(q.steps, 8);
+int64_t offset_in_take(const std::vector<float>& take_features, int dim, const train::Sequence& q) {
+  const int64_t n = static_cast<int64_t>(take_features.size() / dim), probe = std::min<int64_t>(q.steps, 8);
   for (int64_t s0 = 0; s0 + probe <= n; ++s0) {
     double d = 0;
-    for (int64_t k = 0; k < probe * 28 && d <= 1e-6; ++k) {
-      const double e = take_features[s0 * 28 + k] - q.features[k];
+    for (int64_t k = 0; k < probe * dim && d <= 1e-6; ++k) {
+      const double e = take_features[s0 * dim + k] - q.features[k];
       d += e * e;
     }
     if (d <= 1e-6) return s0;
@@ -91,13 +91,14 @@ int64_t offset_in_take(const std::vector<float>& take_features, const train::Seq
 
 // The score's notes in the sequence's steps, from its take's score.mid (empty, with `why`, when there is none).
 std::vector<ScoreNote> score_of(const std::string& takes, const std::string& piece, const train::Sequence& q,
-                                const std::string& instrument, std::string& why) {
+                                const features::FeatureSpec& spec, const std::string& instrument, std::string& why) {
   if (takes.empty()) return why = "no --takes folder", std::vector<ScoreNote>{};
   const fs::path dir = fs::path(takes) / piece;
   const fs::path audio = dir / "audio.wav", mid = dir / "score.mid";
   if (!fs::exists(audio) || !fs::exists(mid)) return why = "no audio.wav and score.mid in " + dir.string(), std::vector<ScoreNote>{};
   const Audio a = load_audio(audio.string());
-  const int64_t s0 = offset_in_take(Mfcc().compute(a.samples.data(), static_cast<int64_t>(a.samples.size())), q);
+  const int64_t s0 = offset_in_take(features::compute(spec, a.samples.data(), static_cast<int64_t>(a.samples.size())),
+                                    spec.dim(), q);
   if (s0 < 0) return why = q.name + "'s features are not those of " + audio.string(), std::vector<ScoreNote>{};
   const synth::Score s = synth::read_midi(mid.string(), synth::parse_instrument(instrument));
   std::vector<ScoreNote> out;
@@ -226,10 +227,10 @@ void add_lag_curve(std::vector<double>& curve, const std::vector<float>& a, cons
   for (int l = -kMaxLag; l <= kMaxLag; ++l) curve[l + kMaxLag] += lagged_correlation(a, b, T, l) * w;
 }
 
-std::vector<float> features_of(std::vector<float> samples) {
+std::vector<float> features_of(std::vector<float> samples, const features::FeatureSpec& spec) {
   AudioOptions o;
   normalize_loudness(samples, o.target_rms, o.silence_rms);
-  return Mfcc().compute(samples.data(), static_cast<int64_t>(samples.size()));
+  return features::compute(spec, samples.data(), static_cast<int64_t>(samples.size()));
 }
 
 }  // namespace
@@ -251,6 +252,10 @@ ReportSummary write_report(const ReportOptions& o) {
     const auto inst = r.model.metadata.find("instrument");
     if (!data.instrument.empty() && inst != r.model.metadata.end() && inst->second != data.instrument)
       throw InvalidInput(s.path + ": a " + inst->second + " model cannot be evaluated on the " + data.instrument + " dataset " + o.test);
+    if (r.model.features.to_json() != data.features.to_json())
+      throw InvalidInput(s.path + ": the model hears " + r.model.features.name() + " features but the test dataset " +
+                         o.test + " holds " + data.features.name() + "; make one with a2b dataset --features " +
+                         r.model.features.name());
     rows.push_back(std::move(r));
   }
   if (std::set<std::string>(piece.begin(), piece.end()).size() < 2)
@@ -290,10 +295,10 @@ ReportSummary write_report(const ReportOptions& o) {
     size_t j = (i + 1) % n;
     while (j != i && piece[j] == piece[i]) j = (j + 1) % n;
     const auto& other = data.sequences[j];
-    const std::vector<float> of = fit_rows(other.features, other.steps, q.steps, 28);
+    const std::vector<float> of = fit_rows(other.features, other.steps, q.steps, data.features.dim());
     const std::vector<float> po = m.predict(of.data(), q.steps);
     std::string why;
-    const std::vector<ScoreNote> notes = score_of(o.takes, piece[i], q, instrument, why);
+    const std::vector<ScoreNote> notes = score_of(o.takes, piece[i], q, data.features, instrument, why);
     if (notes.empty() && p.no_score_why.empty()) p.no_score_why = why;
     accumulate(p, q, pred[i], m, po, notes, instrument);
     const double w = double(q.steps) / total_steps;
@@ -316,16 +321,16 @@ ReportSummary write_report(const ReportOptions& o) {
   };
   std::vector<Untrained> untrained;
   for (UntrainedInput& u : untrained_inputs(60, 7)) {
-    const std::vector<float> f = features_of(std::move(u.samples));
-    const int64_t T = static_cast<int64_t>(f.size() / 28);
+    const std::vector<float> f = features_of(std::move(u.samples), m.features);
+    const int64_t T = static_cast<int64_t>(f.size() / m.features.dim());
     Untrained x{u.name, 0, u.is_noise, m.predict(f.data(), T)};
     x.std = motion_std(x.pred, T);
     untrained.push_back(std::move(x));
   }
   if (!o.speech.empty()) {
     const Audio a = load_audio(o.speech);
-    const std::vector<float> f = Mfcc().compute(a.samples.data(), static_cast<int64_t>(a.samples.size()));
-    const int64_t T = static_cast<int64_t>(f.size() / 28);
+    const std::vector<float> f = features::compute(m.features, a.samples.data(), static_cast<int64_t>(a.samples.size()));
+    const int64_t T = static_cast<int64_t>(f.size() / m.features.dim());
     Untrained x{"speech (" + fs::path(o.speech).filename().string() + ")", 0, false, m.predict(f.data(), T)};
     x.std = motion_std(x.pred, T);
     untrained.push_back(std::move(x));

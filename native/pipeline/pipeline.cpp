@@ -9,15 +9,15 @@
 
 namespace a2b::pipeline {
 
-Features compute_features(const std::vector<float>& samples, int threads, const std::string& source) {
-  const Mfcc mfcc;
+Features compute_features(const features::FeatureSpec& spec, const std::vector<float>& samples, int threads,
+                          const std::string& source) {
   Features f;
   try {
-    f.values = mfcc.compute(samples.data(), static_cast<int64_t>(samples.size()), threads);
+    f.values = features::compute(spec, samples.data(), static_cast<int64_t>(samples.size()), threads);
   } catch (const InvalidInput& e) {
     throw InvalidInput(source + ": " + e.what());
   }
-  f.dim = mfcc.dim();
+  f.dim = spec.dim();
   f.steps = static_cast<int64_t>(f.values.size()) / f.dim;
   return f;
 }
@@ -44,7 +44,7 @@ int64_t steps_of(const std::vector<float>& samples) { return Mfcc().num_frames(s
 KeypointStream predict_decoded(const Model& model, Audio&& audio, KeypointStream stream, const std::string& source,
                                int threads, const Progress& progress) {
   report(progress, 0.05, "features");
-  Features features = compute_features(audio.samples, threads, source);
+  Features features = compute_features(model.features, audio.samples, threads, source);
   // The samples (600 MB for an hour) are released as soon as the features are
   // known, so that the stages after reuse their memory.
   std::vector<float>().swap(audio.samples);

@@ -20,15 +20,16 @@ namespace a2b::pipeline {
 using Progress = std::function<void(double, const char*)>;
 
 // The features the model names (DESIGN.md, "Features" and "Other feature
-// sets") of decoded mono samples at 44.1 kHz, [steps × dim] at 96 Hz: the one
-// place the feature set is chosen (today every model is MFCC-28). `source`
-// names the recording in the error a bad signal gives.
+// sets") of decoded mono samples at 44.1 kHz, [steps × dim] at 96 Hz, by
+// features::compute: the set `spec` names (a model's `features`, or a
+// dataset's). `source` names the recording in the error a bad signal gives.
 struct Features {
   std::vector<float> values;
   int64_t steps = 0;
   int dim = 0;
 };
-Features compute_features(const std::vector<float>& samples, int threads, const std::string& source);
+Features compute_features(const features::FeatureSpec& spec, const std::vector<float>& samples, int threads,
+                          const std::string& source);
 
 // A 96 Hz keypoint stream [steps × 100] (50 keypoints × x, y; pixels) and the
 // recording it belongs to: its duration is `samples` / `sample_rate` (the

@@ -128,8 +128,10 @@ def test_mixamo_bones_point_where_the_a2b_bones_point(blender, inputs):  # noqa:
         worst = max(r["errors"].values())
         assert worst < TOLERANCE_DEGREES, (instrument, r["errors"])
         assert r["hips"] < 1e-4, (instrument, r["hips"])
-        # The check means something: the arms, hands and fingers do move between the frames.
-        assert min(r["motion"][g] for g in ("arms", "hands", "fingers")) > 5, r["motion"]
+        # The check means something: the arms, hands and fingers do move between the frames, by
+        # far more than the tolerance (the pianist's arms move about 3° over these frames since
+        # the IK holds a hand whose fresh solve jumps; 2° is forty times the tolerance).
+        assert min(r["motion"][g] for g in ("arms", "hands", "fingers")) > 2, r["motion"]
         # 50 mapped bones (spine.005 has no Mixamo bone) × 4 rotation channels + the hips' location.
         assert r["curves"] == 50 * 4 + 3 and r["keys"] == [480]
         assert r["location"] == ['pose.bones["mixamorig:Hips"].location']

@@ -62,53 +62,6 @@ def frame_rate(fps: float) -> tuple[int, int]:
     """An --fps value as the exact (num, den) `a2b bake` uses."""
 
 
-def reduce_keys(values: npt.ArrayLike, kind: str = "rotation", tolerance_degrees: float = 0.5,
-                tolerance_distance: float = 1e-4, bezier: bool = True, step: int = 1,
-                drop_constant: bool = True) -> dict:
-    """keys (kept frame indices), slopes [keys, components], constant (per component), max_deviation."""
-
-
-class BoneMap:
-    """A bone map (rigs/maps/*.json): a2b bone name → the target rig's bone name."""
-
-    @property
-    def path(self) -> str: ...
-
-    @property
-    def target(self) -> str: ...
-
-    @property
-    def prefixes(self) -> list[str]: ...
-
-    @property
-    def bones(self) -> dict[str, Optional[str]]: ...
-
-    def find_target(self, a2b_name: str, target_bones: list[str]) -> str:
-        """The target bone a2b bone `a2b_name` drives among `target_bones`, or ''."""
-
-    def source_of(self, target_name: str) -> str:
-        """The a2b bone that drives `target_name`, or ''."""
-
-    def to_json(self) -> str:
-        """The map as bone-map JSON text, as load_bone_map reads it."""
-
-
-def load_bone_map(path: str) -> BoneMap:
-    """Reads and checks a bone map."""
-
-
-def parse_bone_map(text: str, path: str) -> BoneMap:
-    """The same from JSON text; `path` names it in messages."""
-
-
-def propose_bone_map(names: list[str], parents: list[str] = [], target: str = "proposed") -> BoneMap:
-    """A bone map proposed from a rig's bone names (and parents)."""
-
-
-def mappable_bones() -> list[str]:
-    """The a2b bones a bone map places."""
-
-
 def lstm_loss_and_grads(weights: dict, x: npt.ArrayLike, target: npt.ArrayLike, mask: npt.ArrayLike,
                         dropout: float = 0.0, seed: int = 0) -> tuple[float, dict]:
     """Masked MSE of LSTM + Linear on a batch and its gradients by PyTorch tensor name."""

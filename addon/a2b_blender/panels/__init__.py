@@ -58,10 +58,7 @@ class A2B_PT_source(_SubPanel, bpy.types.Panel):
     bl_idname = "A2B_PT_source"
 
     def draw(self, context):
-        settings = context.scene.a2b
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        settings, layout = _split(self, context)
         layout.prop(settings, "source", expand=True)
         if settings.source == "FILE":
             layout.prop(settings, "audio_path")
@@ -79,10 +76,7 @@ class A2B_PT_performer(_SubPanel, bpy.types.Panel):
     bl_idname = "A2B_PT_performer"
 
     def draw(self, context):
-        settings = context.scene.a2b
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        settings, layout = _split(self, context)
         layout.prop(settings, "instrument")
         layout.operator("a2b.add_performer", icon="ARMATURE_DATA")
         layout.prop(settings, "target")
@@ -124,10 +118,7 @@ class A2B_PT_bake(_SubPanel, bpy.types.Panel):
     bl_idname = "A2B_PT_bake"
 
     def draw(self, context):
-        settings = context.scene.a2b
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        settings, layout = _split(self, context)
         layout.prop(settings, "model_path")
         layout.prop(settings, "smoothing_hz")
         layout.prop(settings, "delay_ms")
@@ -182,10 +173,7 @@ class A2B_PT_export(_SubPanel, bpy.types.Panel):
     bl_idname = "A2B_PT_export"
 
     def draw(self, context):
-        settings = context.scene.a2b
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        settings, layout = _split(self, context)
         layout.prop(settings, "export_format")
         layout.prop(settings, "export_path")
         layout.operator("a2b.export_clip", icon="EXPORT")

@@ -101,6 +101,11 @@ def output_at_input_cases():
         (["synth", "--generate", 2, "--soundfont", "{soundfont}", "--out", "{soundfont}"], "soundfont"),
         (["eval", "--test", "{dataset}", "--out", "{dataset}", "m={model}"], "dataset"),
         (["eval", "--test", "{dataset}", "--out", "{model}", "m={model}"], "model"),
+        (["solve-report", "--score", "{midi}", "--instrument", "piano", "-o", "{midi}"], "midi"),
+        (["solve-report", "--score", "{midi}", "--instrument", "piano", "--rig", R, "-o", "{fresh}/r.json",
+          "--markdown", R], "rig"),
+        (["solve-report", "--score", "{midi}", "--instrument", "piano", "--keypoints", K, "-o", "{fresh}/r.json",
+          "--markdown", K], "keypoints"),
     ]
     return [pytest.param(args, target, id=f"{i:02d}-{args[0]}-{target}") for i, (args, target) in enumerate(cases)]
 
@@ -138,7 +143,7 @@ def test_every_output_pointed_at_every_input_leaves_it_unchanged(cli, files, tmp
         if s.startswith("{"):
             key, rest = s[1:].split("}", 1)
             # An output (after an output option) is spelled `spelling`'s way; an input as it is.
-            is_output = line and line[-1] in ("-o", "--out", "--keypoints-out", "--curve")
+            is_output = line and line[-1] in ("-o", "--out", "--keypoints-out", "--curve", "--markdown", "--glb")
             s = (spell(names[key]) if is_output else str(names[key])) + rest
         line.append(s)
     r = cli(*line)
@@ -397,6 +402,13 @@ def test_messages_say_what_is_wrong(cli, tmp_path, monkeypatch, args, words):
     assert tree(tmp_path) == []
 
 
+def test_a_message_quoting_a_files_bytes_is_utf8(cli, files, tmp_path):
+    rig = tmp_path / "rig.json"
+    rig.write_bytes(b"\xb2\xff not json")  # the JSON parser's message quotes the byte it stopped at
+    refused(cli("bake", files["audio"], "--instrument", "piano", "--model", files["model"], "--rig", rig,
+                "-o", tmp_path / "o.glb"), f"{rig}: not valid JSON", "last read: '\ufffd'")
+
+
 def test_empty_keypoint_stream_says_how_long_it_is(cli, files, tmp_path):
     k = tmp_path / "k.npy"
     np.save(k, np.zeros((0, 50, 2), np.float32))
@@ -411,7 +423,7 @@ def test_a_250_character_output_name_is_written(cli, files, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == [name, name + ".json"]
 
 
-COMMANDS = ["bake", "dataset", "eval", "features", "info", "model", "predict", "synth", "train"]
+COMMANDS = ["bake", "dataset", "eval", "features", "info", "model", "predict", "solve-report", "synth", "train"]
 
 
 @pytest.mark.parametrize("command", COMMANDS)
@@ -448,3 +460,23 @@ def test_argument_fuzzer(a2b_module, tmp_path):
     done, failures = cli_fuzz.fuzz(files, tmp_path / "runs", seed=17, runs=40, seconds=50, timeout=120)
     assert done > 0
     assert not failures, "\n".join(f"{why}: a2b {' '.join(line)}" for line, why in failures)
+
+
+def test_a_bake_failing_after_its_keypoints_leaves_neither(files, tmp_path):
+    """The keypoint stream (403 KB) is written before the GLB (680 KB): with
+    files limited to 500 KB the GLB's write fails (EFBIG), and the stream
+    written before it must go too."""
+    import resource
+    import signal
+
+    def limit_file_size():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a failed write, not a kill
+        resource.setrlimit(resource.RLIMIT_FSIZE, (500_000, 500_000))
+
+    out = tmp_path / "out"
+    out.mkdir()
+    r = subprocess.run([str(CLI), "bake", str(files["audio"]), "--instrument", "piano", "--keypoints",
+                        str(files["keypoints"]), "-o", str(out / "o.glb"), "--keypoints-out", str(out / "k.npy")],
+                       capture_output=True, text=True, preexec_fn=limit_file_size)
+    refused(r, "o.glb: write failed")
+    assert tree(out) == []

@@ -38,6 +38,14 @@ def _wrap(text, width):
     return lines + [line] if line else lines
 
 
+def _split(panel, context):
+    """(Scene.a2b, the panel's layout with labels left of the fields, as Blender's own panels)."""
+    layout = panel.layout
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    return context.scene.a2b, layout
+
+
 class _SubPanel:
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
@@ -50,10 +58,7 @@ class A2B_PT_source(_SubPanel, bpy.types.Panel):
     bl_idname = "A2B_PT_source"
 
     def draw(self, context):
-        settings = context.scene.a2b
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        settings, layout = _split(self, context)
         layout.prop(settings, "source", expand=True)
         if settings.source == "FILE":
             layout.prop(settings, "audio_path")
@@ -71,10 +76,7 @@ class A2B_PT_performer(_SubPanel, bpy.types.Panel):
     bl_idname = "A2B_PT_performer"
 
     def draw(self, context):
-        settings = context.scene.a2b
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        settings, layout = _split(self, context)
         layout.prop(settings, "instrument")
         layout.operator("a2b.add_performer", icon="ARMATURE_DATA")
         layout.prop(settings, "target")
@@ -116,31 +118,54 @@ class A2B_PT_bake(_SubPanel, bpy.types.Panel):
     bl_idname = "A2B_PT_bake"
 
     def draw(self, context):
-        settings = context.scene.a2b
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        settings, layout = _split(self, context)
         layout.prop(settings, "model_path")
         layout.prop(settings, "smoothing_hz")
         layout.prop(settings, "delay_ms")
         column = layout.column(heading="Parts", align=True)
         for part in ("bake_body", "bake_arms", "bake_hands", "bake_fingers"):
             column.prop(settings, part)
-        layout.prop(settings, "sync_audio")
-        layout.prop(settings, "take_strips")
-        layout.prop(settings, "earlier_takes")
-        layout.prop(settings, "reduce_keys")
-        curves = layout.column()
-        curves.enabled = settings.reduce_keys
-        curves.prop(settings, "reduce_tolerance", text="Tolerance (°)")
-        curves.prop(settings, "key_interpolation")
-        curves.row().prop(settings, "key_step", expand=True)
-        curves.prop(settings, "drop_constant", text="Drop Constant")
         layout.operator("a2b.bake_performance", icon="RENDER_ANIMATION")
+        layout.operator("a2b.bake_all_strips", icon="SEQUENCE")
         if settings.last_bake:
             box = layout.box()
             for line in _wrap(settings.last_bake, 36):
                 box.label(text=line)
+
+
+class _BakeOptions(_SubPanel):
+    """A closed sub-panel of Bake, so that the Bake buttons stay in view."""
+    bl_parent_id = "A2B_PT_bake"
+    bl_options = {"DEFAULT_CLOSED"}
+
+
+class A2B_PT_curves(_BakeOptions, bpy.types.Panel):
+    """Key reduction: the curves an animator edits."""
+    bl_label = "Curves"
+    bl_idname = "A2B_PT_curves"
+
+    def draw_header(self, context):
+        self.layout.prop(context.scene.a2b, "reduce_keys", text="")
+
+    def draw(self, context):
+        settings, layout = _split(self, context)
+        layout.enabled = settings.reduce_keys
+        layout.prop(settings, "reduce_tolerance", text="Tolerance (°)")
+        layout.prop(settings, "key_interpolation")
+        layout.row().prop(settings, "key_step", expand=True)
+        layout.prop(settings, "drop_constant", text="Drop Constant")
+
+
+class A2B_PT_takes(_BakeOptions, bpy.types.Panel):
+    """Takes and playback: NLA tracks per take, what earlier takes' sounds do, audio sync."""
+    bl_label = "Takes & Playback"
+    bl_idname = "A2B_PT_takes"
+
+    def draw(self, context):
+        settings, layout = _split(self, context)
+        layout.prop(settings, "sync_audio")
+        layout.prop(settings, "take_strips")
+        layout.prop(settings, "earlier_takes", text="Earlier")
 
 
 class A2B_PT_export(_SubPanel, bpy.types.Panel):
@@ -148,13 +173,11 @@ class A2B_PT_export(_SubPanel, bpy.types.Panel):
     bl_idname = "A2B_PT_export"
 
     def draw(self, context):
-        settings = context.scene.a2b
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        settings, layout = _split(self, context)
         layout.prop(settings, "export_format")
         layout.prop(settings, "export_path")
         layout.operator("a2b.export_clip", icon="EXPORT")
 
 
-CLASSES = (A2B_PT_main, A2B_PT_source, A2B_PT_performer, A2B_PT_bone_map, A2B_PT_bake, A2B_PT_export)
+CLASSES = (A2B_PT_main, A2B_PT_source, A2B_PT_performer, A2B_PT_bone_map, A2B_PT_bake, A2B_PT_curves, A2B_PT_takes,
+           A2B_PT_export)

@@ -70,6 +70,10 @@ for inst in "${insts[@]}"; do
   [ "$inst" = violin ] && base=100
   [ -f "$ref/take.json" ] || "$A2B" synth --instrument "$inst" --generate 30 --seed $((base + 999)) --out "$ref" --quiet
   model=$MODELS/$inst.safetensors
+  # The test sets are computed with the final model's feature set (a2b eval compares only models of one set).
+  set_of() { "$A2B" model info "$1" | awk '$1 == "feature_set" { print $2 }'; }
+  features=$(set_of "$model")
+  features=${features:-mfcc28}
 
   # Real music: every committed test score, MuseScore General, the training's variation and camera.
   R=$WORK/$inst/real-takes
@@ -80,10 +84,10 @@ for inst in "${insts[@]}"; do
     synth_take "$inst" "$R/$name" --score "$mid" --soundfont "$HELD_OUT_SF" --vary --camera --seed "$seed"
     [ -n "$first" ] || first=$R/$name
   done
-  "$A2B" dataset "$R" --reference "$ref" --split test -o "$WORK/$inst/real-test" --quiet
+  "$A2B" dataset "$R" --reference "$ref" --split test -o "$WORK/$inst/real-test-$features" --features "$features" --quiet
   mkdir -p "$REPORTS/$inst"
   note="Real music: the pieces of docs/eval/$inst/scores/manifest.json (scripts/real_scores.py; sources, parts and excerpts there) and the hand-written examples/${inst}_phrase.mid, played by the synthetic performer (the truth), rendered with MuseScore General (a soundfont not in training) with recording variation and camera. Model: $model. The generator pieces' table: [generator/report.md](generator/report.md)."
-  "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/real-test" --takes "${R#"$ROOT"/}" --out "$REPORTS/$inst" \
+  "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/real-test-$features" --takes "${R#"$ROOT"/}" --out "$REPORTS/$inst" \
     --title "a2b $inst: real music, held out" --video-audio "$first/audio.wav" --speech "$SPEECH" --note "$note" \
     "final=$model"
 
@@ -95,18 +99,18 @@ for inst in "${insts[@]}"; do
   done
   synth_take "$inst" "$G/musescore_9004" --generate 60 --seed 9004 --soundfont "$HELD_OUT_SF" --vary --camera
   rm -rf "$G/a_handwritten"  # the hand-written example is a real-music test piece now
-  "$A2B" dataset "$G" --reference "$ref" --split test -o "$WORK/$inst/test" --quiet
+  "$A2B" dataset "$G" --reference "$ref" --split test -o "$WORK/$inst/test-$features" --features "$features" --quiet
   rows=("final=$model")
   for name in final_same_budget frames_not_dropped half_data pca_5 pca_30 dropout_0 dropout_0.6 seq_200 no_delay upsampling_2x; do
     variant=$WORK/$inst/ablations/$name.safetensors
-    [ -f "$variant" ] && rows+=("${name//_/ }=$variant")
+    [ -f "$variant" ] && [ "$(set_of "$variant")" = "$features" ] && rows+=("${name//_/ }=$variant")
   done
   note="GENERATOR PIECES, not real music: the score generator of the training takes (a2b synth --generate), seeds 9001-9003 with FluidR3 (a training soundfont) and recording variation, 9004 with MuseScore General. The headline is the real-music report, [../report.md](../report.md)."
   if ((${#rows[@]} > 1)); then
     note+=" The other rows are the variants of the paper's Tables 1-2, each changing one setting of the final model (scripts/ablations.sh, with the final model's seed within a smaller epoch budget; final same budget = the final model's settings trained within that budget)."
   fi
   mkdir -p "$REPORTS/$inst/generator"
-  "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/test" --takes "${G#"$ROOT"/}" --out "$REPORTS/$inst/generator" \
+  "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/test-$features" --takes "${G#"$ROOT"/}" --out "$REPORTS/$inst/generator" \
     --title "a2b $inst: generator pieces (second table)" --video-audio "$G/generated_9001/audio.wav" --speech "$SPEECH" \
     --note "$note" "${rows[@]}"
 done

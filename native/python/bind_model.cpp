@@ -34,6 +34,15 @@ InferenceOptions options(int threads, bool sequential, int warmup) {
   return o;
 }
 
+// Model::forward or Model::predict on a features array, the GIL released while it computes.
+template <class Method>
+std::vector<float> run_without_gil(const Model& m, Method method, const FloatArray& features, int threads,
+                                   bool sequential, int warmup, int64_t* T) {
+  std::vector<float> f = features_in(features, m.net.input, T);
+  py::gil_scoped_release release;
+  return (m.*method)(f.data(), *T, options(threads, sequential, warmup));
+}
+
 std::vector<float> vec(const py::dict& d, const char* name, size_t count) {
   if (!d.contains(name)) throw InvalidInput(std::string("weights lack '") + name + "'");
   FloatArray a = py::cast<FloatArray>(d[name]);
@@ -105,12 +114,7 @@ void bind_model(py::module_& m) {
           "forward",
           [](const Model& m, FloatArray features, int threads, bool sequential, int warmup) {
             int64_t T = 0;
-            std::vector<float> f = features_in(features, m.net.input, &T);
-            std::vector<float> y;
-            {
-              py::gil_scoped_release release;
-              y = m.forward(f.data(), T, options(threads, sequential, warmup));
-            }
+            std::vector<float> y = run_without_gil(m, &Model::forward, features, threads, sequential, warmup, &T);
             return to_numpy(std::move(y), {static_cast<py::ssize_t>(T), m.k()});
           },
           py::arg("features"), py::arg("threads") = 1, py::arg("sequential") = false,
@@ -120,12 +124,7 @@ void bind_model(py::module_& m) {
           "predict",
           [](const Model& m, FloatArray features, int threads, bool sequential, int warmup) {
             int64_t T = 0;
-            std::vector<float> f = features_in(features, m.net.input, &T);
-            std::vector<float> k;
-            {
-              py::gil_scoped_release release;
-              k = m.predict(f.data(), T, options(threads, sequential, warmup));
-            }
+            std::vector<float> k = run_without_gil(m, &Model::predict, features, threads, sequential, warmup, &T);
             return to_numpy(std::move(k), {static_cast<py::ssize_t>(T), kNumKeypoints, 2});
           },
           py::arg("features"), py::arg("threads") = 1, py::arg("sequential") = false,

@@ -123,17 +123,17 @@ class A2B_OT_bake_all_strips(bpy.types.Operator):
         scene, settings = context.scene, context.scene.a2b
         editor = scene.sequence_editor
         before = (settings.source, editor.active_strip)
-        todo = sound_strips(scene)
+        strips = sound_strips(scene)
         settings.source = "STRIP"
         try:
-            for n, strip in enumerate(todo):
+            for n, strip in enumerate(strips):
                 editor.active_strip = strip
-                if not _bake_once(self, context, (n / len(todo), (n + 1) / len(todo))):
-                    self.report({"ERROR"}, f"stopped at sound strip '{strip.name}' ({n} of {len(todo)} baked)")
+                if not _bake_once(self, context, (n / len(strips), (n + 1) / len(strips))):
+                    self.report({"ERROR"}, f"stopped at sound strip '{strip.name}' ({n} of {len(strips)} baked)")
                     return {"CANCELLED"} if n == 0 else {"FINISHED"}
         finally:
             settings.source, editor.active_strip = before
-        self.report({"INFO"}, f"Baked {len(todo)} sound strips into {len(todo)} takes")
+        self.report({"INFO"}, f"Baked {len(strips)} sound strips into {len(strips)} takes")
         return {"FINISHED"}
 
 

@@ -359,6 +359,16 @@ def violinist():
         box([0, 0.19, 0.012], [0.045, 0.004, 0.03], "bow_hair"),
     ]
     bridge = [0, 0.19, 0.03]
+    # The strings G, D, A, E (G on the bass side, -X) from the bridge to the nut:
+    # 11.3 mm apart on the bridge's arc (its tangent turns 7.3 deg per string,
+    # the bow's tilt from one string to the next), 5.3 mm apart at the nut;
+    # a 0.325 m string length.
+    strings = {}
+    arc = 0.0113 / (2 * math.sin(math.radians(3.65)))
+    for k, name in enumerate("GDAE"):
+        phi = math.radians((k - 1.5) * 7.3)
+        strings[f"{name}_bridge"] = r([arc * math.sin(phi), 0.19, 0.03 - arc * (1 - math.cos(phi))])
+        strings[f"{name}_nut"] = r([(k - 1.5) * 0.0053, 0.515, 0.012])
     # Bow local frame: origin at the frog in the right hand, +Y to the tip.
     bow_shapes = [
         {"shape": "cylinder", "from": [0, -0.02, 0], "to": [0, 0.73, 0], "radius": 0.005, "material": "bow"},
@@ -369,14 +379,18 @@ def violinist():
         {"name": "violin", "animated": True, "attach": {"bone": "spine.006", "point": r(chin)},
          "aim": {"bone": "hand.L", "point": r(grip_l)}, "axis": [0, 1, 0], "up": [0, 0, 1],
          "up_hint": {"bone": "spine.006", "vector": [-0.55, 0.0, 0.83]},
-         "shapes": violin_shapes, "points": {"bridge": bridge, "chin_rest": [0, 0, 0]}},
+         "shapes": violin_shapes, "points": {"bridge": bridge, "chin_rest": [0, 0, 0], **strings}},
         {"name": "bow", "animated": True, "attach": {"bone": "hand.R", "point": r(grip_r)},
          "aim": {"prop": "violin", "point": "bridge"}, "axis": [0, 1, 0], "up": [0, 0, 1],
          "up_hint": {"bone": "hand.R", "vector": [0, 0, 1]},
          "shapes": bow_shapes, "points": {"frog": [0, 0, 0], "tip": [0, 0.73, 0]}},
     ]
     hands = {"L": {"palm_hint": [-0.7, 0.7, 0]}, "R": {"palm_hint": [0, 0, -1]}}
-    extra = {"violin_grip": {"bone": "hand.L", "point": r(grip_l)}, "bow_grip": {"bone": "hand.R", "point": r(grip_r)}}
+    # The underside of the left jaw, where the chin rest's cup meets it (on the
+    # head's surface, 5 cm under and in front of the head bone's base).
+    jaw = hb + np.array([0.035, -0.05, 0.0155])
+    extra = {"violin_grip": {"bone": "hand.L", "point": r(grip_l)}, "bow_grip": {"bone": "hand.R", "point": r(grip_r)},
+             "jaw": {"bone": "spine.006", "point": r(jaw)}}
     write("violinist", "violin", p, props, None, hands, extra)
 
 

@@ -7,7 +7,7 @@ rendered with Workbench inside Blender:
 cannot import a glTF with Debian's numpy)
 
 writes OUT_PREFIX-<view>.png for each of the instrument's views (piano: side,
-back; violin: front, chin), each a 4 × 2 sheet of FRAMES (8) frames spread
+back; violin: front, chin, side, above), each a 4 × 2 sheet of FRAMES (8) frames spread
 evenly across the clip, the frame number in each tile's name order
 (left to right, top to bottom). Tiles are joined by ffmpeg.
 """
@@ -24,7 +24,9 @@ VIEWS = {
     "piano": {"side": ((-1.5, -0.30, 1.05), (0.0, -0.30, 0.75)),
               "back": ((0.35, 1.40, 1.75), (0.0, -0.35, 0.70))},
     "violin": {"front": ((0.0, -2.6, 1.25), (0.0, -0.1, 1.15)),
-               "chin": ((0.45, -0.75, 1.70), (0.05, -0.12, 1.52))},
+               "chin": ((0.45, -0.75, 1.70), (0.05, -0.12, 1.52)),
+               "side": ((-1.6, -0.35, 1.45), (0.05, -0.25, 1.40)),
+               "above": ((0.05, -0.35, 3.0), (0.05, -0.30, 1.45))},
 }
 TILE_W, TILE_H = 360, 270
 

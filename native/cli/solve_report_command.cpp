@@ -77,7 +77,7 @@ int run_solve_report(const std::vector<std::string>& argv) {
   ik::SolveLog log;
   for (int64_t f = 0; f < solved; ++f)
     in.poses.push_back(solver.solve(k.data() + f * 100, f ? &in.poses.back() : nullptr, &log));
-  if (!piano) in.truth_bow_travel = ik::truth_bow_travel(truth_k, in.fps, in.notes);
+  if (!piano) in.truth_bow_travel = ik::truth_bow_travel(truth_k, in.fps, in.notes, synth::kViolinBowPx);
   ik::SolveReport report = ik::measure_solve(in);
   report.held_hands = log.held_hands;
   if (piano) report.image_within_white_key = ik::image_hand_within_white_key(k, in.fps, in.notes);

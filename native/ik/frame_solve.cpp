@@ -101,9 +101,9 @@ int FrameSolve::hold_hands_that_jump() {
   return held;
 }
 
-// The props placed for the solved body (props.cpp), and the pose checked finite.
+// The props placed for the solved body (props.cpp; play_violin places its own), and the pose checked finite.
 Pose FrameSolve::finish() {
-  place_props(rig_, pose_);
+  if (!props_placed_) place_props(rig_, pose_);
   for (const Quat& q : pose_.local)
     if (!std::isfinite(q.w()) || !std::isfinite(q.x()) || !std::isfinite(q.y()) || !std::isfinite(q.z()))
       throw Error("IK produced a non-finite rotation (rig " + rig_.path + ")");

@@ -21,10 +21,12 @@ class FrameSolve {
   void arms();                      // arm.cpp
   void hands();                     // hand.cpp, then fingers.cpp per hand
   void fingertips_on_keys();        // piano.cpp
+  void play_violin();               // violin.cpp: the violin, the bow and both hands on them (instead of hands())
   int hold_hands_that_jump();       // frame_solve.cpp: continuity with the previous frame; the hands held
   Pose finish();                    // the props placed (props.cpp), the pose checked finite
 
   bool piano() const { return piano_; }
+  bool violin_ready() const;  // violin.cpp: a violin rig with the points play_violin needs, contact on
 
  private:
   // Shared steps (frame_solve.cpp).
@@ -57,6 +59,10 @@ class FrameSolve {
   void pitch_hand_onto_keys(int s, double lo, double hi);
   void bend_knuckles_onto_keys(int s, double lo, double hi);
 
+  // Violin (violin.cpp).
+  void arm_to(int s, Vec3 W, int elbow_keypoint);
+  void finger_to(int s, int f, const Vec3& target);
+
   const Solver& sv_;
   const rig::Rig& rig_;
   const bool piano_;
@@ -65,6 +71,7 @@ class FrameSolve {
   Vec3 T_[50];   // targets in the rig's frame (y unknown, set to 0)
   bool has_[50];  // and their presence
   bool arm_done_[2] = {false, false};
+  bool props_placed_ = false;  // play_violin placed the props itself
   double tip_lo_ = -1e300, tip_hi_ = 1e300;  // the fingertips' depth band while it is enforced
 };
 

@@ -197,10 +197,15 @@ Pose Solver::solve(const float* keypoints, const Pose* previous, SolveLog* log) 
   frame.torso();
   frame.clavicles();
   frame.head();
-  frame.arms();
-  frame.hands();  // each hand's orientation, then its fingers
-  if (frame.piano() && options_.keyboard_depth) frame.fingertips_on_keys();
-  const int held = frame.hold_hands_that_jump();  // continuity (frame_solve.cpp)
+  int held = 0;
+  if (frame.violin_ready()) {
+    frame.play_violin();  // the instrument holds the hands (violin.cpp): no continuity hold needed
+  } else {
+    frame.arms();
+    frame.hands();  // each hand's orientation, then its fingers
+    if (frame.piano() && options_.keyboard_depth) frame.fingertips_on_keys();
+    held = frame.hold_hands_that_jump();  // continuity (frame_solve.cpp)
+  }
   if (log) ++log->frames, log->held_hands += held;
   return frame.finish();  // the props placed, the pose checked finite
 }

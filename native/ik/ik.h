@@ -122,6 +122,7 @@ struct SolveLog {
 struct SolverOptions {
   bool keyboard_depth = true;   // piano rigs: fingertips held within the keys' depth (see above)
   bool keyboard_clamp = true;   // piano rigs: keep the hands over the keyboard's extent
+  bool violin_contact = true;   // violin rigs: the violin, bow and hands as the instrument dictates (violin.h)
 };
 
 // A finger hinge's limits (rig::Bone's flex range and spread) with their sines

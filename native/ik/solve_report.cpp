@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "common/error.h"
+#include "ik/violin.h"
 
 namespace a2b::ik {
 namespace {
@@ -86,6 +87,51 @@ void measure_piano(const ReportInput& in, SolveReport& r) {
   r.hand_within_white_key = dist.n ? double(within) / dist.n : 0;
 }
 
+// The hands on the violin: the bow on the note's string and in the right
+// hand's grip, the left fingertips on the notes' stops, the crook at the neck.
+void measure_violin_contact(const ReportInput& in, SolveReport& r) {
+  const rig::Rig& rig = *in.rig;
+  const int violin = prop_index(rig, "violin"), bow = prop_index(rig, "bow");
+  if (!rig.points.count("bow_grip") || !rig.points.count("violin_grip")) return;
+  const ViolinStrings strings = violin_strings(rig);
+  Acc grip, stop, crook;
+  for (const Pose& p : in.poses) {
+    grip.add(100 * (p.props[bow].location - point(rig, p, rig.points.at("bow_grip"))).norm());
+    const Vec3 c = p.props[violin].rotation.conjugate() * (point(rig, p, rig.points.at("violin_grip")) - p.props[violin].location);
+    crook.add(100 * std::hypot(c.x(), c.z()));
+  }
+  int on_string = 0, bowing = 0, within = 0, first = 0, first_within = 0;
+  for (size_t i = 0; i < in.notes.size(); ++i) {
+    const PlayedNote& n = in.notes[i];
+    const int k = violin_string_of(n.pitch), semis = n.pitch - kViolinOpen[k];
+    double end = n.end;
+    for (size_t j = i + 1; j < in.notes.size(); ++j)
+      if (in.notes[j].start > n.start + 0.02) {
+        end = std::min(end, in.notes[j].start);
+        break;
+      }
+    const int f0 = static_cast<int>(std::lround(n.start * in.fps)), f1 = static_cast<int>(std::lround(end * in.fps));
+    if (f0 < 0 || f1 >= static_cast<int>(in.poses.size())) continue;
+    for (int f = f0; f <= f1; ++f, ++bowing)
+      on_string += std::fabs(strings.string_of_tilt(bow_tilt(rig, in.poses[f])) - k) <= 0.5;
+    if (semis < 1 || semis > 19) continue;  // open strings need no finger
+    const Pose& p = in.poses[(f0 + f1) / 2];
+    const Vec3 at = prop_point(rig, p, violin, strings.at(k, ViolinStrings::stop_fraction(semis)));
+    double best = 1e300;
+    for (int j = 1; j < 5; ++j) best = std::min(best, (keypoint(rig, p, fingertip(1, j)) - at).norm());
+    stop.add(100 * best);
+    within += best <= kStopTolerance;
+    if (semis <= 5) ++first, first_within += best <= kStopTolerance;
+  }
+  r.bow_grip_cm = grip.stat();
+  r.left_crook_to_neck_cm = crook.stat();
+  r.left_stop_cm = stop.stat();
+  r.left_stop_within = stop.n ? double(within) / stop.n : 0;
+  r.first_position_notes = first;
+  r.first_position_within = first ? double(first_within) / first : 0;
+  r.bow_on_note_string = bowing ? double(on_string) / bowing : 0;
+}
+
 void measure_violin(const ReportInput& in, SolveReport& r) {
   const rig::Rig& rig = *in.rig;
   const int violin = prop_index(rig, "violin"), bow = prop_index(rig, "bow");
@@ -93,10 +139,6 @@ void measure_violin(const ReportInput& in, SolveReport& r) {
   const rig::Prop& vp = rig.props[violin];
   const rig::Prop& bp = rig.props[bow];
   const Vec3 bridge = vp.points.at("bridge"), chin_rest = vp.points.at("chin_rest");
-  // The jaw: 7 cm below and 3 cm behind the nose, carried by the head.
-  const int head = rig.keypoints[0].at.bone;
-  const Vec3 jaw_local = rig.keypoints[0].at.local +
-                         rig.bones[head].rest.conjugate() * Vec3(0, 0.03, -0.07);
   Acc pitch, chin, contact, offset;
   int perpendicular = 0;
   std::vector<double> contact_of(in.poses.size());
@@ -104,8 +146,7 @@ void measure_violin(const ReportInput& in, SolveReport& r) {
     const Pose& p = in.poses[f];
     const Vec3 vdir = p.props[violin].rotation * vp.axis, bdir = p.props[bow].rotation * bp.axis;
     pitch.add(std::asin(std::clamp(vdir.normalized().z(), -1.0, 1.0)) * kDeg);
-    const Vec3 jaw = p.head[head] + p.rot[head] * jaw_local;
-    chin.add(100 * (prop_point(rig, p, violin, chin_rest) - jaw).norm());
+    chin.add(100 * (prop_point(rig, p, violin, chin_rest) - jaw_point(rig, p)).norm());
     const Vec3 b = prop_point(rig, p, violin, bridge) - p.props[bow].location;
     contact_of[f] = b.dot(bdir.normalized());
     contact.add(100 * contact_of[f]);
@@ -133,6 +174,7 @@ void measure_violin(const ReportInput& in, SolveReport& r) {
     ratio.add(v);
     ratios.push_back(v);
   }
+  measure_violin_contact(in, r);
   r.strokes = ratio.n;
   r.bow_travel_ratio = ratio.stat();
   if (!ratios.empty()) {
@@ -246,6 +288,13 @@ std::string report_json(const SolveReport& r) {
                   r.strokes, r.bow_travel_ratio_median, r.bow_within_10deg);
     j += b;
     j += ",\n  \"bow_string_offset_deg\": " + stat_json(r.bow_string_offset_deg);
+    j += ",\n  \"bow_grip_cm\": " + stat_json(r.bow_grip_cm) + ",\n  \"left_stop_cm\": " + stat_json(r.left_stop_cm) +
+         ",\n  \"left_crook_to_neck_cm\": " + stat_json(r.left_crook_to_neck_cm);
+    std::snprintf(b, sizeof b,
+                  ",\n  \"bow_on_note_string\": %.4f,\n  \"left_stop_within\": %.4f,\n  \"first_position_notes\": %d,\n"
+                  "  \"first_position_within\": %.4f",
+                  r.bow_on_note_string, r.left_stop_within, r.first_position_notes, r.first_position_within);
+    j += b;
   }
   return j + "\n}\n";
 }
@@ -287,6 +336,15 @@ std::string report_markdown(const SolveReport& r, const std::string& title) {
     m += "| bow angle off perpendicular to the strings | " + stat_text(r.bow_string_offset_deg, "°") + " | ≤ 10° |\n";
     std::snprintf(b, sizeof b, "| frames with the bow within 10° of perpendicular | %.1f %% | all |\n", 100 * r.bow_within_10deg);
     m += b;
+    std::snprintf(b, sizeof b, "| notes' frames with the bow on the note's string | %.1f %% | all |\n", 100 * r.bow_on_note_string);
+    m += b;
+    m += "| bow's frog to the right hand's grip | " + stat_text(r.bow_grip_cm, " cm") + " | held (0) |\n";
+    m += "| nearest left fingertip to the note's stop (mid-note) | " + stat_text(r.left_stop_cm, " cm") + " | on it |\n";
+    std::snprintf(b, sizeof b,
+                  "| stopped notes with a fingertip within %.1f cm of the stop | %.1f %% (first position: %.1f %% of %d) | all |\n",
+                  100 * kStopTolerance, 100 * r.left_stop_within, 100 * r.first_position_within, r.first_position_notes);
+    m += b;
+    m += "| left hand's crook to the neck's axis | " + stat_text(r.left_crook_to_neck_cm, " cm") + " | around it (≈ 2 cm) |\n";
   }
   return m + "\n";
 }

@@ -26,6 +26,8 @@ struct Stat {
   int count = 0;
 };
 
+constexpr double kStopTolerance = 0.015;  // a fingertip's width: a fingertip this near the stop stops the note
+
 struct SolveReport {
   std::string instrument;
   int frames = 0;
@@ -54,6 +56,13 @@ struct SolveReport {
   double bow_travel_ratio_median = 0;
   Stat bow_string_offset_deg;      // |90° − the bow's angle to the strings|
   double bow_within_10deg = 0;     // share of bowing frames within 10° of perpendicular
+  double bow_on_note_string = 0;   // share of the notes' frames with the bow on the note's string (its tilt within half a string)
+  Stat bow_grip_cm;                // the bow's frog to the right hand's bow grip
+  Stat left_stop_cm;               // at mid-note, the left fingertip nearest the note's stop (string and length), stopped notes only
+  double left_stop_within = 0;     // share of those within kStopTolerance of the stop
+  double first_position_within = 0;  // the same for the notes of first position (1–5 semitones above the open string)
+  int first_position_notes = 0;
+  Stat left_crook_to_neck_cm;      // the left hand's crook (violin_grip) to the neck's axis
 };
 
 struct ReportInput {
@@ -69,9 +78,9 @@ struct ReportInput {
 // The truth's bow travel per note in bow lengths, from its keypoints
 // [frames × 100] at `fps`: the right wrist's image travel from the onset to the
 // next onset (or the note's end) over the bow's image length `bow_px` (the
-// synthetic violinist draws a 400 px bow; its wrist rides the bow).
+// synthetic violinist draws a synth::kViolinBowPx bow; its wrist rides the bow).
 std::vector<double> truth_bow_travel(const std::vector<float>& keypoints, double fps,
-                                     const std::vector<PlayedNote>& notes, double bow_px = 400);
+                                     const std::vector<PlayedNote>& notes, double bow_px);
 
 // The share of onsets at which the keypoints [frames × 100] show a fingertip
 // of the playing hand within one white key of the note in a2b's piano image

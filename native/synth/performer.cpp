@@ -311,10 +311,14 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
   const double swayx = calm * 10 * std::sin(2 * M_PI * t / (1.3 * period) + 2 * phase);
   const V neck{960 + swayx, 400 + 4 * loud};
   const V rsh = neck + V{-140, 12}, lsh = neck + V{140, 8};
-  const V tail = lsh + V{-45, -12};
-  const V axis = unit(rot(V{300, 70}, theta));
-  const double len = 308;
-  const V bridge = tail + 0.22 * len * axis, nut = tail + 0.80 * len * axis;
+  // The violin as the rig holds it (ik/violin.h) seen from the front: the
+  // chin rest under the jaw, 82 px above the left shoulder, the long axis
+  // level (its image rising a little with the rig's 45° turn), the strings
+  // from the bridge to the nut over 51 % of its image length.
+  const V tail = lsh + V{-88, -82};
+  const V axis = unit(rot(V{300, -20}, theta));
+  const double len = 374;
+  const V bridge = tail + 0.29 * len * axis, nut = tail + 0.80 * len * axis;
   const V nose = neck + rot(V{28, -92}, 0.8 * theta);
   head(pose, nose, 0.25 + theta, rng);
   set(pose, 1, neck, 0), set(pose, 2, rsh, 0), set(pose, 5, lsh, 0);
@@ -338,7 +342,7 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
   }
   frac += (0.11 - frac) * rest;  // at rest: back in first position
   vib *= 1 - rest;
-  const V stop = nut - frac * 0.58 * len * axis;
+  const V stop = nut - frac * 0.51 * len * axis;
   const V lwrist = stop + rot(V{18, 44}, theta) + 5 * vib * axis;
   const V lelbow = elbow(lsh, lwrist, 160, 165, V{0.3, 1});
   set(pose, 6, lelbow, 0), set(pose, 7, lwrist, 0);
@@ -370,10 +374,14 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
   }
   // At rest the bow is off the string, held at its middle above the D and A strings.
   s += (0.5 - s) * rest, string += (1.5 - string) * rest, lift = std::max(lift, rest);
-  const double angle = (15 + 9 * string) * M_PI / 180;
+  const double angle = (12 + 9 * string) * M_PI / 180;  // the rig's bow on each string seen from the front (ik/violin.h)
   const V w = rot(V{-std::cos(angle), std::sin(angle)}, theta);
-  const V contact = bridge - (5 + 14 * (1 - loud)) * axis;
-  const V rwrist = contact + s * 400 * w + V{0, -10 * lift - 30 * rest};
+  // The bow plays between the bridge and the fingerboard, nearer the bridge when loud.
+  const V contact = bridge + (6 + 14 * (1 - loud)) * axis;
+  // The frog at s of the bow's image length from the string; the wrist where
+  // the rig's bow grip puts it from the frog (up and toward the player's right).
+  const V frog = contact + s * kViolinBowPx * w + V{0, -10 * lift - 30 * rest};
+  const V rwrist = frog + rot(V{-64, -61}, theta);
   // The elbow rises for the lower strings (the arm's plane follows the bow):
   // 70 px above the two-link solution on the G string, none on the E string.
   const V relbow = elbow(rsh, rwrist, 165, 170, V{-0.3, 1}) + V{0, -70 * (1 - string / 3)};

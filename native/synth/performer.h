@@ -14,8 +14,8 @@
 // loud strokes; the torso leans toward the register being played and sways
 // with a phrase-length period, the head nods with loudness.
 //
-// Violinist: standing, violin on the left shoulder pointing to the image's
-// right. The left hand sits on the neck at the position of the note
+// Violinist: standing, violin on the left shoulder under the jaw, level,
+// pointing to the image's right. The left hand sits on the neck at the position of the note
 // (string fraction 1 − 2^(−n/12) for n semitones above the open string,
 // the highest string whose open note is at or below the pitch) and vibrates
 // at 5.5 Hz with the note's vibrato; the bow reverses on every onset, travels
@@ -39,6 +39,9 @@
 namespace a2b::synth {
 
 constexpr int kBody25 = 25, kHandPoints = 21;
+// The violinist's bow in the image, frog to tip: the rig's 0.73 m bow held
+// perpendicular to the strings (ik/violin.h) seen from the front.
+constexpr double kViolinBowPx = 475;
 
 struct Person {
   std::array<float, kBody25 * 3> pose{};       // BODY_25, (x, y, c) per point

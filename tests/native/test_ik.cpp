@@ -14,6 +14,7 @@
 
 #include "common/error.h"
 #include "ik/ik.h"
+#include "ik/violin.h"
 #include "rig/rig.h"
 
 namespace {
@@ -167,12 +168,13 @@ struct Errors {
 };
 
 // Options for a pure geometric round trip: the piano's keyboard constraints
-// off, since known poses with the hands away from the keys cannot keep both
+// and the violin's contact off, since known poses with the hands away from the keys cannot keep both
 // their 2D points and the fingertips over the keys (see OnTheKeys below).
 a2b::ik::SolverOptions geometric() {
   a2b::ik::SolverOptions o;
   o.keyboard_depth = false;
   o.keyboard_clamp = false;
+  o.violin_contact = false;  // the violin's hands follow the instrument, not the 2D (test_solve_report.cpp)
   return o;
 }
 
@@ -272,7 +274,9 @@ TEST(IkRoundTrip, RestPoseIsExact) {
     const a2b::ik::Camera cam = a2b::ik::rest_camera(rig, 600);
     const Pose rest = a2b::ik::rest_pose(rig);
     const std::vector<float> k = project(rig, rest, cam);
-    const Pose out = a2b::ik::Solver(rig, cam).solve(k.data());
+    // The violinist's hands go to the instrument (violin.h), not to the rest
+    // pose's 2D: the round trip of the rest pose is checked with contact off.
+    const Pose out = a2b::ik::Solver(rig, cam, geometric()).solve(k.data());
     for (size_t b = 0; b < rig.bones.size(); ++b)
       // Float pixels: a depth √(L² − d²) near d = L magnifies 1e-4 px to ~1e-3 rad.
       EXPECT_LT(a2b::rig::Quat(out.local[b]).angularDistance(Quat::Identity()), 0.02) << name << " " << rig.bones[b].name;
@@ -329,7 +333,12 @@ TEST(IkDegenerate, ZeroLengthForearmAndStraightArm) {
       const int e = s == 0 ? 3 : 6, w = e + 1;
       k[2 * w] = k[2 * e], k[2 * w + 1] = k[2 * e + 1];
     }
-    const a2b::ik::Solver solver(rig, cam);
+    // The wrists' 2D is what this checks: the violinist's contact (its wrists
+    // at the bow and the neck) is off; its degenerate input with contact on is
+    // in CoincidentPointsGiveFiniteUnflippedPoses.
+    a2b::ik::SolverOptions options;
+    options.violin_contact = false;
+    const a2b::ik::Solver solver(rig, cam, options);
     Pose p = solver.solve(k.data());
     EXPECT_TRUE(finite(p)) << name;
     expect_no_flip(rig, p, std::string(name) + " zero forearm", true);
@@ -351,36 +360,56 @@ TEST(IkDegenerate, ZeroLengthForearmAndStraightArm) {
   }
 }
 
-// Props: in every frame the violin's axis points at the left hand's grip and
-// the bow's at the violin's bridge (within 1°); the pianist's fingertips stay
-// over the keyboard. Frames: the round-trip clip plus 2D noise of ±25 px.
+// Props: in every frame, whatever the 2D (the round-trip clip plus noise of
+// ±25 px), the violin's chin rest is on the jaw and the violin keeps its hold
+// in the chest's frame; the bow lies perpendicular to the strings with its
+// hair on the strings at the sounding point, its frog in the right hand's
+// grip; the pianist's fingertips stay over the keyboard.
 double angle_deg(const Vec3& a, const Vec3& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / M_PI;
 }
 
-TEST(IkProps, ViolinAimsAtLeftHandBowAtBridgeWithin1Degree) {
+TEST(IkProps, ViolinOnTheJawBowPerpendicularOnTheStringsInTheHand) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
   const a2b::ik::Camera cam = a2b::ik::rest_camera(rig);
   const a2b::ik::Solver solver(rig, cam);
-  const int vi = rig.prop("violin"), bi = rig.prop("bow");
+  const a2b::ik::ViolinStrings strings = a2b::ik::violin_strings(rig);
+  const int vi = rig.prop("violin"), bi = rig.prop("bow"), chest = rig.bone("spine.003");
   std::mt19937 g(5);
   std::uniform_real_distribution<float> noise(-25, 25);
-  double worst_v = 0, worst_b = 0;
+  double worst_perp = 0, worst_hair = 0, worst_grip = 0, worst_hold = 0;
+  Quat first_hold;
+  bool have_hold = false;
   for (const Pose& truth : known_poses(rig, 40, 9)) {
     std::vector<float> k = project(rig, truth, cam);
     for (float& v : k) v += noise(g);
     const Pose p = solver.solve(k.data());
     const auto& v = p.props[vi];
     const auto& b = p.props[bi];
-    const Vec3 grip = a2b::ik::point(rig, p, rig.props[vi].aim_bone);
-    const Vec3 bridge = a2b::ik::prop_point(rig, p, vi, rig.props[vi].points.at("bridge"));
-    worst_v = std::max(worst_v, angle_deg(v.rotation * rig.props[vi].axis, grip - v.location));
-    worst_b = std::max(worst_b, angle_deg(b.rotation * rig.props[bi].axis, bridge - b.location));
-    EXPECT_LT((v.location - a2b::ik::point(rig, p, rig.props[vi].attach)).norm(), 1e-9);  // on the chin rest
+    EXPECT_LT((v.location - a2b::ik::jaw_point(rig, p)).norm(), 1e-9);  // the chin rest under the jaw
+    // The violin's orientation in the chest's frame is the same in every frame.
+    const Quat hold = (p.rot[chest].conjugate() * v.rotation).normalized();
+    if (!have_hold) first_hold = hold, have_hold = true;
+    worst_hold = std::max(worst_hold, hold.angularDistance(first_hold) * 180 / M_PI);
+    worst_perp = std::max(worst_perp, std::fabs(90 - angle_deg(b.rotation * Vec3::UnitY(), v.rotation * rig.props[vi].axis)));
+    // The hair (the bow's line 1.6 cm under the stick) passes through the strings' sounding point.
+    const double k_string = strings.string_of_tilt(a2b::ik::bow_tilt(rig, p));
+    EXPECT_GE(k_string, -0.3);
+    EXPECT_LE(k_string, 3.3);
+    const Vec3 contact = a2b::ik::prop_point(rig, p, vi, strings.at(k_string, 0.08));
+    const Vec3 hair0 = b.location + b.rotation * Vec3(0, 0, -0.016), hair_dir = b.rotation * Vec3::UnitY();
+    const Vec3 off = contact - hair0;
+    worst_hair = std::max(worst_hair, (off - hair_dir * off.dot(hair_dir)).norm());
+    worst_grip = std::max(worst_grip, (b.location - a2b::ik::point(rig, p, rig.points.at("bow_grip"))).norm());
   }
-  std::printf("violin axis to the left hand: worst %.2e deg; bow axis to the bridge: worst %.2e deg\n", worst_v, worst_b);
-  EXPECT_LE(worst_v, 1.0);
-  EXPECT_LE(worst_b, 1.0);
+  std::printf("violin hold in the chest's frame: worst %.2e deg; bow off perpendicular: worst %.2e deg; hair off the "
+              "sounding point: worst %.2e m; frog to the grip: worst %.3f m\n", worst_hold, worst_perp, worst_hair, worst_grip);
+  EXPECT_LE(worst_hold, 1e-6);
+  EXPECT_LE(worst_perp, 1e-6);
+  EXPECT_LE(worst_hair, 1e-9);
+  // The right hand reaches the frog wherever the arm can; random poses with
+  // ±25 px of noise put the shoulder far from the bow at times: within 6 cm.
+  EXPECT_LE(worst_grip, 0.06);
 }
 
 TEST(IkProps, PianistFingertipsStayOverTheKeyboard) {

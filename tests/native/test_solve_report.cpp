@@ -61,7 +61,7 @@ a2b::ik::SolveReport solve_truth(const a2b::rig::Rig& rig, const a2b::synth::Sco
   a2b::ik::SolveLog log;
   for (int64_t f = 0; f < frames; ++f)
     in.poses.push_back(solver.solve(k.data() + f * 100, f ? &in.poses.back() : nullptr, &log));
-  if (rig.instrument == "violin") in.truth_bow_travel = a2b::ik::truth_bow_travel(k, in.fps, in.notes);
+  if (rig.instrument == "violin") in.truth_bow_travel = a2b::ik::truth_bow_travel(k, in.fps, in.notes, a2b::synth::kViolinBowPx);
   a2b::ik::SolveReport r = a2b::ik::measure_solve(in);
   r.held_hands = log.held_hands;
   if (rig.instrument == "piano") r.image_within_white_key = a2b::ik::image_hand_within_white_key(k, in.fps, in.notes);
@@ -100,18 +100,42 @@ TEST(SolveOnTruth, PianistPlaysOnTheKeys) {
   EXPECT_LE(r.pop_frames, r.frames / 5);
 }
 
-TEST(SolveOnTruth, ViolinistHoldsContinuity) {
+TEST(SolveOnTruth, ViolinistPlays) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
   const a2b::ik::SolveReport r = solve_truth(rig, violin_score());
-  // Target: zero pops. Not reached; held: under 10 % of frames.
-  EXPECT_LE(r.pop_frames, r.frames / 10);
+  // Target: zero pops. Reached (the instrument holds the hands; no hand is
+  // held by the continuity rule).
+  EXPECT_EQ(r.pop_frames, 0);
+  EXPECT_EQ(r.held_hands, 0);
   EXPECT_EQ(r.locked_elbow_share, 0.0);
-  // The bow's targets (travel ≥ 0.8 × the truth's, within 10° of
-  // perpendicular) and the violin's (near level, chin contact) are not
-  // reached; the measures must exist and be finite.
+  // The violin near level (held level in the chest's frame: only the chest's
+  // sway tilts it) with its chin rest under the jaw. Reached.
+  EXPECT_LE(std::fabs(r.violin_pitch_deg.mean), 5.0);
+  EXPECT_LE(std::max(std::fabs(r.violin_pitch_deg.min), std::fabs(r.violin_pitch_deg.max)), 10.0);
+  EXPECT_LE(r.chin_gap_cm.max, 0.01);
+  // The bow within 10° of perpendicular to the strings: reached (it is
+  // perpendicular by construction).
+  EXPECT_LE(r.bow_string_offset_deg.max, 10.0);
+  // The bow's travel per stroke ≥ 0.8 × the truth's: reached on the Haydn of
+  // docs/solve/ (0.97); on this short score 0.74 (its 0.4 s notes cross
+  // strings inside the stroke, the crossing limited to 5° a frame); held at 0.7.
   EXPECT_GT(r.strokes, 5);
-  EXPECT_TRUE(std::isfinite(r.bow_travel_ratio_median));
-  EXPECT_TRUE(std::isfinite(r.violin_pitch_deg.mean));
+  EXPECT_GE(r.bow_travel_ratio_median, 0.7);
+  // The bow on the note's string: not all frames (86 % on the Haydn; the
+  // crossing takes two frames, the truth's 60 ms); held at 50 % here.
+  EXPECT_GE(r.bow_on_note_string, 0.5);
+  // The right hand holds the frog: within 1 cm on average, 3 cm at worst
+  // (where the hand's limits stop its turn).
+  EXPECT_LE(r.bow_grip_cm.mean, 1.0);
+  EXPECT_LE(r.bow_grip_cm.max, 3.0);
+  // Left fingertips on the notes' stops: the target is all within a
+  // fingertip's width (1.5 cm); reached here (100 % of 5), 72 % on the Haydn
+  // (the 2D's vibrato and string offsets); held at 1.5 cm on average.
+  EXPECT_GT(r.left_stop_cm.count, 3);
+  EXPECT_LE(r.left_stop_cm.mean, 1.5);
+  EXPECT_GE(r.first_position_within, 0.6);
+  // The crook around the neck (its axis 2–4.5 cm away: the neck's half depth and the hand's flesh).
+  EXPECT_LE(r.left_crook_to_neck_cm.max, 5.0);
 }
 
 }  // namespace

@@ -114,7 +114,7 @@ int FrameSolve::candidates_at(int f, int b, int kt, const Vec3& H, const Quat& U
 // reset); 0 when its joint is missing.
 int FrameSolve::finger_candidates(int s, int f, int j, Vec3 cand[2]) {
   const int b = sv_.finger_[s][f][j];
-  const int kt = tail_keypoint(s, f, j);
+  const int kt = f == 0 && thumb_straight_ ? tail_keypoint(s, 0, 2) : tail_keypoint(s, f, j);
   pose_.local[b] = Quat::Identity();
   fk_bone(b);
   if (!has_[kt]) return 0;
@@ -146,6 +146,7 @@ void FrameSolve::set_finger(int s, int f, int j, const Vec3& d) {
 // One finger, bone by bone; where two depths reproject exactly, the one
 // whose next bone reprojects better (ties: nearest the rest pose).
 void FrameSolve::solve_chain(int s, int f) {
+  thumb_straight_ = f == 0 && piano_ && thumb_beyond_reach(s);
   for (int j = 0; j < 3; ++j) {
     Vec3 cand[2];
     const int n = finger_candidates(s, f, j, cand);

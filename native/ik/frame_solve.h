@@ -52,7 +52,8 @@ class FrameSolve {
   void solve_chain(int s, int f);
   void solve_fingers(int s);
 
-  // Piano depth (piano.cpp).
+  // Piano depth and reach (piano.cpp).
+  bool thumb_beyond_reach(int s) const;
   void shift_hand_in_depth(int s, double lo, double hi);
   void pitch_hand_onto_keys(int s, double lo, double hi);
   void bend_knuckles_onto_keys(int s, double lo, double hi);
@@ -66,6 +67,7 @@ class FrameSolve {
   bool has_[50];  // and their presence
   bool arm_done_[2] = {false, false};
   double tip_lo_ = -1e300, tip_hi_ = 1e300;  // the fingertips' depth band while it is enforced
+  bool thumb_straight_ = false;  // the thumb being solved aims every bone at its tip's target (piano.cpp)
 };
 
 }  // namespace a2b::ik

@@ -66,6 +66,18 @@ Vec3 two_bone_elbow(const Vec3& S, Vec3& W, double l1, double l2, const Vec3& el
 
 }  // namespace
 
+// A thumb stretched to a far key: its tip's 2D target lies beyond what the
+// thumb reaches bent (90 % of its length from its base), so each bone aims
+// at the tip's target instead of at its own joint's — the straight thumb
+// reaches furthest (bone by bone, a curl shortened to the image falls short).
+bool FrameSolve::thumb_beyond_reach(int s) const {
+  const int tip = (s == 0 ? 8 : 29) + 4, base = sv_.finger_[s][0][0];
+  if (!has_[tip]) return false;
+  double length = 0;
+  for (int j = 0; j < 3; ++j) length += rig_.bones[sv_.finger_[s][0][j]].length;
+  return dist2d(pose_.head[base], T_[tip]) > 0.9 * length;
+}
+
 // A hand beyond the keyboard's ends (10 cm margin) is brought back over the
 // keys: its wrist and hand targets move along x together (its 2D shape is kept).
 void FrameSolve::keep_hands_over_keyboard() {
@@ -109,8 +121,10 @@ void FrameSolve::shift_hand_in_depth(int s, double lo, double hi) {
       }
       tip_lo_ = -1e300, tip_hi_ = 1e300;
     }
+    // The four fingers set the hand's depth; the thumb, which may stretch
+    // sideways at its base's depth, re-solves its own chain above.
     double ymin = 1e300, ymax = -1e300;
-    for (int f = 0; f < 5; ++f) {
+    for (int f = 1; f < 5; ++f) {
       const double y = keypoint(rig_, pose_, base + 4 + 4 * f).y();
       ymin = std::min(ymin, y), ymax = std::max(ymax, y);
     }
@@ -148,8 +162,9 @@ void FrameSolve::pitch_hand_onto_keys(int s, double lo, double hi) {
   const int base = s == 0 ? 8 : 29;
   const int hb = sv_.hand_[s];
   const Vec3 W = pose_.head[hb];
-  Vec3 tips[5], c = Vec3::Zero();
-  for (int f = 0; f < 5; ++f) tips[f] = keypoint(rig_, pose_, base + 4 + 4 * f) - W, c += tips[f] / 5;
+  // The four fingers (the thumb turns at its own base in bend_knuckles_onto_keys).
+  Vec3 tips[4], c = Vec3::Zero();
+  for (int f = 1; f < 5; ++f) tips[f - 1] = keypoint(rig_, pose_, base + 4 + 4 * f) - W, c += tips[f - 1] / 4;
   auto outside = [&](const Quat& R) {
     double o = 0;
     for (const Vec3& t : tips) {

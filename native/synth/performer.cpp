@@ -181,6 +181,131 @@ void head(float* pose, V nose, double tilt, Rng& rng) {
   set(pose, 18, nose + rot(V{42, -4}, tilt), 0);
 }
 
+// The seated pianist in 3D, filmed from the front (orthographic): image u
+// across, v down, and the depth d toward the keys, all in pixels of the
+// keyboard's scale (kPxPerMetre: 10.5 px per semitone of 7/12 of a 2.35 cm
+// white key). The body's proportions are those of rigs/pianist.json: the
+// upper arm 29 cm and the forearm 26 cm; the wrists 25 cm below the
+// shoulders and 38 cm in front of them at the keys, so the elbows bend (about
+// 110°) and hang below and outside the shoulder–wrist line; the hands on the
+// keys seen from the front: the knuckles just below the wrist, the curled
+// fingers dropping to the key tops 8 cm below it.
+constexpr double kPxPerMetre = 10.5 / (0.0235 * 7 / 12);
+constexpr double kUpperArmPx = 0.29 * kPxPerMetre, kForearmPx = 0.26 * kPxPerMetre;
+constexpr double kWristDropPx = 0.25 * kPxPerMetre, kWristDepthPx = 0.38 * kPxPerMetre;
+
+struct V3 {
+  double u = 0, d = 0, v = 0;
+};
+V3 operator+(V3 a, V3 b) { return {a.u + b.u, a.d + b.d, a.v + b.v}; }
+V3 operator-(V3 a, V3 b) { return {a.u - b.u, a.d - b.d, a.v - b.v}; }
+V3 operator*(double s, V3 a) { return {s * a.u, s * a.d, s * a.v}; }
+double dot3(V3 a, V3 b) { return a.u * b.u + a.d * b.d + a.v * b.v; }
+double norm3(V3 a) { return std::sqrt(dot3(a, a)); }
+
+// The elbow of a two-bone arm from shoulder S to wrist W in 3D: on the circle
+// of the elbows that reach W, the one furthest along `hang` (down and out).
+V3 seated_elbow(V3 S, V3 W, double l1, double l2, V3 hang) {
+  const V3 a = W - S;
+  const double dist = std::clamp(norm3(a), std::abs(l1 - l2) + 1, l1 + l2 - 1e-3);
+  const V3 n = (1 / std::max(norm3(a), 1e-9)) * a;
+  const double along = (l1 * l1 - l2 * l2 + dist * dist) / (2 * dist);
+  const double r = std::sqrt(std::max(0.0, l1 * l1 - along * along));
+  V3 h = hang - dot3(hang, n) * n;
+  return S + along * n + (r / std::max(norm3(h), 1e-9)) * h;
+}
+
+// A playing hand seen from the front (rig proportions, px): per finger
+// (thumb … pinky) the knuckle's offset from the wrist (toward the thumb,
+// down) and each bone's image offset (toward the thumb, down).
+constexpr double kKnuckle[5][2] = {{20, 5}, {26, 8}, {11, 9}, {-5, 9}, {-20, 8}};
+constexpr double kBone[5][3][2] = {{{18, 13}, {11, 13}, {6, 15}},
+                                   {{5, 18}, {2, 17}, {0, 17}},
+                                   {{2, 20}, {0, 21}, {0, 18}},
+                                   {{-1, 18}, {0, 17}, {0, 16}},
+                                   {{-2, 15}, {0, 14}, {0, 14}}};
+
+// The hand's 21 points: wrist W, `inward` (±1) the image direction of the
+// thumb; press[f] > 0 pushes finger f's tip down by up to 6 px (the key's
+// travel, 0.8 cm), < 0 lifts it; a finger with a target tip u (finite) bends
+// sideways so that its tip is over that key, by `reach` (0 … 1).
+void build_piano_hand(std::array<float, 63>& out, V wrist, double inward, const double press[5],
+                      const double tip_u[5], const double reach[5], Rng& rng, double conf) {
+  auto c = [&] { return std::clamp(conf + 0.06 * rng.normal(), 0.2, 0.99); };
+  set(out.data(), 0, wrist, c());
+  for (int f = 0; f < 5; ++f) {
+    const V base = wrist + V{inward * kKnuckle[f][0], kKnuckle[f][1]};
+    V tip = base;
+    for (int j = 0; j < 3; ++j) tip = tip + V{inward * kBone[f][j][0], kBone[f][j][1]};
+    const double drop = press[f] > 0 ? 6 * press[f] : 10 * press[f];
+    const double aside = std::isfinite(tip_u[f]) ? reach[f] * std::clamp(tip_u[f] - tip.x, -45.0, 45.0) : 0;
+    set(out.data(), 1 + 4 * f, base, c());
+    V p = base;
+    for (int j = 0; j < 3; ++j) {
+      p = p + V{inward * kBone[f][j][0] + aside / 3, kBone[f][j][1] + drop / 3};  // the finger fans toward its key
+      set(out.data(), 2 + 4 * f + j, p, c());
+    }
+  }
+}
+
+// The fingers that play the notes sounding (or about to) at t in hand h, the
+// wrist at u = wrist_u: each onset group (a chord) takes, in pitch order,
+// the fingers whose natural tips lie nearest its keys (the thumb toward the
+// middle of the keyboard), so the finger that plays a note is over its key.
+// Finger f's tip u with the wrist at u = wrist_u, before any press or reach.
+double natural_tip_u(int f, double wrist_u, double inward) {
+  double x = kKnuckle[f][0];
+  for (int j = 0; j < 3; ++j) x += kBone[f][j][0];
+  return wrist_u + inward * x;
+}
+
+void assign_fingers(const Score& score, int h, double t, double wrist_u, double inward, double press[5],
+                    double tip_u[5], double reach[5]) {
+  double natural[5];
+  for (int f = 0; f < 5; ++f) {
+    natural[f] = natural_tip_u(f, wrist_u, inward);
+    press[f] = 0, tip_u[f] = NAN, reach[f] = 0;
+  }
+  const auto lo = std::lower_bound(score.notes.begin(), score.notes.end(), t - 8.0,
+                                   [](const Note& n, double v) { return n.start < v; });
+  std::vector<const Note*> group;
+  auto settle = [&] {  // the group's fingers: the ordered choice of |group| of 5 nearest its keys
+    if (group.empty()) return;
+    const int n = std::min<int>(5, static_cast<int>(group.size()));
+    std::sort(group.begin(), group.end(), [&](const Note* a, const Note* b) {
+      return inward * keyx(a->pitch) > inward * keyx(b->pitch);  // the thumb's side first
+    });
+    int best_mask = 0;
+    double best = 1e300;
+    for (int mask = 0; mask < 32; ++mask) {
+      if (__builtin_popcount(mask) != n) continue;
+      double cost = 0;
+      for (int f = 0, i = 0; f < 5; ++f)
+        if (mask >> f & 1) cost += std::fabs(natural[f] - keyx(group[i++]->pitch));
+      if (cost < best) best = cost, best_mask = mask;
+    }
+    for (int f = 0, i = 0; f < 5; ++f) {
+      if (!(best_mask >> f & 1)) continue;
+      const Note& note = *group[i++];
+      const double v = press_of(t, note.start, note.end);
+      const double tau = t - note.start;
+      // Over the key from 0.14 s before the onset (eased in) until the lift after the note's end.
+      const double w = smoothstep((tau + 0.14) / 0.1) * (1 - smoothstep((t - note.end) / 0.08));
+      if (w > reach[f] || v > press[f]) tip_u[f] = keyx(note.pitch);
+      reach[f] = std::max(reach[f], w);
+      if (v > 0) press[f] = std::max(press[f], v);
+      else if (v < 0 && press[f] <= 0) press[f] = std::min(press[f], v);
+    }
+    group.clear();
+  };
+  for (auto it = lo; it != score.notes.end() && it->start <= t + 0.15; ++it) {
+    if (it->hand != h || t - it->start < -0.14 || t > it->end + 0.08) continue;
+    if (!group.empty() && std::abs(group.front()->start - it->start) >= 0.02) settle();
+    group.push_back(&*it);
+  }
+  settle();
+}
+
 Person pianist_frame(const Score& score, const HandTrack hands[2], double t, double sway_phase, double sway_period,
                      Rng& rng) {
   Person p;
@@ -202,29 +327,23 @@ Person pianist_frame(const Score& score, const HandTrack hands[2], double t, dou
   set(pose, 1, neck, 0), set(pose, 2, rsh, 0), set(pose, 5, lsh, 0);
 
   for (int h = 0; h < 2; ++h) {
+    // The thumb toward the middle of the keyboard: image right for the right hand.
+    const double inward = h == kRightHand ? 1 : -1;
     const double lift = 28 * L[h] + 16 * strike[h] + 45 * idle[h];
-    const V wrist{keyx(pitch[h]) + (h == kRightHand ? 10 : -10), 770 - lift};
+    // The wrist over the hand's keys: its fingertips' span (thumb … pinky) centred on the hand's pitch.
+    const V wrist{keyx(pitch[h]) - inward * 16, 442 + kWristDropPx - lift};
+    double press[5], tip_u[5], reach[5];
+    assign_fingers(score, h, t, wrist.x, inward, press, tip_u, reach);
     const V S = h == kRightHand ? rsh : lsh;
-    const V side = h == kRightHand ? V{-1, 0.7} : V{1, 0.7};
-    const V E = elbow(S, wrist, 165, 180, side);
-    set(pose, h == kRightHand ? 3 : 6, E, 0);
+    // The hands play at the keys' depth, nearer the fronts when the key is far to the side.
+    const double lateral = wrist.x - S.x, drop = wrist.y - S.y;
+    const double most = 0.97 * (kUpperArmPx + kForearmPx);
+    const double depth = std::min(kWristDepthPx, std::sqrt(std::max(0.0, most * most - lateral * lateral - drop * drop)));
+    const V3 E3 = seated_elbow({S.x, 0, S.y}, {wrist.x, depth, wrist.y}, kUpperArmPx, kForearmPx,
+                               {-inward * 0.35, -0.15, 1});
+    set(pose, h == kRightHand ? 3 : 6, V{E3.u, E3.v}, 0);
     set(pose, h == kRightHand ? 4 : 7, wrist, 0);
-    // Fingers: each note's finger from its pitch relative to the hand.
-    double press[5] = {0, 0, 0, 0, 0};
-    const auto lo = std::lower_bound(score.notes.begin(), score.notes.end(), t - 8.0,
-                                     [](const Note& n, double v) { return n.start < v; });
-    for (auto it = lo; it != score.notes.end() && it->start <= t + 0.15; ++it) {
-      if (it->hand != h) continue;
-      const double rel = (it->pitch - pitch[h]) / 2.5 * (h == kRightHand ? 1 : -1);
-      const int f = std::clamp(2 + static_cast<int>(std::lround(rel)), 0, 4);
-      const double v = press_of(t, it->start, it->end);
-      if (v > 0) press[f] = std::max(press[f], v);
-      else if (v < 0 && press[f] <= 0) press[f] = std::min(press[f], v);
-    }
-    const V dir = unit(0.6 * unit(wrist - E) + V{0, 1});
-    V inward = perp(dir);
-    if (inward.x * (h == kRightHand ? 1 : -1) < 0) inward = -1 * inward;
-    build_hand(h == kRightHand ? p.right : p.left, wrist, dir, inward, press, 0.5 + 0.3 * idle[h], rng, 0.75);
+    build_piano_hand(h == kRightHand ? p.right : p.left, wrist, inward, press, tip_u, reach, rng, 0.75);
   }
   static const bool visible[kBody25] = {1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0};
   fill_confidence_body(pose, rng, visible);

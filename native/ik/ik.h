@@ -31,6 +31,9 @@
 // finger still off the keys takes the depths that keep its tip on them; then
 // the wrist pitches, then the knuckle bends, within their limits. Along the
 // keys (keyboard_clamp) the hand is brought back over the keyboard's ends.
+// The four fingers set the hand's depth and pitch; the thumb, which a wide
+// chord stretches sideways at its base's depth, only turns at its base (and,
+// when its key is beyond its bent reach, aims straight at it).
 #pragma once
 
 #include <cstdint>

@@ -81,23 +81,44 @@ TEST(SolveOnTruth, PianoKeyboardHasItsBassOnThePerformersLeft) {
 TEST(SolveOnTruth, PianistPlaysOnTheKeys) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
   const a2b::ik::SolveReport r = solve_truth(rig, piano_score());
-  // Target: no fingertip below a key top by more than the key's travel. Reached
-  // but for a few samples (1.2 % here, 2 % on the chorale of docs/solve/): held
-  // at 1.5 % of fingertip samples and 0.2 cm on average.
-  EXPECT_LE(r.penetration_share, 0.015);
-  EXPECT_LE(r.penetration_cm.mean, 0.2);
+  // The truth first: the synthetic pianist's playing finger has its 2D tip on
+  // its key (100 % here, 96.9 % on the chorale of docs/solve/, whose left hand
+  // plays chords wider than a hand); held at 95 %.
+  EXPECT_GE(r.image_within_white_key, 0.95);
+  // Target: no fingertip below a key top by more than the key's travel.
+  // Reached here (0.0 %); not quite on the chorale (0.4 % of samples, max
+  // 1.16 cm): held at 0.5 % of fingertip samples and 0.1 cm on average.
+  EXPECT_LE(r.penetration_share, 0.005);
+  EXPECT_LE(r.penetration_cm.mean, 0.1);
   EXPECT_GT(r.penetration_cm.count, 1000);
-  // Target: ≥ 90 % of onsets with the playing hand within one white key. Not
-  // reached (the truth's own 2D has a fingertip there for only part of the
-  // onsets); held: the solve keeps at least 85 % of what the 2D shows, and half of all onsets.
-  EXPECT_GE(r.hand_within_white_key, 0.85 * r.image_within_white_key);
-  EXPECT_GE(r.hand_within_white_key, 0.5);
-  // Natural arms (a locked arm is 180°): not reached for the right arm on this
-  // piece (176° on average; 147° on the Bach chorale of docs/solve/), the left
-  // is bent (155°); held: the two arms' mean under 168°.
-  EXPECT_LT(0.5 * (r.elbow_deg[0].mean + r.elbow_deg[1].mean), 168);
-  // Target: zero pops. Not reached (17 % of frames here, fingertips); held: under 20 %.
-  EXPECT_LE(r.pop_frames, r.frames / 5);
+  // Target: ≥ 90 % of onsets with the playing hand within one white key.
+  // Reached here (93.1 %); not on the chorale (82.2 %: its left hand's thumb
+  // and pinky stretch beyond the rig's hand).
+  EXPECT_GE(r.hand_within_white_key, 0.9);
+  // Natural arms: bent elbows (105°–122° mean here and on the chorale), none near locked.
+  EXPECT_LT(r.elbow_deg[0].mean, 135);
+  EXPECT_LT(r.elbow_deg[1].mean, 135);
+  EXPECT_EQ(r.locked_elbow_share, 0.0);
+  // Target: zero pops. Reached (here and on the chorale), and no hand needed
+  // the continuity hold (SolveLog.held_hands: 0; 336 on the chorale before).
+  EXPECT_EQ(r.pop_frames, 0);
+  EXPECT_EQ(r.held_hands, 0);
+}
+
+// The real score of docs/solve/ (a Bach chorale, 23.5 s): the same targets at
+// today's level where they are not reached.
+TEST(SolveOnTruth, PianistPlaysTheChorale) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
+  const std::string here = __FILE__;
+  const a2b::synth::Score score = a2b::synth::read_midi(
+      here.substr(0, here.rfind("/tests/")) + "/docs/solve/scores/bach_bwv66.6_chorale.mid", a2b::synth::Instrument::piano);
+  const a2b::ik::SolveReport r = solve_truth(rig, score);
+  EXPECT_EQ(r.pop_frames, 0);                  // target reached
+  EXPECT_EQ(r.locked_elbow_share, 0.0);        // bent elbows (105° / 113° mean)
+  EXPECT_LE(r.penetration_share, 0.005);       // target 0; today 0.4 %
+  EXPECT_GE(r.hand_within_white_key, 0.8);     // target 0.9; today 82.2 %
+  EXPECT_GE(r.image_within_white_key, 0.95);   // the truth's own 2D: 96.9 %
+  EXPECT_LE(r.held_hands, 10);                 // today 0 (336 before the truth's fix)
 }
 
 TEST(SolveOnTruth, ViolinistHoldsContinuity) {

@@ -341,7 +341,10 @@ def violinist():
     violinist_pose(p)
     head = p.bones["spine.006"]
     hb = head["head"]
-    chin = hb + np.array([0.075, -0.07, -0.035])  # the chin-rest socket under the left jaw
+    # The chin rest's socket under the left jaw: on the head's surface, 5 cm
+    # under and in front of the head bone's base (the rig's point "jaw", where
+    # the IK puts the violin, ik/violin.h).
+    jaw = hb + np.array([0.035, -0.05, 0.0155])
     # Left-hand grip: between the thumb's base and the index knuckle.
     hl = p.bones["hand.L"]
     grip_l = 0.5 * (p.bones["thumb.02.L"]["head"] + p.bones["f_index.01.L"]["head"])
@@ -376,7 +379,7 @@ def violinist():
         {"shape": "cylinder", "from": [0, 0.0, -0.018], "to": [0, 0.72, -0.012], "radius": 0.0025, "material": "bow_hair"},
     ]
     props = [
-        {"name": "violin", "animated": True, "attach": {"bone": "spine.006", "point": r(chin)},
+        {"name": "violin", "animated": True, "attach": {"bone": "spine.006", "point": r(jaw)},
          "aim": {"bone": "hand.L", "point": r(grip_l)}, "axis": [0, 1, 0], "up": [0, 0, 1],
          "up_hint": {"bone": "spine.006", "vector": [-0.55, 0.0, 0.83]},
          "shapes": violin_shapes, "points": {"bridge": bridge, "chin_rest": [0, 0, 0], **strings}},
@@ -386,9 +389,6 @@ def violinist():
          "shapes": bow_shapes, "points": {"frog": [0, 0, 0], "tip": [0, 0.73, 0]}},
     ]
     hands = {"L": {"palm_hint": [-0.7, 0.7, 0]}, "R": {"palm_hint": [0, 0, -1]}}
-    # The underside of the left jaw, where the chin rest's cup meets it (on the
-    # head's surface, 5 cm under and in front of the head bone's base).
-    jaw = hb + np.array([0.035, -0.05, 0.0155])
     extra = {"violin_grip": {"bone": "hand.L", "point": r(grip_l)}, "bow_grip": {"bone": "hand.R", "point": r(grip_r)},
              "jaw": {"bone": "spine.006", "point": r(jaw)}}
     write("violinist", "violin", p, props, None, hands, extra)

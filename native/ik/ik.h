@@ -3,9 +3,11 @@
 // the wrist with the depth of each segment from its 2D length against its full
 // length; hand rotation from the index and pinky roots (the palm rule picks
 // palm-down or palm-up); finger joints from their 2D joints; the head from the
-// nose; joint limits; the piano's keyboard fixing the hands' depth; the violin
-// on the chin aimed at the left hand and the bow in the right hand aimed at the
-// bridge. A part whose keypoints are missing keeps its rest pose.
+// nose; joint limits; the piano's keyboard fixing the hands' depth; on the
+// violin, the instrument held on the jaw, the bow across the strings and both
+// hands on them (violin.h; with violin_contact off, the paper's look-ats: the
+// violin aimed at the left hand, the bow at the bridge). A part whose
+// keypoints are missing keeps its rest pose.
 //
 // Camera model: orthographic (weak perspective), the performer seen from the
 // front (from −Y looking toward +Y): image u = u0 + s·(x − x0), v = v0 − s·(z − z0),

@@ -6,9 +6,11 @@
 // change that loses ground fails (docs/solve/report.md has the full figures).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ik/ik.h"
@@ -121,6 +123,37 @@ TEST(SolveOnTruth, PianistPlaysTheChorale) {
   EXPECT_LE(r.held_hands, 10);                 // today 0 (336 before the truth's fix)
 }
 
+// The Blender add-on carries the props by constraints (the violin on the jaw
+// aimed at the left hand's grip, the bow in the right hand aimed at the
+// bridge: ik::place_props); on the solved poses of the truth those look-ats
+// reproduce the solve's violin and bow within a few degrees: the add-on shows
+// the same playing. Returns the worst angle of each long axis, degrees.
+std::pair<double, double> look_at_vs_solve(const a2b::rig::Rig& rig, const a2b::synth::Score& score) {
+  const a2b::synth::Performance truth = a2b::synth::perform(score, a2b::synth::PerformerOptions{});
+  const int64_t frames = static_cast<int64_t>(truth.frames.size());
+  std::vector<float> k(frames * 100), c(50);
+  for (int64_t f = 0; f < frames; ++f) a2b::synth::person_to_keypoints(truth.frames[f][0], k.data() + f * 100, c.data());
+  const a2b::ik::Solver solver(rig, a2b::ik::align_camera(rig, k.data(), frames));
+  const int vi = rig.prop("violin"), bi = rig.prop("bow");
+  double worst_v = 0, worst_b = 0;
+  a2b::ik::Pose previous;
+  for (int64_t f = 0; f < frames; ++f) {
+    const a2b::ik::Pose p = solver.solve(k.data() + f * 100, f ? &previous : nullptr);
+    a2b::ik::Pose looked = p;
+    a2b::ik::place_props(rig, looked);
+    auto angle = [&](int prop) {
+      const a2b::rig::Vec3 a = p.props[prop].rotation * rig.props[prop].axis, b = looked.props[prop].rotation * rig.props[prop].axis;
+      return std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / M_PI;
+    };
+    worst_v = std::max(worst_v, angle(vi));
+    worst_b = std::max(worst_b, angle(bi));
+    EXPECT_LT((p.props[vi].location - looked.props[vi].location).norm(), 1e-9);  // both on the jaw
+    previous = p;
+  }
+  std::printf("the add-on's look-ats against the solve: violin axis worst %.2f deg, bow axis worst %.2f deg\n", worst_v, worst_b);
+  return {worst_v, worst_b};
+}
+
 TEST(SolveOnTruth, ViolinistPlays) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
   const a2b::ik::SolveReport r = solve_truth(rig, violin_score());
@@ -157,6 +190,12 @@ TEST(SolveOnTruth, ViolinistPlays) {
   EXPECT_GE(r.first_position_within, 0.6);
   // The crook around the neck (its axis 2–4.5 cm away: the neck's half depth and the hand's flesh).
   EXPECT_LE(r.left_crook_to_neck_cm.max, 5.0);
+  // What Blender shows: its constraints within 4.8° (violin) and 7.1° (bow: it
+  // aims at the bridge, the solve plays at the string's sounding point) of the
+  // solve; held at 10°. Keying the solved props in the add-on would close it.
+  const auto [violin_deg, bow_deg] = look_at_vs_solve(rig, violin_score());
+  EXPECT_LE(violin_deg, 10.0);
+  EXPECT_LE(bow_deg, 10.0);
 }
 
 }  // namespace

@@ -95,10 +95,14 @@ void measure_violin_contact(const ReportInput& in, SolveReport& r) {
   if (!rig.points.count("bow_grip") || !rig.points.count("violin_grip")) return;
   const ViolinStrings strings = violin_strings(rig);
   Acc grip, stop, crook;
+  int around = 0;
   for (const Pose& p : in.poses) {
     grip.add(100 * (p.props[bow].location - point(rig, p, rig.points.at("bow_grip"))).norm());
     const Vec3 c = p.props[violin].rotation.conjugate() * (point(rig, p, rig.points.at("violin_grip")) - p.props[violin].location);
     crook.add(100 * std::hypot(c.x(), c.z()));
+    // Around the neck: the thumb's tip on its bass (G, −x) side, the crook on the other, both within 5 cm of its axis.
+    const Vec3 t = p.props[violin].rotation.conjugate() * (keypoint(rig, p, fingertip(1, 0)) - p.props[violin].location);
+    around += t.x() < 0 && c.x() > 0 && std::hypot(t.x(), t.z()) < 0.05 && std::hypot(c.x(), c.z()) < 0.05;
   }
   int on_string = 0, bowing = 0, within = 0, first = 0, first_within = 0;
   for (size_t i = 0; i < in.notes.size(); ++i) {
@@ -125,6 +129,7 @@ void measure_violin_contact(const ReportInput& in, SolveReport& r) {
   }
   r.bow_grip_cm = grip.stat();
   r.left_crook_to_neck_cm = crook.stat();
+  r.left_hand_around_neck = in.poses.empty() ? 0 : double(around) / in.poses.size();
   r.left_stop_cm = stop.stat();
   r.left_stop_within = stop.n ? double(within) / stop.n : 0;
   r.first_position_notes = first;
@@ -292,8 +297,9 @@ std::string report_json(const SolveReport& r) {
          ",\n  \"left_crook_to_neck_cm\": " + stat_json(r.left_crook_to_neck_cm);
     std::snprintf(b, sizeof b,
                   ",\n  \"bow_on_note_string\": %.4f,\n  \"left_stop_within\": %.4f,\n  \"first_position_notes\": %d,\n"
-                  "  \"first_position_within\": %.4f",
-                  r.bow_on_note_string, r.left_stop_within, r.first_position_notes, r.first_position_within);
+                  "  \"first_position_within\": %.4f,\n  \"left_hand_around_neck\": %.4f",
+                  r.bow_on_note_string, r.left_stop_within, r.first_position_notes, r.first_position_within,
+                  r.left_hand_around_neck);
     j += b;
   }
   return j + "\n}\n";
@@ -345,6 +351,9 @@ std::string report_markdown(const SolveReport& r, const std::string& title) {
                   100 * kStopTolerance, 100 * r.left_stop_within, 100 * r.first_position_within, r.first_position_notes);
     m += b;
     m += "| left hand's crook to the neck's axis | " + stat_text(r.left_crook_to_neck_cm, " cm") + " | around it (≈ 2 cm) |\n";
+    std::snprintf(b, sizeof b, "| frames with the left thumb and crook on either side of the neck | %.1f %% | all |\n",
+                  100 * r.left_hand_around_neck);
+    m += b;
   }
   return m + "\n";
 }

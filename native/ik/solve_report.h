@@ -63,6 +63,7 @@ struct SolveReport {
   double first_position_within = 0;  // the same for the notes of first position (1–5 semitones above the open string)
   int first_position_notes = 0;
   Stat left_crook_to_neck_cm;      // the left hand's crook (violin_grip) to the neck's axis
+  double left_hand_around_neck = 0;  // share of frames with the thumb's tip and the crook on either side of the neck
 };
 
 struct ReportInput {

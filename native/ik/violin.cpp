@@ -31,9 +31,10 @@ constexpr double kMaxTiltPerFrame = 5 * kDeg;  // the bow's tilt change per fram
 constexpr double kMaxReach = 0.98;  // the bow arm's furthest reach, of its length (the elbow at most ≈ 157°)
 constexpr double kFingerLift = 0.008;     // fingers not stopping hover this far over their stop
 // The left hand's knuckles (their mean) from the stopped string in the
-// violin's frame, x and z: toward the E-string side and above the strings,
-// where the curled fingers (3–5 cm from knuckle to tip) come down on it.
-const Vec3 kKnucklesFromString(0.03, 0, 0.028);
+// violin's frame, x and z: toward the E-string side and 2 cm above the string,
+// where the curled fingers (3–5 cm from knuckle to tip) come down on it; the
+// crook is then beside the neck on its E side, the thumb on its G side.
+const Vec3 kKnucklesFromString(0.03, 0, 0.02);
 constexpr int kSemitonesAbove[5] = {0, 0, 2, 4, 5};  // each finger's stop above the index's (a major-second position)
 
 const char* const kStringNames[4] = {"G", "D", "A", "E"};

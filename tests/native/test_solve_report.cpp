@@ -190,6 +190,8 @@ TEST(SolveOnTruth, ViolinistPlays) {
   EXPECT_GE(r.first_position_within, 0.6);
   // The crook around the neck (its axis 2–4.5 cm away: the neck's half depth and the hand's flesh).
   EXPECT_LE(r.left_crook_to_neck_cm.max, 5.0);
+  // Thumb and palm around the neck: the thumb's tip on the G side, the crook on the E side. Reached.
+  EXPECT_GE(r.left_hand_around_neck, 0.95);
   // What Blender shows: its constraints within 4.8° (violin) and 7.1° (bow: it
   // aims at the bridge, the solve plays at the string's sounding point) of the
   // solve; held at 10°. Keying the solved props in the add-on would close it.

@@ -222,6 +222,10 @@ LIMITS = {  # degrees: swing (away from the rest direction) and twist (about the
 # hinge's plane. Anatomical ranges: knuckle (MCP) -25..100 with +-25 spread,
 # middle joint (PIP) -10..115, end joint (DIP) -15..95 (a little play each).
 FLEX = {".01": ([-25, 100], 25), ".02": ([-10, 115], 10), ".03": ([-15, 95], 10)}
+# The pianist's little finger spreads further at its knuckle (40°): stretched
+# with the thumb it spans a chord wider than an octave (the little finger's
+# abduction is the hand's largest).
+PIANIST_PINKY_SPREAD = 40
 
 
 def key_layout(n_keys=88, lowest_midi=21, white_width=0.0235):
@@ -268,7 +272,7 @@ def write(name, instrument, poser, props, keyboard, hands, extra_points):
         "keypoints": keypoints(),
         "points": points,
         "hands": hands,
-        "limits": {k: v for k, v in expand_limits().items()},
+        "limits": expand_limits(PIANIST_PINKY_SPREAD if instrument == "piano" else None),
         "mesh": mesh,
         "props": props,
     }
@@ -277,7 +281,7 @@ def write(name, instrument, poser, props, keyboard, hands, extra_points):
     (HERE / f"{name}.json").write_text(json.dumps(rig, indent=1) + "\n")
 
 
-def expand_limits():
+def expand_limits(pinky_spread=None):
     out = {}
     for k, v in LIMITS.items():
         if k.startswith("spine"):
@@ -287,6 +291,8 @@ def expand_limits():
                 out[f"{k}.{s}"] = {"swing": v[0], "twist": v[1]}
                 if k.startswith("f_"):
                     flex, spread = FLEX[k[-3:]]
+                    if k == "f_pinky.01" and pinky_spread is not None:
+                        spread = pinky_spread
                     out[f"{k}.{s}"].update({"flex": flex, "spread": spread})
     return out
 

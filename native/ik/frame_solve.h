@@ -66,6 +66,7 @@ class FrameSolve {
   Vec3 T_[50];   // targets in the rig's frame (y unknown, set to 0)
   bool has_[50];  // and their presence
   bool arm_done_[2] = {false, false};
+  bool hand_done_[2] = {false, false};  // the hand was turned from its keypoints (hand.cpp)
   double tip_lo_ = -1e300, tip_hi_ = 1e300;  // the fingertips' depth band while it is enforced
   bool thumb_straight_ = false;  // the thumb being solved aims every bone at its tip's target (piano.cpp)
 };

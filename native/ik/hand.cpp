@@ -9,7 +9,7 @@ namespace a2b::ik {
 
 void FrameSolve::hands() {
   for (int s = 0; s < 2; ++s)
-    if (orient_hand(s)) solve_fingers(s);
+    if ((hand_done_[s] = orient_hand(s))) solve_fingers(s);
   all_fk();
 }
 

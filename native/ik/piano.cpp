@@ -13,6 +13,8 @@ namespace {
 
 // Piano: how far inside the keys' front and back edges the fingertips are kept (m).
 constexpr double kKeyMargin = 0.005;
+// How much further onto the keys the four fingers go for a thumb in front of them, at most (m).
+constexpr double kFingerInset = 0.04;
 
 // Two-bone IK with a 3D end: the elbow on its circle about S→W, at the point
 // whose image is nearest to the elbow's 2D target (x, z of `elbow`). W is
@@ -99,7 +101,7 @@ void FrameSolve::fingertips_on_keys() {
   const rig::Keyboard& kb = *rig_.keyboard;
   const double lo = kb.y_back() + kKeyMargin, hi = kb.y_front() - kKeyMargin;
   for (int s = 0; s < 2; ++s) {
-    if (!arm_done_[s]) continue;
+    if (!arm_done_[s] || !hand_done_[s]) continue;  // a hand without keypoints keeps its rest pose
     shift_hand_in_depth(s, lo, hi);
     pitch_hand_onto_keys(s, lo, hi);
     bend_knuckles_onto_keys(s, lo, hi);
@@ -121,17 +123,21 @@ void FrameSolve::shift_hand_in_depth(int s, double lo, double hi) {
       }
       tip_lo_ = -1e300, tip_hi_ = 1e300;
     }
-    // The four fingers set the hand's depth; the thumb, which may stretch
-    // sideways at its base's depth, re-solves its own chain above.
+    // The four fingers set the hand's depth; a thumb in front of the keys
+    // (it lies a few cm nearer the player) takes them up to kFingerInset
+    // further onto the keys, so that it lands on their fronts. The thumb,
+    // which may stretch sideways at its base's depth, re-solves its own chain above.
+    const double thumb_y = keypoint(rig_, pose_, base + 4).y();
+    const double near = hi - std::clamp(thumb_y - hi, 0.0, kFingerInset);
     double ymin = 1e300, ymax = -1e300;
     for (int f = 1; f < 5; ++f) {
       const double y = keypoint(rig_, pose_, base + 4 + 4 * f).y();
       ymin = std::min(ymin, y), ymax = std::max(ymax, y);
     }
     double dy = 0;
-    if (ymax - ymin > hi - lo) dy = 0.5 * (lo + hi) - 0.5 * (ymin + ymax);
+    if (ymax - ymin > near - lo) dy = 0.5 * (lo + near) - 0.5 * (ymin + ymax);
     else if (ymin < lo) dy = lo - ymin;
-    else if (ymax > hi) dy = hi - ymax;
+    else if (ymax > near) dy = near - ymax;
     if (std::fabs(dy) < 2e-4) break;  // 0.2 mm: what the margin absorbs
     if (dy * stuck > 0) break;        // the wrist is already as deep as the arm reaches
     const int ub = sv_.upper_[s], fb = sv_.fore_[s], hb = sv_.hand_[s];
@@ -201,31 +207,38 @@ void FrameSolve::pitch_hand_onto_keys(int s, double lo, double hi) {
 }
 
 // Then a finger still off the keys bends at its knuckle (within its range; the
-// thumb, which has no hinge, turns up to 45° at its base).
+// thumb, which has no hinge, turns up to 45° at its base). A thumb stretched
+// sideways to its key would leave the key by turning onto the keys' depth, so
+// its turn weighs what its tip gains in depth against what it loses in the
+// image, 1 : kThumbImageWeight (2: a turn of about 27°, 4.5 cm deeper for 1 cm
+// of reach, where a bent thumb that keeps its reach turns all the way).
 void FrameSolve::bend_knuckles_onto_keys(int s, double lo, double hi) {
+  constexpr double kThumbImageWeight = 2;
   const int base = s == 0 ? 8 : 29;
   for (int f = 0; f < 5; ++f) {
-    const int b = sv_.finger_[s][f][0];
+    const int b = sv_.finger_[s][f][0], tip = base + 4 + 4 * f;
     const rig::Bone& bone = rig_.bones[b];
-    const Vec3 H = pose_.head[b], t = keypoint(rig_, pose_, base + 4 + 4 * f) - H;
+    const Vec3 H = pose_.head[b], t = keypoint(rig_, pose_, tip) - H;
     auto off = [&](const Vec3& v) { return std::max({0.0, lo - (H.y() + v.y()), (H.y() + v.y()) - hi}); };
     if (off(t) <= 2e-4) continue;
     const bool hinge = f > 0 && bone.hinge;
+    const bool weigh_image = f == 0 && has_[tip];
+    auto cost = [&](const Vec3& v) { return off(v) + (weigh_image ? kThumbImageWeight * dist2d(H + v, T_[tip]) : 0.0); };
     Vec3 h = hinge ? Vec3(pose_.rot[b] * sv_.hinge_local_[b]) : t.cross(Vec3::UnitY());
     if (h.norm() < 1e-9) continue;
     h.normalize();
     const Vec3 pd = dir_of(bone.parent), d = dir_of(b);
     const double flex = std::atan2(pd.cross(d).dot(h), pd.dot(d));
-    double best_o = off(t), best_a = 0;
+    double best_o = cost(t), best_a = 0;
     const Eigen::Matrix3d step = Eigen::AngleAxisd(M_PI / 96, h).toRotationMatrix();
     Vec3 tp = t, tn = t;
-    for (int i = 1; i <= 48 && best_o > 0; ++i) {  // turns of i·1.875°, smallest first
+    for (int i = 1; i <= 48 && (weigh_image || best_o > 0); ++i) {  // turns of i·1.875°, smallest first
       tp = step * tp;
       tn = step.transpose() * tn;
       for (int sg = 1; sg >= -1; sg -= 2) {
         const double a = sg * i * (M_PI / 96);
         if (hinge ? (flex + a < bone.flex_min || flex + a > bone.flex_max) : std::fabs(a) > M_PI / 4) continue;
-        const double o = off(sg > 0 ? tp : tn);
+        const double o = cost(sg > 0 ? tp : tn);
         if (o < best_o - 1e-12) best_o = o, best_a = a;
       }
     }

@@ -218,6 +218,7 @@ V3 seated_elbow(V3 S, V3 W, double l1, double l2, V3 hang) {
 // A playing hand seen from the front (rig proportions, px): per finger
 // (thumb … pinky) the knuckle's offset from the wrist (toward the thumb,
 // down) and each bone's image offset (toward the thumb, down).
+constexpr double kTipDropPx = 0.08 * kPxPerMetre;
 constexpr double kKnuckle[5][2] = {{20, 5}, {26, 8}, {11, 9}, {-5, 9}, {-20, 8}};
 constexpr double kBone[5][3][2] = {{{18, 13}, {11, 13}, {6, 15}},
                                    {{5, 18}, {2, 17}, {0, 17}},
@@ -226,8 +227,8 @@ constexpr double kBone[5][3][2] = {{{18, 13}, {11, 13}, {6, 15}},
                                    {{-2, 15}, {0, 14}, {0, 14}}};
 
 // The hand's 21 points: wrist W, `inward` (±1) the image direction of the
-// thumb; press[f] > 0 pushes finger f's tip down by up to 6 px (the key's
-// travel, 0.8 cm), < 0 lifts it; a finger with a target tip u (finite) bends
+// thumb; press[f] > 0 pushes finger f's tip down by up to 5 px (into the key's
+// 1 cm travel, 0.65 cm), < 0 lifts it; a finger with a target tip u (finite) bends
 // sideways so that its tip is over that key, by `reach` (0 … 1).
 void build_piano_hand(std::array<float, 63>& out, V wrist, double inward, const double press[5],
                       const double tip_u[5], const double reach[5], Rng& rng, double conf) {
@@ -235,14 +236,19 @@ void build_piano_hand(std::array<float, 63>& out, V wrist, double inward, const 
   set(out.data(), 0, wrist, c());
   for (int f = 0; f < 5; ++f) {
     const V base = wrist + V{inward * kKnuckle[f][0], kKnuckle[f][1]};
+    // Resting, every fingertip is on the key tops, kTipDropPx below the wrist
+    // (the longer fingers curl more): each bone's drop scaled to that.
+    double bone_drop = 0;
+    for (int j = 0; j < 3; ++j) bone_drop += kBone[f][j][1];
+    const double curl = (kTipDropPx - kKnuckle[f][1]) / bone_drop;
     V tip = base;
-    for (int j = 0; j < 3; ++j) tip = tip + V{inward * kBone[f][j][0], kBone[f][j][1]};
-    const double drop = press[f] > 0 ? 6 * press[f] : 10 * press[f];
+    for (int j = 0; j < 3; ++j) tip = tip + V{inward * kBone[f][j][0], curl * kBone[f][j][1]};
+    const double drop = press[f] > 0 ? 5 * press[f] : 10 * press[f];
     const double aside = std::isfinite(tip_u[f]) ? reach[f] * std::clamp(tip_u[f] - tip.x, -45.0, 45.0) : 0;
     set(out.data(), 1 + 4 * f, base, c());
     V p = base;
     for (int j = 0; j < 3; ++j) {
-      p = p + V{inward * kBone[f][j][0] + aside / 3, kBone[f][j][1] + drop / 3};  // the finger fans toward its key
+      p = p + V{inward * kBone[f][j][0] + aside / 3, curl * kBone[f][j][1] + drop / 3};  // the finger fans toward its key
       set(out.data(), 2 + 4 * f + j, p, c());
     }
   }

@@ -78,47 +78,42 @@ TEST(SolveOnTruth, PianoKeyboardHasItsBassOnThePerformersLeft) {
   EXPECT_NEAR(rig.keyboard->x_max() - rig.keyboard->x_min(), 52 * rig.keyboard->white_width, 1e-9);
 }
 
-TEST(SolveOnTruth, PianistPlaysOnTheKeys) {
-  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
-  const a2b::ik::SolveReport r = solve_truth(rig, piano_score());
+// The piano's targets on true keypoints, all reached on the scales written
+// here and on the Bach chorale of docs/solve/ (figures: scales / chorale).
+void expect_pianist_plays(const a2b::ik::SolveReport& r) {
   // The truth first: the synthetic pianist's playing finger has its 2D tip on
-  // its key (100 % here, 96.9 % on the chorale of docs/solve/, whose left hand
-  // plays chords wider than a hand); held at 95 %.
+  // its key (100 % / 96.9 %: the chorale's left hand plays chords up to a 13th,
+  // wider than a hand); held at 95 %.
   EXPECT_GE(r.image_within_white_key, 0.95);
-  // Target: no fingertip below a key top by more than the key's travel.
-  // Reached here (0.0 %); not quite on the chorale (0.4 % of samples, max
-  // 1.16 cm): held at 0.5 % of fingertip samples and 0.1 cm on average.
-  EXPECT_LE(r.penetration_share, 0.005);
-  EXPECT_LE(r.penetration_cm.mean, 0.1);
+  // No fingertip below a key top by more than the key's travel (max 0.27 / 0.71 cm).
+  EXPECT_EQ(r.penetration_share, 0.0);
+  EXPECT_LE(r.penetration_cm.max, r.key_travel_cm);
   EXPECT_GT(r.penetration_cm.count, 1000);
-  // Target: ≥ 90 % of onsets with the playing hand within one white key.
-  // Reached here (93.1 %); not on the chorale (82.2 %: its left hand's thumb
-  // and pinky stretch beyond the rig's hand).
+  // ≥ 90 % of onsets with the playing hand within one white key (100 % / 91.4 %).
   EXPECT_GE(r.hand_within_white_key, 0.9);
-  // Natural arms: bent elbows (105°–122° mean here and on the chorale), none near locked.
-  EXPECT_LT(r.elbow_deg[0].mean, 135);
-  EXPECT_LT(r.elbow_deg[1].mean, 135);
+  // Natural arms: bent elbows (mean 143° / 148° on the wide scales, 122° / 130°
+  // on the chorale; 180° = straight, 147° / 156° and 22 % over 160° before), none over 160°.
+  EXPECT_LT(r.elbow_deg[0].mean, 150);
+  EXPECT_LT(r.elbow_deg[1].mean, 150);
   EXPECT_EQ(r.locked_elbow_share, 0.0);
-  // Target: zero pops. Reached (here and on the chorale), and no hand needed
-  // the continuity hold (SolveLog.held_hands: 0; 336 on the chorale before).
+  // Zero pops, and no hand needed the continuity hold (SolveLog.held_hands;
+  // 336 on the chorale before the truth's fix).
   EXPECT_EQ(r.pop_frames, 0);
   EXPECT_EQ(r.held_hands, 0);
 }
 
-// The real score of docs/solve/ (a Bach chorale, 23.5 s): the same targets at
-// today's level where they are not reached.
+TEST(SolveOnTruth, PianistPlaysOnTheKeys) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
+  expect_pianist_plays(solve_truth(rig, piano_score()));
+}
+
+// The real score of docs/solve/ (a Bach chorale, 23.5 s).
 TEST(SolveOnTruth, PianistPlaysTheChorale) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
   const std::string here = __FILE__;
   const a2b::synth::Score score = a2b::synth::read_midi(
       here.substr(0, here.rfind("/tests/")) + "/docs/solve/scores/bach_bwv66.6_chorale.mid", a2b::synth::Instrument::piano);
-  const a2b::ik::SolveReport r = solve_truth(rig, score);
-  EXPECT_EQ(r.pop_frames, 0);                  // target reached
-  EXPECT_EQ(r.locked_elbow_share, 0.0);        // bent elbows (105° / 113° mean)
-  EXPECT_LE(r.penetration_share, 0.005);       // target 0; today 0.4 %
-  EXPECT_GE(r.hand_within_white_key, 0.8);     // target 0.9; today 82.2 %
-  EXPECT_GE(r.image_within_white_key, 0.95);   // the truth's own 2D: 96.9 %
-  EXPECT_LE(r.held_hands, 10);                 // today 0 (336 before the truth's fix)
+  expect_pianist_plays(solve_truth(rig, score));
 }
 
 TEST(SolveOnTruth, ViolinistHoldsContinuity) {

@@ -79,6 +79,9 @@ class Model:
     def hidden(self) -> int: ...
 
     @property
+    def bidirectional(self) -> bool: ...
+
+    @property
     def k(self) -> int: ...
 
     @property

@@ -102,7 +102,12 @@ int run_model(const std::vector<std::string>& argv) {
   if (p.size() != 2 || p[0] != "info") throw InvalidInput("usage: a2b model info FILE.safetensors");
   const Model m = load_model(p[1]);
   std::printf("file              %s\n", m.path.c_str());
-  std::printf("network           LSTM %d -> %d -> Linear %d (PCA coefficients)\n", m.net.input, m.net.hidden, m.k());
+  if (m.net.bidirectional)
+    std::printf("network           bidirectional LSTM %d -> 2 x %d -> Linear %d (PCA coefficients)\n", m.net.input,
+                m.net.hidden, m.k());
+  else
+    std::printf("network           LSTM %d -> %d -> Linear %d (PCA coefficients; causal)\n", m.net.input, m.net.hidden,
+                m.k());
   std::printf("delay             %d steps (%.1f ms at 96 Hz)\n", m.delay_steps, m.delay_steps * 1000.0 / 96);
   std::printf("output scale      %s\n", m.shared_output_std ? "one shared std [1]" : "per coefficient [k]");
   for (const auto& [key, value] : m.metadata) std::printf("%-17s %s\n", key.c_str(), value.c_str());

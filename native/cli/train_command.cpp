@@ -16,7 +16,7 @@ namespace a2b::cli {
 namespace {
 
 int run_train(const std::vector<std::string>& argv) {
-  Args args(argv, {"--quiet", "--restart"},
+  Args args(argv, {"--quiet", "--restart", "--bidirectional"},
             {"-o", "--output", "--instrument", "--hidden", "--seq-len", "--batch", "--lr", "--dropout", "--delay-ms",
              "--pca-k", "--pca-variance", "--seed", "--clip", "--patience", "--epochs", "--curve", "--val-fraction",
              "--features"});
@@ -35,7 +35,8 @@ int run_train(const std::vector<std::string>& argv) {
   o.batch = static_cast<int>(args.number("--batch", 100, 1, 100000));
   o.lr = args.number("--lr", 0, 1e-7, 1);
   o.dropout = args.number("--dropout", -1, 0, 0.95);
-  o.delay_ms = args.number("--delay-ms", 24, 0, 5000);
+  o.bidirectional = args.has("--bidirectional");
+  o.delay_ms = args.number("--delay-ms", -1, 0, 5000);  // -1: 24 ms causal, 0 bidirectional
   o.pca_k = static_cast<int>(args.number("--pca-k", 0, 1, 100));
   o.pca_variance = args.number("--pca-variance", 0.9, 0.01, 1);
   if (args.has("--pca-k") && args.has("--pca-variance"))
@@ -69,10 +70,12 @@ int run_train(const std::vector<std::string>& argv) {
 const Command train_command{
     "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--features mfcc28|semitone|semitone-relative] [--epochs N] [--patience N] [--pca-k K | "
              "--pca-variance F] [--hidden N] [--seq-len N] [--batch N] [--lr X] [--dropout X] [--delay-ms X] "
+             "[--bidirectional] "
              "[--seed N] [--clip X] [--curve PREFIX] [--restart] [--quiet]",
     "trains the LSTM on a dataset folder (index.json + .npy pairs); writes the best-on-validation model and the "
     "loss curve (CSV, PNG); a checkpoint after every epoch (MODEL.checkpoint.safetensors) lets the same command "
-    "resume a killed run, --restart ignores it",
+    "resume a killed run, --restart ignores it; --bidirectional adds an LSTM over the reversed recording "
+    "(look-ahead for bakes; delay 0 ms unless --delay-ms; the default causal LSTM is the one for streaming)",
     &run_train};
 
 }  // namespace

@@ -128,8 +128,18 @@ A2B_KERNEL void pointwise_rows(int64_t batch, int H, float* gates, float* c, flo
 // not the exponentials, bound this loop):
 //   f·c = c / (1 + e^−f),   i·g = (e^2g − 1) / ((1 + e^−i)(e^2g + 1)),
 //   h = o·tanh(c') = (e^2c' − 1) / ((1 + e^−o)(e^2c' + 1)).
-// A denominator that overflows to +inf gives 0, the product's limit there
-// (e^2x is clamped at e^88, so a numerator never does).
+// Where a denominator (1 + e^−a)(e^2x + 1) overflows to +inf, the fraction
+// is 1 / (1 + e^−a), σ(a)·tanh(x) with tanh(x) = 1 (e^2x is clamped at e^88,
+// so a numerator never overflows; a tiny tanh(x) needs a huge 1 + e^−a, and
+// then both are < 1e-30): without that choice a gate pre-activation g ≥ 44 (or
+// |c'| ≥ 44) gave i·g = 0 where it is σ(i). Below the overflow the division is
+// the same one, bit for bit.
+inline float sigmoid_times_tanh(float one_plus_exp_minus_a, float exp_2x) {
+  const float den = one_plus_exp_minus_a * (exp_2x + 1.0f);
+  const bool overflow = den == INFINITY;
+  return (overflow ? 1.0f : exp_2x - 1.0f) / (overflow ? one_plus_exp_minus_a : den);
+}
+
 A2B_KERNEL void pointwise_rows_inference(int64_t batch, int H, const float* gates, float* c, float* h,
                                          int64_t ldh) {
   for (int64_t b = 0; b < batch; ++b) {
@@ -141,11 +151,10 @@ A2B_KERNEL void pointwise_rows_inference(int64_t batch, int H, const float* gate
     float* __restrict hb = h + b * ldh;
 #pragma omp simd
     for (int j = 0; j < H; ++j) {
-      const float e2g = exp_approx(2.0f * gg[j]);
-      const float cn = cb[j] / (1.0f + exp_approx(-gf[j])) + (e2g - 1.0f) / ((1.0f + exp_approx(-gi[j])) * (e2g + 1.0f));
-      const float e2c = exp_approx(2.0f * cn);
+      const float cn = cb[j] / (1.0f + exp_approx(-gf[j])) +
+                       sigmoid_times_tanh(1.0f + exp_approx(-gi[j]), exp_approx(2.0f * gg[j]));
       cb[j] = cn;
-      hb[j] = (e2c - 1.0f) / ((1.0f + exp_approx(-go[j])) * (e2c + 1.0f));
+      hb[j] = sigmoid_times_tanh(1.0f + exp_approx(-go[j]), exp_approx(2.0f * cn));
     }
   }
 }

@@ -22,41 +22,70 @@ float uniform(uint64_t& state, float lo, float hi) {
 }
 
 // [W_ih | W_hh], [4H × (I + H)]: each gate row followed by its recurrent row.
-std::vector<float> stacked_weights(const Network& n) {
-  const int I = n.input, H = n.hidden;
+std::vector<float> stacked_weights(const std::vector<float>& w_ih, const std::vector<float>& w_hh, int I, int H) {
   std::vector<float> w(size_t(4) * H * (I + H));
   for (int r = 0; r < 4 * H; ++r) {
-    std::copy_n(n.w_ih.data() + size_t(r) * I, I, w.data() + size_t(r) * (I + H));
-    std::copy_n(n.w_hh.data() + size_t(r) * H, H, w.data() + size_t(r) * (I + H) + I);
+    std::copy_n(w_ih.data() + size_t(r) * I, I, w.data() + size_t(r) * (I + H));
+    std::copy_n(w_hh.data() + size_t(r) * H, H, w.data() + size_t(r) * (I + H) + I);
   }
   return w;
 }
 
+// One direction packed; `column` is its first column of fc.weight.
+PackedDirection pack_direction(const Network& n, const std::vector<float>& w_ih, const std::vector<float>& w_hh,
+                               const std::vector<float>& b_ih, const std::vector<float>& b_hh, int column) {
+  const int I = n.input, H = n.hidden;
+  PackedDirection p;
+  p.w_xh_t = kernels::pack(stacked_weights(w_ih, w_hh, I, H).data(), I + H, 4 * H, I + H, true);
+  p.fc_w_t = kernels::pack(n.fc_w.data() + column, H, n.output, n.width(), true);
+  p.bias.resize(4 * H);
+  for (int j = 0; j < 4 * H; ++j) p.bias[j] = b_ih[j] + b_hh[j];
+  return p;
+}
+
 }  // namespace
 
-Network Network::random(int input, int hidden, int output, uint64_t seed) {
+std::vector<NetworkTensor> Network::tensors() {
+  const int64_t G = 4 * int64_t(hidden), H = hidden, I = input, K = output;
+  std::vector<NetworkTensor> t = {{"lstm.weight_ih_l0", {G, I}, &w_ih},
+                                  {"lstm.weight_hh_l0", {G, H}, &w_hh},
+                                  {"lstm.bias_ih_l0", {G}, &b_ih},
+                                  {"lstm.bias_hh_l0", {G}, &b_hh}};
+  if (bidirectional)
+    t.insert(t.end(), {{"lstm.weight_ih_l0_reverse", {G, I}, &w_ih_r},
+                       {"lstm.weight_hh_l0_reverse", {G, H}, &w_hh_r},
+                       {"lstm.bias_ih_l0_reverse", {G}, &b_ih_r},
+                       {"lstm.bias_hh_l0_reverse", {G}, &b_hh_r}});
+  t.push_back({"fc.weight", {K, int64_t(width())}, &fc_w});
+  t.push_back({"fc.bias", {K}, &fc_b});
+  return t;
+}
+
+std::vector<ConstNetworkTensor> Network::tensors() const {
+  std::vector<ConstNetworkTensor> t;
+  for (const NetworkTensor& n : const_cast<Network*>(this)->tensors()) t.push_back({n.name, n.shape, n.values});
+  return t;
+}
+
+Network Network::random(int input, int hidden, int output, uint64_t seed, bool bidirectional) {
   Network n;
-  n.input = input, n.hidden = hidden, n.output = output;
+  n.input = input, n.hidden = hidden, n.output = output, n.bidirectional = bidirectional;
   uint64_t s = seed;
-  const float a = 1.0f / std::sqrt(static_cast<float>(hidden));
-  auto fill = [&](std::vector<float>& v, size_t count) {
-    v.resize(count);
-    for (float& x : v) x = uniform(s, -a, a);
-  };
-  fill(n.w_ih, 4 * size_t(hidden) * input);
-  fill(n.w_hh, 4 * size_t(hidden) * hidden);
-  fill(n.b_ih, 4 * size_t(hidden));
-  fill(n.b_hh, 4 * size_t(hidden));
-  fill(n.fc_w, size_t(output) * hidden);
-  fill(n.fc_b, size_t(output));
+  const float a_lstm = 1.0f / std::sqrt(static_cast<float>(hidden));
+  const float a_fc = 1.0f / std::sqrt(static_cast<float>(n.width()));
+  for (NetworkTensor& t : n.tensors()) {
+    size_t count = 1;
+    for (int64_t d : t.shape) count *= static_cast<size_t>(d);
+    const float a = t.name.rfind("fc.", 0) == 0 ? a_fc : a_lstm;
+    t.values->resize(count);
+    for (float& x : *t.values) x = uniform(s, -a, a);
+  }
   return n;
 }
 
 PackedNetwork::PackedNetwork(const Network& n)
-    : w_xh_t(kernels::pack(stacked_weights(n).data(), n.input + n.hidden, 4 * n.hidden, n.input + n.hidden, true)),
-      fc_w_t(kernels::pack(n.fc_w.data(), n.hidden, n.output, n.hidden, true)),
-      bias(4 * n.hidden) {
-  for (int j = 0; j < 4 * n.hidden; ++j) bias[j] = n.b_ih[j] + n.b_hh[j];
+    : forward(pack_direction(n, n.w_ih, n.w_hh, n.b_ih, n.b_hh, 0)) {
+  if (n.bidirectional) backward = pack_direction(n, n.w_ih_r, n.w_hh_r, n.b_ih_r, n.b_hh_r, n.hidden);
 }
 
 namespace {
@@ -72,8 +101,10 @@ struct Chunk {
 // [x_τ | h_{τ−1}]. The hidden states of kBlock steps are kept so that the
 // output layer is one large GEMM per block; memory stays bounded for any
 // recording length.
-void run_chunks(const Network& net, const PackedNetwork& p, const float* x, const std::vector<Chunk>& chunks,
-                float* y) {
+// `fc_b` is added to the outputs (the backward direction passes zeros: the
+// output layer's bias is counted once).
+void run_chunks(const Network& net, const PackedDirection& p, const std::vector<float>& fc_b, const float* x,
+                const std::vector<Chunk>& chunks, float* y) {
   constexpr int64_t kBlock = 32;
   const int64_t B = static_cast<int64_t>(chunks.size());
   const int I = net.input, H = net.hidden, G = 4 * H, K = net.output, XH = I + H;
@@ -106,18 +137,14 @@ void run_chunks(const Network& net, const PackedNetwork& p, const float* x, cons
         if (tau < chunks[b].skip || tau >= chunks[b].length) continue;
         const float* src = yb.data() + (s * B + b) * K;
         float* dst = y + (chunks[b].start + tau) * K;
-        for (int j = 0; j < K; ++j) dst[j] = src[j] + net.fc_b[j];
+        for (int j = 0; j < K; ++j) dst[j] = src[j] + fc_b[j];
       }
   }
 }
 
-}  // namespace
-
-std::vector<float> run_network(const Network& net, const PackedNetwork& packed, const float* x, int64_t T,
-                               const InferenceOptions& o) {
-  std::vector<float> y(static_cast<size_t>(T) * net.output, 0.0f);
-  if (T <= 0) return y;
-  const int threads = std::max(1, o.threads);
+// One direction over x [T × I] as chunks with warm-up on `threads` threads.
+void run_direction(const Network& net, const PackedDirection& packed, const std::vector<float>& fc_b, const float* x,
+                   int64_t T, const InferenceOptions& o, int threads, float* y) {
   const int64_t warmup = std::max(0, o.warmup_steps);
   int64_t n = 1;
   if (!o.sequential) {
@@ -133,16 +160,48 @@ std::vector<float> run_network(const Network& net, const PackedNetwork& packed, 
   }
   const int groups = static_cast<int>(std::min<int64_t>(threads, static_cast<int64_t>(all.size())));
   if (groups <= 1) {
-    run_chunks(net, packed, x, all, y.data());
-    return y;
+    run_chunks(net, packed, fc_b, x, all, y);
+    return;
   }
   std::vector<std::vector<Chunk>> split(groups);
   for (size_t i = 0; i < all.size(); ++i) split[i * groups / all.size()].push_back(all[i]);
   std::vector<std::thread> pool;
-  for (int g = 1; g < groups; ++g)
-    pool.emplace_back([&, g] { run_chunks(net, packed, x, split[g], y.data()); });
-  run_chunks(net, packed, x, split[0], y.data());
+  for (int g = 1; g < groups; ++g) pool.emplace_back([&, g] { run_chunks(net, packed, fc_b, x, split[g], y); });
+  run_chunks(net, packed, fc_b, x, split[0], y);
   for (auto& t : pool) t.join();
+}
+
+// The backward direction's outputs for x [T × I]: the forward machinery over
+// the time-reversed input, reversed back, without the output bias.
+std::vector<float> run_backward(const Network& net, const PackedNetwork& packed, const float* x, int64_t T,
+                                const InferenceOptions& o, int threads) {
+  const int I = net.input, K = net.output;
+  std::vector<float> reversed(static_cast<size_t>(T) * I), yr(static_cast<size_t>(T) * K, 0.0f),
+      y(static_cast<size_t>(T) * K);
+  for (int64_t t = 0; t < T; ++t) std::copy_n(x + (T - 1 - t) * I, I, reversed.data() + t * I);
+  run_direction(net, packed.backward, std::vector<float>(K, 0.0f), reversed.data(), T, o, threads, yr.data());
+  for (int64_t t = 0; t < T; ++t) std::copy_n(yr.data() + (T - 1 - t) * K, K, y.data() + t * K);
+  return y;
+}
+
+}  // namespace
+
+std::vector<float> run_network(const Network& net, const PackedNetwork& packed, const float* x, int64_t T,
+                               const InferenceOptions& o) {
+  std::vector<float> y(static_cast<size_t>(T) * net.output, 0.0f);
+  if (T <= 0) return y;
+  const int threads = std::max(1, o.threads);
+  if (!net.bidirectional) {
+    run_direction(net, packed.forward, net.fc_b, x, T, o, threads, y.data());
+    return y;
+  }
+  // y = fc_fwd · h_fwd + fc_b + fc_bwd · h_bwd: the output layer is linear, so
+  // each direction applies its half of it and the halves add.
+  std::vector<float> y_backward;
+  std::thread backward([&] { y_backward = run_backward(net, packed, x, T, o, std::max(1, threads / 2)); });
+  run_direction(net, packed.forward, net.fc_b, x, T, o, std::max(1, threads - threads / 2), y.data());
+  backward.join();
+  for (size_t i = 0; i < y.size(); ++i) y[i] += y_backward[i];
   return y;
 }
 
@@ -244,6 +303,19 @@ features::FeatureSpec check_features(const std::string& path, const std::string&
   return {};
 }
 
+// Metadata 'bidirectional': absent or "false" = the causal LSTM, "true" = a
+// backward direction too, whose tensors a causal record must not have.
+bool check_bidirectional(const SafeTensors& f, const std::string& path) {
+  auto it = f.metadata.find("bidirectional");
+  const std::string value = it == f.metadata.end() ? "false" : it->second;
+  if (value != "true" && value != "false")
+    fail(path, "metadata 'bidirectional' is '" + value + "', expected 'true' or 'false'");
+  if (value == "false" && f.tensors.count("lstm.weight_ih_l0_reverse"))
+    fail(path, "has the tensors of a backward LSTM ('lstm.weight_ih_l0_reverse') but metadata 'bidirectional' "
+               "is not 'true'");
+  return value == "true";
+}
+
 // The checks of load_model on a read container.
 Model model_from(const SafeTensors& f, const std::string& path) {
   Model m;
@@ -264,20 +336,17 @@ Model model_from(const SafeTensors& f, const std::string& path) {
     fail(path, "has an LSTM of " + std::to_string(s[1]) + " hidden units; a2b runs at most " +
                    std::to_string(limits::kMaxHidden));
   const int64_t H = s[1], I = m.features.dim();
+  m.net.bidirectional = check_bidirectional(f, path);
+  const int64_t W = m.net.bidirectional ? 2 * H : H;
   const auto fcw = f.tensors.find("fc.weight");
   if (fcw == f.tensors.end()) fail(path, "tensor 'fc.weight' is missing");
   if (fcw->second.shape.size() != 2 || fcw->second.shape[0] < 1 || fcw->second.shape[0] > kKeypointDim)
     fail(path, "tensor 'fc.weight' has shape " + shape_string(fcw->second.shape) + ", expected [k, " +
-                   std::to_string(H) + "] with 1 ≤ k ≤ 100");
+                   std::to_string(W) + "] with 1 ≤ k ≤ 100");
   const int64_t K = fcw->second.shape[0];
 
   m.net.input = static_cast<int>(I), m.net.hidden = static_cast<int>(H), m.net.output = static_cast<int>(K);
-  m.net.w_ih = need(f, path, "lstm.weight_ih_l0", {4 * H, I}).data;
-  m.net.w_hh = need(f, path, "lstm.weight_hh_l0", {4 * H, H}).data;
-  m.net.b_ih = need(f, path, "lstm.bias_ih_l0", {4 * H}).data;
-  m.net.b_hh = need(f, path, "lstm.bias_hh_l0", {4 * H}).data;
-  m.net.fc_w = need(f, path, "fc.weight", {K, H}).data;
-  m.net.fc_b = need(f, path, "fc.bias", {K}).data;
+  for (NetworkTensor& t : m.net.tensors()) *t.values = need(f, path, t.name, t.shape).data;
   m.pca_mean = need(f, path, "pca.mean", {kKeypointDim}).data;
   m.pca_components = need(f, path, "pca.components", {K, kKeypointDim}).data;
   m.input_mean = need(f, path, "norm.input_mean", {I}).data;
@@ -325,12 +394,7 @@ void save_model(const std::string& path, const Model& m) {
   auto put = [&](const std::string& name, std::vector<int64_t> shape, const std::vector<float>& v) {
     f.tensors[name] = Tensor{std::move(shape), v};
   };
-  put("lstm.weight_ih_l0", {4 * H, I}, m.net.w_ih);
-  put("lstm.weight_hh_l0", {4 * H, H}, m.net.w_hh);
-  put("lstm.bias_ih_l0", {4 * H}, m.net.b_ih);
-  put("lstm.bias_hh_l0", {4 * H}, m.net.b_hh);
-  put("fc.weight", {K, H}, m.net.fc_w);
-  put("fc.bias", {K}, m.net.fc_b);
+  for (const ConstNetworkTensor& t : m.net.tensors()) put(t.name, t.shape, *t.values);
   put("pca.mean", {kKeypointDim}, m.pca_mean);
   put("pca.components", {K, kKeypointDim}, m.pca_components);
   put("norm.input_mean", {I}, m.input_mean);
@@ -354,6 +418,8 @@ void save_model(const std::string& path, const Model& m) {
   f.metadata["delay_seconds"] = std::to_string(m.delay_steps / 96.0);
   f.metadata["pca_k"] = std::to_string(K);
   f.metadata["hidden"] = std::to_string(H);
+  if (m.net.bidirectional) f.metadata["bidirectional"] = "true";
+  else f.metadata.erase("bidirectional");
   f.metadata["normalisation"] =
       "network input = (features - norm.input_mean) / norm.input_std; coeffs = output * norm.output_std + "
       "norm.output_mean; keypoints = coeffs @ pca.components + pca.mean";

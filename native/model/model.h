@@ -4,6 +4,11 @@
 // give 50 keypoints in pixels of the 1920 × 1080 reference frame
 // (DESIGN.md, "Model file" and "Keypoints").
 //
+// The bidirectional variant (issue 13, look-ahead for bakes) adds a second
+// LSTM that reads the sequence backwards; the output layer reads
+// [h_fwd,t ; h_bwd,t], as torch.nn.LSTM(bidirectional=True) + Linear(2H, k).
+// It needs the whole recording, so streaming use keeps the causal model.
+//
 // Inference of a long recording runs as chunks with a warm-up overlap (see
 // InferenceOptions): each chunk starts from a zero state `warmup_steps` before
 // the first step it reports, so that the recurrent step of all chunks becomes
@@ -26,28 +31,56 @@ constexpr int kNumKeypoints = 50;
 constexpr int kKeypointDim = 2 * kNumKeypoints;  // x0, y0, x1, y1, …
 constexpr double kReferenceWidth = 1920, kReferenceHeight = 1080;
 
+// One parameter tensor of a Network: its PyTorch name, shape and values.
+template <class Values>
+struct TensorOf {
+  std::string name;
+  std::vector<int64_t> shape;
+  Values* values;
+};
+using NetworkTensor = TensorOf<std::vector<float>>;
+using ConstNetworkTensor = TensorOf<const std::vector<float>>;
+
 // The weights, in PyTorch's layout (torch.nn.LSTM, torch.nn.Linear).
 struct Network {
   int input = 28, hidden = 0, output = 0;
+  bool bidirectional = false;  // a second LSTM over the reversed sequence
   std::vector<float> w_ih;  // [4H × input], gate order i, f, g, o
   std::vector<float> w_hh;  // [4H × H]
   std::vector<float> b_ih;  // [4H]
   std::vector<float> b_hh;  // [4H]
-  std::vector<float> fc_w;  // [output × H]
+  // The backward direction (PyTorch's *_l0_reverse), empty when causal.
+  std::vector<float> w_ih_r, w_hh_r, b_ih_r, b_hh_r;
+  std::vector<float> fc_w;  // [output × width()]: columns [0, H) read h_fwd, [H, 2H) h_bwd
   std::vector<float> fc_b;  // [output]
 
+  int directions() const { return bidirectional ? 2 : 1; }
+  int width() const { return directions() * hidden; }  // what the output layer reads
+
+  // Every parameter tensor with its PyTorch name and shape, in PyTorch's
+  // order (the backward direction's only when bidirectional): the one list
+  // the model file, the checkpoint, the optimiser and the bindings walk.
+  std::vector<NetworkTensor> tensors();
+  std::vector<ConstNetworkTensor> tensors() const;
+
   // Random initialisation as PyTorch does it: U(−1/√H, 1/√H) for the LSTM,
-  // U(−1/√H, 1/√H) for the linear layer (fan-in H), from a seeded generator.
-  static Network random(int input, int hidden, int output, uint64_t seed);
+  // U(−1/√W, 1/√W) for the linear layer (fan-in W = width()), from a seeded
+  // generator, drawn in the order of tensors().
+  static Network random(int input, int hidden, int output, uint64_t seed, bool bidirectional = false);
 };
 
-// The network with its operands packed for kernels::gemm.
-struct PackedNetwork {
+// One direction's operands packed for kernels::gemm.
+struct PackedDirection {
   // [W_ih | W_hh]ᵀ stacked, [(I + H) × 4H]: a step's gates are one product
   // [x_t | h_{t−1}] · w_xh_t, so nothing of a block's input projection has to
   // wait in memory for its step.
-  kernels::PackedB w_xh_t, fc_w_t;
+  kernels::PackedB w_xh_t;
+  kernels::PackedB fc_w_t;  // this direction's H columns of fc.weight, transposed
   std::vector<float> bias;  // b_ih + b_hh, [4H]
+};
+
+struct PackedNetwork {
+  PackedDirection forward, backward;  // backward is empty when causal
   explicit PackedNetwork(const Network& net);
 };
 
@@ -60,6 +93,9 @@ struct PackedNetwork {
 // rounding floor of 1.2e-4 px. 384 steps = 4 s of audio.
 constexpr int kDefaultWarmupSteps = 384;
 
+// A bidirectional network runs its two directions side by side (the
+// backward one over the reversed input), each with max(1, threads / 2) of the
+// chunk threads: it uses at least two threads.
 struct InferenceOptions {
   int threads = 1;                       // chunks are split over this many threads
   int warmup_steps = kDefaultWarmupSteps;
@@ -82,7 +118,10 @@ struct Model {
   bool shared_output_mean = false;
   std::vector<float> pca_mean;        // [100]
   std::vector<float> pca_components;  // [k × 100]
-  int delay_steps = 0;                // target at step t is the pose at t − d
+  // Target at step t is the pose at t − d. A bidirectional network hears all
+  // of the recording at every step, so d only shifts which step's output
+  // decodes a pose; 0 is its natural value (a2b train --bidirectional).
+  int delay_steps = 0;
   features::FeatureSpec features;     // what the network hears (metadata 'features'); net.input == features.dim()
   std::map<std::string, std::string> metadata;
   std::shared_ptr<const PackedNetwork> packed;  // built by load_model / prepare()
@@ -113,7 +152,9 @@ Model load_model(const std::string& path);
 Model parse_model(const std::string& bytes, const std::string& name);
 
 // Writes the model atomically with its metadata; sets format_version,
-// a2b_version, features (model.features.to_json()), keypoint_layout, delay_steps, pca_k and hidden.
+// a2b_version, features (model.features.to_json()), keypoint_layout, delay_steps, pca_k and hidden,
+// and bidirectional = "true" for a bidirectional network (a causal file has no such key,
+// byte for byte as before the key existed).
 void save_model(const std::string& path, const Model& model);
 
 // The MFCC-28 feature parameters (a model or dataset without another record has these).

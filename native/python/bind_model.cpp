@@ -43,15 +43,6 @@ std::vector<float> run_without_gil(const Model& m, Method method, const FloatArr
   return (m.*method)(f.data(), *T, options(threads, sequential, warmup));
 }
 
-std::vector<float> vec(const py::dict& d, const char* name, size_t count) {
-  if (!d.contains(name)) throw InvalidInput(std::string("weights lack '") + name + "'");
-  FloatArray a = py::cast<FloatArray>(d[name]);
-  if (static_cast<size_t>(a.size()) != count)
-    throw InvalidInput(std::string("weights '") + name + "' has " + std::to_string(a.size()) + " values, expected " +
-                       std::to_string(count));
-  return std::vector<float>(a.data(), a.data() + a.size());
-}
-
 py::tuple loss_and_grads(const py::dict& weights, FloatArray x, FloatArray target, FloatArray mask, float dropout,
                          uint64_t seed) {
   if (x.ndim() != 3 || target.ndim() != 3 || mask.ndim() != 2)
@@ -60,17 +51,23 @@ py::tuple loss_and_grads(const py::dict& weights, FloatArray x, FloatArray targe
   const int K = static_cast<int>(target.shape(2));
   if (target.shape(0) != B || target.shape(1) != T || mask.shape(0) != B || mask.shape(1) != T)
     throw InvalidInput("x, target and mask disagree in batch or time");
+  if (!weights.contains("lstm.weight_hh_l0")) throw InvalidInput("weights lack 'lstm.weight_hh_l0'");
   FloatArray whh = py::cast<FloatArray>(weights["lstm.weight_hh_l0"]);
   if (whh.ndim() != 2 || whh.shape(0) != 4 * whh.shape(1)) throw InvalidInput("lstm.weight_hh_l0 must be [4H, H]");
   const int H = static_cast<int>(whh.shape(1));
   Network net;
   net.input = I, net.hidden = H, net.output = K;
-  net.w_ih = vec(weights, "lstm.weight_ih_l0", size_t(4) * H * I);
-  net.w_hh = vec(weights, "lstm.weight_hh_l0", size_t(4) * H * H);
-  net.b_ih = vec(weights, "lstm.bias_ih_l0", size_t(4) * H);
-  net.b_hh = vec(weights, "lstm.bias_hh_l0", size_t(4) * H);
-  net.fc_w = vec(weights, "fc.weight", size_t(K) * H);
-  net.fc_b = vec(weights, "fc.bias", size_t(K));
+  net.bidirectional = weights.contains("lstm.weight_ih_l0_reverse");  // as torch's state_dict names it
+  for (NetworkTensor& t : net.tensors()) {
+    if (!weights.contains(t.name.c_str())) throw InvalidInput("weights lack '" + t.name + "'");
+    FloatArray a = py::cast<FloatArray>(weights[t.name.c_str()]);
+    size_t count = 1;
+    for (int64_t d : t.shape) count *= static_cast<size_t>(d);
+    if (static_cast<size_t>(a.size()) != count)
+      throw InvalidInput("weights '" + t.name + "' has " + std::to_string(a.size()) + " values, expected " +
+                         std::to_string(count));
+    t.values->assign(a.data(), a.data() + a.size());
+  }
   train::Batch batch;
   batch.size = B, batch.steps = T;
   batch.x.assign(x.data(), x.data() + x.size());
@@ -80,19 +77,12 @@ py::tuple loss_and_grads(const py::dict& weights, FloatArray x, FloatArray targe
   float loss = 0;
   {
     py::gil_scoped_release release;
-    train::LstmTrainer trainer(I, H, K);
+    train::LstmTrainer trainer(I, H, K, net.bidirectional);
     loss = trainer.loss_and_gradients(net, batch, dropout, seed, &grad);
   }
   py::dict g;
-  auto out = [&](const char* name, std::vector<float>& v, std::vector<py::ssize_t> shape) {
-    g[name] = to_numpy(std::move(v), std::move(shape));
-  };
-  out("lstm.weight_ih_l0", grad.w_ih, {4 * H, I});
-  out("lstm.weight_hh_l0", grad.w_hh, {4 * H, H});
-  out("lstm.bias_ih_l0", grad.b_ih, {4 * H});
-  out("lstm.bias_hh_l0", grad.b_hh, {4 * H});
-  out("fc.weight", grad.fc_w, {K, H});
-  out("fc.bias", grad.fc_b, {K});
+  for (NetworkTensor& t : grad.tensors())
+    g[t.name.c_str()] = to_numpy(std::move(*t.values), std::vector<py::ssize_t>(t.shape.begin(), t.shape.end()));
   return py::make_tuple(loss, g);
 }
 
@@ -107,6 +97,7 @@ void bind_model(py::module_& m) {
            py::arg("path"), "Reads and validates a .safetensors model. Raises InvalidInput naming the file.")
       .def_readonly("path", &Model::path)
       .def_property_readonly("hidden", [](const Model& m) { return m.net.hidden; })
+      .def_property_readonly("bidirectional", [](const Model& m) { return m.net.bidirectional; })
       .def_property_readonly("k", &Model::k)
       .def_readonly("delay_steps", &Model::delay_steps)
       .def_readonly("metadata", &Model::metadata)
@@ -132,7 +123,8 @@ void bind_model(py::module_& m) {
           "Keypoints [T, 50, 2] in pixels of a 1920x1080 frame for features [T, 28] at 96 Hz, delay applied.");
   m.def("lstm_loss_and_grads", &loss_and_grads, py::arg("weights"), py::arg("x"), py::arg("target"), py::arg("mask"),
         py::arg("dropout") = 0.0f, py::arg("seed") = 0,
-        "Masked mean squared error of LSTM+Linear on a batch and its gradients (dict by PyTorch tensor name). "
+        "Masked mean squared error of LSTM+Linear on a batch and its gradients (dict by PyTorch tensor name; "
+        "bidirectional when the weights hold the *_reverse tensors). "
         "x [B, T, I] normalised inputs, target [B, T, k], mask [B, T] of 0/1.");
 }
 

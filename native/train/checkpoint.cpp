@@ -20,13 +20,7 @@ std::string exact(double v) {
 }
 
 void put_network(SafeTensors& f, const std::string& prefix, const Network& n) {
-  const int64_t G = 4 * int64_t(n.hidden), H = n.hidden, I = n.input, K = n.output;
-  f.tensors[prefix + "lstm.weight_ih_l0"] = Tensor{{G, I}, n.w_ih};
-  f.tensors[prefix + "lstm.weight_hh_l0"] = Tensor{{G, H}, n.w_hh};
-  f.tensors[prefix + "lstm.bias_ih_l0"] = Tensor{{G}, n.b_ih};
-  f.tensors[prefix + "lstm.bias_hh_l0"] = Tensor{{G}, n.b_hh};
-  f.tensors[prefix + "fc.weight"] = Tensor{{K, H}, n.fc_w};
-  f.tensors[prefix + "fc.bias"] = Tensor{{K}, n.fc_b};
+  for (const ConstNetworkTensor& t : n.tensors()) f.tensors[prefix + t.name] = Tensor{t.shape, *t.values};
 }
 
 [[noreturn]] void refuse(const std::string& path, const std::string& why) {
@@ -34,24 +28,18 @@ void put_network(SafeTensors& f, const std::string& prefix, const Network& n) {
                      "; pass --restart to train from scratch (the checkpoint is replaced)");
 }
 
-Network take_network(SafeTensors& f, const std::string& path, const std::string& prefix, int hidden, int k) {
+// A network shaped like `shape` (input, hidden, output, directions) from the tensors under `prefix`.
+Network take_network(SafeTensors& f, const std::string& path, const std::string& prefix, const Network& shape) {
   Network n;
-  n.input = 28, n.hidden = hidden, n.output = k;
-  const int64_t G = 4 * int64_t(hidden), H = hidden, I = n.input, K = k;
-  auto take = [&](const std::string& name, const std::vector<int64_t>& shape) {
-    auto it = f.tensors.find(prefix + name);
-    if (it == f.tensors.end()) refuse(path, "tensor '" + prefix + name + "' is missing");
-    if (it->second.shape != shape)
-      refuse(path, "tensor '" + prefix + name + "' has shape " + shape_string(it->second.shape) + ", this run needs " +
-                       shape_string(shape));
-    return std::move(it->second.data);
-  };
-  n.w_ih = take("lstm.weight_ih_l0", {G, I});
-  n.w_hh = take("lstm.weight_hh_l0", {G, H});
-  n.b_ih = take("lstm.bias_ih_l0", {G});
-  n.b_hh = take("lstm.bias_hh_l0", {G});
-  n.fc_w = take("fc.weight", {K, H});
-  n.fc_b = take("fc.bias", {K});
+  n.input = shape.input, n.hidden = shape.hidden, n.output = shape.output, n.bidirectional = shape.bidirectional;
+  for (NetworkTensor& t : n.tensors()) {
+    auto it = f.tensors.find(prefix + t.name);
+    if (it == f.tensors.end()) refuse(path, "tensor '" + prefix + t.name + "' is missing");
+    if (it->second.shape != t.shape)
+      refuse(path, "tensor '" + prefix + t.name + "' has shape " + shape_string(it->second.shape) +
+                       ", this run needs " + shape_string(t.shape));
+    *t.values = std::move(it->second.data);
+  }
   return n;
 }
 
@@ -92,8 +80,8 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   write_safetensors(path, f);  // atomic: the previous checkpoint stays until this one is complete
 }
 
-Checkpoint read_checkpoint(const std::string& path, const std::map<std::string, std::string>& run, int hidden,
-                           int k) {
+Checkpoint read_checkpoint(const std::string& path, const std::map<std::string, std::string>& run,
+                           const Network& shape) {
   SafeTensors f;
   try {
     f = read_safetensors(path);
@@ -114,6 +102,11 @@ Checkpoint read_checkpoint(const std::string& path, const std::map<std::string, 
     if (had != value)
       refuse(path, "it was written by a run with " + key + " = " + had + ", this run has " + key + " = " + value);
   }
+  // A key of the file's run that this run lacks (an option this run leaves at its default) differs too.
+  for (const auto& [key, value] : f.metadata)
+    if (key.rfind("run.", 0) == 0 && !run.count(key.substr(4)))
+      refuse(path, "it was written by a run with " + key.substr(4) + " = " + value + ", this run has " +
+                       key.substr(4) + " = (none)");
   Checkpoint c;
   c.run = run;
   try {
@@ -132,10 +125,10 @@ Checkpoint read_checkpoint(const std::string& path, const std::map<std::string, 
   if (c.epoch < 1 || static_cast<int>(c.curve.size()) != c.epoch || c.best_epoch < 1 || c.best_epoch > c.epoch)
     refuse(path, "its epoch counters disagree (epoch " + std::to_string(c.epoch) + ", " +
                      std::to_string(c.curve.size()) + " curve rows, best epoch " + std::to_string(c.best_epoch) + ")");
-  c.current = take_network(f, path, "current.", hidden, k);
-  c.best = take_network(f, path, "best.", hidden, k);
-  c.adam_m = take_network(f, path, "adam.m.", hidden, k);
-  c.adam_v = take_network(f, path, "adam.v.", hidden, k);
+  c.current = take_network(f, path, "current.", shape);
+  c.best = take_network(f, path, "best.", shape);
+  c.adam_m = take_network(f, path, "adam.m.", shape);
+  c.adam_v = take_network(f, path, "adam.v.", shape);
   return c;
 }
 

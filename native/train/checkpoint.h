@@ -42,10 +42,11 @@ std::string checkpoint_path_for(const std::string& model_path);
 
 void write_checkpoint(const std::string& path, const Checkpoint& c);
 
-// Reads a checkpoint and checks that it belongs to `run` and fits networks of
-// `hidden` units and `k` outputs. Throws InvalidInput naming the file and the
-// first difference, with what to do about it.
-Checkpoint read_checkpoint(const std::string& path, const std::map<std::string, std::string>& run, int hidden,
-                           int k);
+// Reads a checkpoint and checks that it belongs to `run` and fits networks
+// shaped like `shape` (inputs, hidden units, outputs, directions). Throws
+// InvalidInput naming the file and the first difference, with what to do
+// about it.
+Checkpoint read_checkpoint(const std::string& path, const std::map<std::string, std::string>& run,
+                           const Network& shape);
 
 }  // namespace a2b::train

@@ -1,6 +1,7 @@
 // The training pass of the paper's network (§3.3): LSTM → dropout → Linear on
 // a batch of equal-length sequences, a masked mean squared error, and its
-// gradients by backpropagation through time. Time-major buffers make every
+// gradients by backpropagation through time; for a bidirectional network
+// through both directions, the backward one over the reversed sequence. Time-major buffers make every
 // product but the recurrent one a single large GEMM; the recurrent products
 // are [B × H]·[H × 4H] forward and [B × 4H]·[4H × H] backward.
 #pragma once
@@ -24,7 +25,7 @@ struct Batch {
 
 class LstmTrainer {
  public:
-  LstmTrainer(int input, int hidden, int output);
+  LstmTrainer(int input, int hidden, int output, bool bidirectional = false);
 
   // loss = Σ mask·(y − target)² / (Σ mask · k); fills `grad` (same shapes as
   // `net`) with d loss / d weights. Dropout p on the LSTM output (inverted:
@@ -38,16 +39,29 @@ class LstmTrainer {
   const float* output_row(int b, int t) const { return y_.data() + (size_t(t) * B_ + b) * K_; }
 
  private:
+  // One direction's record of the forward pass, time-major in the order it
+  // reads the sequence (the backward direction's step τ is step T − 1 − τ).
+  struct Direction {
+    std::vector<float> x;       // [T × B × I]
+    std::vector<float> gates;   // [T × B × 4H], activations after forward
+    std::vector<float> c, h;    // [(T+1) × B × H], slot 0 = zero state
+    std::vector<float> tanh_c;  // [T × B × H]
+  };
   float forward(const Network& net, const Batch& batch, float dropout, uint64_t seed);
+  void run_lstm(const std::vector<float>& w_ih, const std::vector<float>& w_hh, const std::vector<float>& b_ih,
+                const std::vector<float>& b_hh, Direction& d) const;
+  // Backpropagation through time of direction d, given d loss / d h [T × B × H]
+  // in its reading order; accumulates nothing, writes the four gradients.
+  void backpropagate(const std::vector<float>& w_hh, const Direction& d, const std::vector<float>& dh,
+                     std::vector<float>& g_ih, std::vector<float>& g_hh, std::vector<float>& g_b_ih,
+                     std::vector<float>& g_b_hh) const;
   int I_, H_, K_;
+  bool bidirectional_;
+  int W_;  // what the output layer reads: H, or 2H when bidirectional
   int B_ = 0, T_ = 0;
-  std::vector<float> x_;      // [T × B × I]
-  std::vector<float> gates_;  // [T × B × 4H], activations after forward
-  std::vector<float> c_;      // [(T+1) × B × H], slot 0 = zero state
-  std::vector<float> h_;      // [(T+1) × B × H]
-  std::vector<float> tanh_c_; // [T × B × H]
-  std::vector<float> drop_;   // [T × B × H] dropout scale (0 or 1/(1−p))
-  std::vector<float> hd_;     // [T × B × H] after dropout
+  Direction dir_[2];          // forward; backward (bidirectional only)
+  std::vector<float> drop_;   // [T × B × W] dropout scale (0 or 1/(1−p))
+  std::vector<float> hd_;     // [T × B × W] [h_fwd ; h_bwd] after dropout
   std::vector<float> y_;      // [T × B × k]
   std::vector<float> target_, mask_;  // time-major
   double mask_count_ = 0;
@@ -75,10 +89,5 @@ class Adam {
 // √(Σ g²) over all parameter tensors, and scaling by a factor.
 double gradient_norm(const Network& g);
 void scale(Network& g, float factor);
-// Applies f(param_vector_of_net, param_vector_of_other) to each tensor pair.
-template <class F>
-void for_each_tensor(Network& a, const Network& b, F f) {
-  f(a.w_ih, b.w_ih), f(a.w_hh, b.w_hh), f(a.b_ih, b.b_ih), f(a.b_hh, b.b_hh), f(a.fc_w, b.fc_w), f(a.fc_b, b.fc_b);
-}
 
 }  // namespace a2b::train

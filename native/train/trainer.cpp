@@ -35,6 +35,7 @@ TrainOptions checked_options(TrainOptions o) {
   if (o.lr <= 0) o.lr = o.instrument == "violin" ? 2e-3 : 1e-3;
   if (o.dropout < 0) o.dropout = o.instrument == "violin" ? 0.15 : 0.1;
   if (!(o.dropout < 1)) throw InvalidInput("option --dropout must be below 1");
+  if (o.delay_ms < 0) o.delay_ms = o.bidirectional ? 0 : 24;
   const int d = delay_steps(o.delay_ms);
   if (d >= o.seq_len) throw InvalidInput("the delay (" + std::to_string(d) + " steps) must be shorter than --seq-len");
   return o;
@@ -44,7 +45,7 @@ TrainOptions checked_options(TrainOptions o) {
 struct Run {
   Run(const Dataset& data_, const TrainOptions& o_, ChunkSplit chunks_, Prepared p_, Model m_, double explained_)
       : data(data_), o(o_), L(o_.seq_len), d(m_.delay_steps), K(p_.k), chunks(std::move(chunks_)), p(std::move(p_)),
-        m(std::move(m_)), explained(explained_), trainer(p.input, o.hidden, K), adam(m.net, o.lr), best(m.net) {}
+        m(std::move(m_)), explained(explained_), trainer(p.input, o.hidden, K, o_.bidirectional), adam(m.net, o.lr), best(m.net) {}
   const Dataset& data;
   const TrainOptions& o;
   int L, d, K;
@@ -156,7 +157,8 @@ void set_metadata(const Run& r, const EpochReport& e, Model& mm) {
   mm.metadata["hyperparameters"] = "hidden=" + std::to_string(o.hidden) + " seq_len=" + std::to_string(r.L) +
                                    " batch=" + std::to_string(o.batch) + " lr=" + fmt("%g", o.lr) + " dropout=" +
                                    fmt("%g", o.dropout) + " clip=" + fmt("%g", o.clip) + " seed=" +
-                                   std::to_string(o.seed) + " delay_ms=" + fmt("%g", o.delay_ms);
+                                   std::to_string(o.seed) + " delay_ms=" + fmt("%g", o.delay_ms) +
+                                   (o.bidirectional ? " bidirectional" : "");
   mm.metadata["epoch"] = std::to_string(e.epoch);
   mm.metadata["validation_loss"] = fmt("%.6g", e.val_loss);
   mm.metadata["validation_error_px"] = fmt("%.4f", e.val_px);
@@ -192,7 +194,7 @@ int resume_from_checkpoint(Run& r) {
   const TrainOptions& o = r.o;
   std::error_code ec;
   if (o.checkpoint.empty() || o.restart || !std::filesystem::exists(o.checkpoint, ec)) return 1;
-  Checkpoint c = read_checkpoint(o.checkpoint, r.identity, o.hidden, r.K);
+  Checkpoint c = read_checkpoint(o.checkpoint, r.identity, r.m.net);
   r.m.net = std::move(c.current), r.best = std::move(c.best);
   r.adam.restore(std::move(c.adam_m), std::move(c.adam_v), c.adam_steps);
   r.best_loss = c.best_loss, r.since_best = c.since_best;
@@ -288,7 +290,7 @@ TrainResult train(const Dataset& data, TrainOptions options) {
   fit_input_normalisation(sums, m);
   const PcaFit pca = fit_pca(sums, o.pca_k, o.pca_variance, m);
   const int K = pca.k;
-  m.net = Network::random(I, H, K, o.seed);
+  m.net = Network::random(I, H, K, o.seed, o.bidirectional);
   m.delay_steps = d;
   Prepared p = project_sequences(data, m, pca);
   fit_output_normalisation(chunks.train, L, sums.frames, p, m);
@@ -301,14 +303,16 @@ TrainResult train(const Dataset& data, TrainOptions options) {
                 {"dropout", fmt("%.17g", o.dropout)}, {"delay_steps", std::to_string(d)}, {"pca_k", std::to_string(K)},
                 {"val_fraction", fmt("%.17g", o.val_fraction)}, {"seed", std::to_string(o.seed)},
                 {"clip", fmt("%.17g", o.clip)}};
+  if (o.bidirectional) r.identity["bidirectional"] = "true";  // absent: the causal runs' checkpoints stay valid
   r.result.train_chunks = static_cast<int>(r.chunks.train.size());
   r.result.val_chunks = static_cast<int>(r.chunks.validation.size());
   r.result.constant_val_loss = constant_mean_loss(r);
   if (o.verbose)
     std::fprintf(stderr,
                  "a2b: train: %zu train / %zu validation chunks of %d steps, PCA k = %d (%.1f %% of the variance), "
-                 "delay %d steps, lr %g, dropout %g; constant-mean validation loss %.5f\n",
-                 r.chunks.train.size(), r.chunks.validation.size(), L, K, 100 * pca.explained, d, o.lr, o.dropout,
+                 "%sdelay %d steps, lr %g, dropout %g; constant-mean validation loss %.5f\n",
+                 r.chunks.train.size(), r.chunks.validation.size(), L, K, 100 * pca.explained,
+                 o.bidirectional ? "bidirectional LSTM, " : "", d, o.lr, o.dropout,
                  r.result.constant_val_loss);
 
   epoch_loop(r);

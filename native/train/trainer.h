@@ -5,6 +5,9 @@
 // 100, dropout on the LSTM output, gradient-norm clipping, early stopping on
 // the validation loss, and the best-on-validation model written atomically;
 // a checkpoint after every epoch lets a killed run resume (train/checkpoint.h).
+// With `bidirectional` the same chunks train both directions of the
+// bidirectional LSTM (each chunk's backward direction starts from a zero state
+// at its last step, as the forward one does at its first).
 #pragma once
 
 #include <cstdint>
@@ -25,7 +28,12 @@ struct TrainOptions {
   int batch = 100;                   // chunks per mini-batch
   double lr = 0;                     // 0: 1e-3 piano, 2e-3 violin (Adam)
   double dropout = -1;               // < 0: 0.1 piano, 0.15 violin
-  double delay_ms = 24;              // rounded to the nearest 96 Hz step: 24 ms → 2 steps
+  // Rounded to the nearest 96 Hz step: 24 ms → 2 steps. < 0: 24 ms for the
+  // causal LSTM, 0 when bidirectional (it hears the future already).
+  double delay_ms = -1;
+  // A second LSTM over the reversed sequence (model.h): look-ahead for bakes
+  // of whole recordings. The causal LSTM (false) is the one for streaming.
+  bool bidirectional = false;
   int pca_k = 0;                     // > 0: this many components, else by pca_variance
   double pca_variance = 0.9;         // smallest k explaining this fraction of the variance
   double val_fraction = 0.2;         // of the chunks, chosen by a seeded shuffle

@@ -113,6 +113,25 @@ TEST(Kernels, ActivationsMatchLibm) {
   }
 }
 
+// The inference step (fused fractions) against the training step (separate
+// activations) over ordinary and saturated pre-activations, where a fused
+// denominator once overflowed: g = 50, i = −1 gave c = 0 instead of σ(−1).
+TEST(Kernels, InferenceStepMatchesTrainingStepWhenSaturated) {
+  const int H = 1;
+  const float values[] = {-90, -50, -44.5f, -20, -1, -0.06f, 0, 0.5f, 3, 22.5f, 44.5f, 50, 90};
+  for (float a_i : values)
+    for (float a_g : values)
+      for (float a_o : values)
+        for (float c0 : {0.0f, -0.7f, 30.0f, 60.0f}) {
+          float g1[4] = {a_i, 2.0f, a_g, a_o}, g2[4] = {a_i, 2.0f, a_g, a_o};
+          float c1 = c0, c2 = c0, h1 = 0, h2 = 0, tc = 0;
+          kernels::lstm_pointwise(1, H, g1, &c1, &h1, H, false, nullptr);
+          kernels::lstm_pointwise(1, H, g2, &c2, &h2, H, true, &tc);
+          ASSERT_NEAR(c1, c2, 1e-6 * std::max(1.0f, std::abs(c2))) << a_i << " " << a_g << " " << a_o << " " << c0;
+          ASSERT_NEAR(h1, h2, 1e-6) << a_i << " " << a_g << " " << a_o << " " << c0;
+        }
+}
+
 std::string temp(const char* name) { return ::testing::TempDir() + name; }
 
 TEST(SafeTensors, RoundTripAndMetadata) {

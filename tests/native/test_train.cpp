@@ -28,7 +28,7 @@ Batch random_batch(int B, int T, int I, int K, int delay, uint64_t seed) {
 }
 
 // Directional derivative per tensor: (L(w + εv) − L(w − εv)) / 2ε against g·v
-// for a random direction v, in double-checked float (ε = 1e-2, 1 % tolerance).
+// for a random direction v (ε = 1e-2, 1 % tolerance).
 TEST(TrainBackward, MatchesFiniteDifferences) {
   const int I = 5, H = 7, K = 3;
   Network net = Network::random(I, H, K, 3);

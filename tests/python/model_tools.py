@@ -41,18 +41,24 @@ def read_safetensors(path):
     return tensors, meta
 
 
-def random_tensors(seed=0, hidden=16, k=5, weight_scale=None, shared_std=False):
-    """Tensors of a model with PyTorch's initialisation U(-1/sqrt(H), 1/sqrt(H))."""
+def random_tensors(seed=0, hidden=16, k=5, weight_scale=None, shared_std=False, bidirectional=False):
+    """Tensors of a model with PyTorch's initialisation U(-1/sqrt(H), 1/sqrt(H));
+    bidirectional adds the *_reverse LSTM tensors and fc.weight reads 2H."""
     rng = np.random.default_rng(seed)
     a = weight_scale if weight_scale is not None else 1 / np.sqrt(hidden)
     u = lambda *shape: rng.uniform(-a, a, size=shape).astype(np.float32)
     comps, _ = np.linalg.qr(rng.standard_normal((100, k)))
+    lstm = {}
+    for suffix in ("", "_reverse") if bidirectional else ("",):
+        lstm.update({
+            f"lstm.weight_ih_l0{suffix}": u(4 * hidden, FEATURE_DIM),
+            f"lstm.weight_hh_l0{suffix}": u(4 * hidden, hidden),
+            f"lstm.bias_ih_l0{suffix}": u(4 * hidden),
+            f"lstm.bias_hh_l0{suffix}": u(4 * hidden),
+        })
     t = {
-        "lstm.weight_ih_l0": u(4 * hidden, FEATURE_DIM),
-        "lstm.weight_hh_l0": u(4 * hidden, hidden),
-        "lstm.bias_ih_l0": u(4 * hidden),
-        "lstm.bias_hh_l0": u(4 * hidden),
-        "fc.weight": u(k, hidden),
+        **lstm,
+        "fc.weight": u(k, 2 * hidden if bidirectional else hidden),
         "fc.bias": u(k),
         "pca.mean": np.tile([960.0, 540.0], 50).astype(np.float32) + rng.normal(0, 50, 100).astype(np.float32),
         "pca.components": comps.T.astype(np.float32),
@@ -76,8 +82,10 @@ def metadata(a2b_module, delay=2, **extra):
     return m
 
 
-def write_random_model(path, a2b_module, seed=0, hidden=16, k=5, delay=2, **kw):
-    write_safetensors(path, random_tensors(seed, hidden, k, **kw), metadata(a2b_module, delay))
+def write_random_model(path, a2b_module, seed=0, hidden=16, k=5, delay=2, bidirectional=False, **kw):
+    extra = {"bidirectional": "true"} if bidirectional else {}
+    write_safetensors(path, random_tensors(seed, hidden, k, bidirectional=bidirectional, **kw),
+                      metadata(a2b_module, delay, **extra))
     return path
 
 
@@ -91,17 +99,20 @@ def random_features(T, seed=1):
 
 
 def torch_network(tensors):
-    """torch.nn.LSTM + torch.nn.Linear with the file's tensors via load_state_dict."""
+    """torch.nn.LSTM + torch.nn.Linear with the file's tensors via load_state_dict
+    (bidirectional when they hold the *_reverse tensors)."""
     import torch
 
     hidden = tensors["lstm.weight_hh_l0"].shape[1]
+    inputs = tensors["lstm.weight_ih_l0"].shape[1]
     k = tensors["fc.weight"].shape[0]
+    bidirectional = "lstm.weight_ih_l0_reverse" in tensors
 
     class Net(torch.nn.Module):
         def __init__(self):
             super().__init__()
-            self.lstm = torch.nn.LSTM(FEATURE_DIM, hidden, batch_first=True)
-            self.fc = torch.nn.Linear(hidden, k)
+            self.lstm = torch.nn.LSTM(inputs, hidden, batch_first=True, bidirectional=bidirectional)
+            self.fc = torch.nn.Linear(2 * hidden if bidirectional else hidden, k)
 
         def forward(self, x):
             return self.fc(self.lstm(x)[0])

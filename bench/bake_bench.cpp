@@ -1,7 +1,8 @@
 // Benchmark (a program, not a test): `a2b bake` end to end on a generated
 // 10-minute recording (44.1 kHz mono WAV) with a seeded LSTM-200 model of k = 15
 // (no shipped values), one thread; prints the best of three runs' real-time factor and each stage's share.
-// Usage: bake_bench [RIG.json] [MINUTES] [mfcc28|semitone]   (the model's feature set; default mfcc28)
+// Usage: bake_bench [RIG.json] [MINUTES] [mfcc28|semitone] [causal|bidirectional]
+//        (the model's feature set, default mfcc28; its LSTM, default causal)
 #include <malloc.h>
 
 #include <chrono>
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   const double minutes = argc > 2 ? std::atof(argv[2]) : 10.0;
   const a2b::features::FeatureSpec spec = a2b::features::named(argc > 3 ? argv[3] : "mfcc28", "piano");
   const int I = spec.dim();
+  const bool bidirectional = argc > 4 && std::string(argv[4]) == "bidirectional";
   const std::string wav = "/tmp/a2b_bake_bench.wav", model_path = "/tmp/a2b_bake_bench.safetensors",
                     out = "/tmp/a2b_bake_bench.glb";
   const int rate = 44100;
@@ -52,7 +54,7 @@ int main(int argc, char** argv) {
   {  // a seeded model with the paper's sizes
     a2b::Model m;
     m.features = spec;
-    m.net = a2b::Network::random(I, 200, 15, 7);
+    m.net = a2b::Network::random(I, 200, 15, 7, bidirectional);
     m.input_mean.assign(I, 0.0f);
     m.input_std.assign(I, 5.0f);
     m.output_mean.assign(15, 0.0f);
@@ -63,7 +65,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < 50; ++i) m.pca_mean[2 * i] = 960 + 200 * std::sin(i), m.pca_mean[2 * i + 1] = 540 + 150 * std::cos(i);
     m.pca_components.resize(15 * 100);
     for (float& c : m.pca_components) c = nd(g);
-    m.delay_steps = 2;
+    m.delay_steps = bidirectional ? 0 : 2;
     m.metadata["instrument"] = "piano";
     a2b::save_model(model_path, m);
   }
@@ -87,9 +89,11 @@ int main(int argc, char** argv) {
   }
   double stages = 0;
   for (const auto& s : r.stages) stages += s.seconds;
-  std::printf("a2b bake benchmark: %.1f s of audio (%lld steps at 96 Hz, %lld frames at 24 fps), rig %s, %s features, 1 thread\n",
+  std::printf("a2b bake benchmark: %.1f s of audio (%lld steps at 96 Hz, %lld frames at 24 fps), rig %s, %s features, "
+              "%s LSTM, 1 thread%s\n",
               r.audio_seconds, static_cast<long long>(r.steps), static_cast<long long>(r.frames), rig.c_str(),
-              spec.name().c_str());
+              spec.name().c_str(), bidirectional ? "bidirectional" : "causal",
+              bidirectional ? " (the model stage runs its two directions on two)" : "");
   std::printf("total %.3f s, best of 3 (incl. rig and model loading) = %.0fx real time (target >= 500x)\n", total,
               r.audio_seconds / total);
   for (const auto& s : r.stages)

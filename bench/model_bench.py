@@ -1,6 +1,7 @@
 """Side-by-side speed of a2b and PyTorch (CPU) on the same weights, one run:
   inference steps/s at one and two threads (paper size: LSTM 200, k = 15);
-  training seconds per epoch, batch 100, sequence length 60, Adam, clipping.
+  training seconds per epoch, batch 100, sequence length 60, Adam, clipping;
+  each for the causal LSTM and beside it the bidirectional one (issue 13).
 Run: A2B_BUILD=build-model /usr/bin/python3 bench/model_bench.py"""
 import json
 import os
@@ -30,14 +31,16 @@ def best_of(f, n=3):
     return min(times)
 
 
-def inference(tmp):
-    path = write_random_model(tmp / "bench.safetensors", _a2b, seed=0, hidden=200, k=15)
+def inference(tmp, bidirectional):
+    name = "bidirectional" if bidirectional else "causal"
+    path = write_random_model(tmp / f"bench_{name}.safetensors", _a2b, seed=0, hidden=200, k=15,
+                              bidirectional=bidirectional)
     tensors, _ = read_safetensors(path)
     model = _a2b.Model(str(path))
     net = torch_network(tensors).eval()
     long = random_features(96 * 3600)  # one hour
     short = long[: 96 * 120]            # two minutes for PyTorch, which is slower
-    print("inference (LSTM 200, k 15), steps per second:")
+    print(f"inference ({name} LSTM 200, k 15), steps per second:")
     for threads in (1, 2):
         torch.set_num_threads(threads)
         x = torch.from_numpy(((short - tensors["norm.input_mean"]) / tensors["norm.input_std"]).astype(np.float32))[None]
@@ -47,14 +50,16 @@ def inference(tmp):
         model.forward(long[:20000], threads=threads)
         t_a2b = best_of(lambda: model.forward(long, threads=threads), 2)
         a, p = len(long) / t_a2b, len(short) / t_torch
+        # A bidirectional model runs its two directions side by side: at least two threads.
         print(f"  threads {threads}: a2b {a:10.0f}  ({a / 96:6.0f}x real time)   PyTorch {p:9.0f}   a2b/PyTorch {a / p:5.1f}x")
     seq = best_of(lambda: model.forward(long[:20000], sequential=True), 1)
     print(f"  a2b sequential (one chunk, matrix-vector steps): {20000 / seq:.0f} steps/s")
 
 
-def training(tmp, chunks=2500, seq=60, batch=100):
+def training(tmp, bidirectional, chunks=2500, seq=60, batch=100):
+    name = "bidirectional" if bidirectional else "causal"
     rng = np.random.default_rng(0)
-    folder = tmp / "data"
+    folder = tmp / f"data_{name}"
     folder.mkdir()
     steps = chunks * seq
     x = rng.standard_normal((steps, 28)).astype(np.float32)
@@ -63,10 +68,10 @@ def training(tmp, chunks=2500, seq=60, batch=100):
     np.save(folder / "a.keypoints.npy", kp)
     (folder / "index.json").write_text(json.dumps({"format": "a2b-dataset", "version": 1, "frame_rate": 96,
         "sequences": [{"name": "a", "features": "a.features.npy", "keypoints": "a.keypoints.npy"}]}))
-    out = tmp / "t.safetensors"
+    out = tmp / f"t_{name}.safetensors"
     subprocess.run([str(BUILD / "a2b"), "train", str(folder), "-o", str(out), "--epochs", "3", "--pca-k", "15",
-                    "--quiet"], check=True)
-    rows = (tmp / "t.curve.csv").read_text().splitlines()[1:]
+                    "--delay-ms", "24", *(["--bidirectional"] if bidirectional else []), "--quiet"], check=True)
+    rows = (tmp / f"t_{name}.curve.csv").read_text().splitlines()[1:]
     a2b_epoch = min(float(r.split(",")[-1]) for r in rows)
 
     torch.set_num_threads(1)
@@ -96,12 +101,15 @@ def training(tmp, chunks=2500, seq=60, batch=100):
                 net(XV[i : i + batch])
 
     torch_epoch = best_of(epoch, 2)
-    print(f"training epoch ({n_train} train + {n_val} validation chunks of {seq}, batch {batch}, LSTM 200, k 15, one thread):")
+    print(f"training epoch ({n_train} train + {n_val} validation chunks of {seq}, batch {batch}, {name} LSTM 200, "
+          "k 15, one thread):")
     print(f"  a2b {a2b_epoch:.3f} s   PyTorch {torch_epoch:.3f} s   PyTorch/a2b {torch_epoch / a2b_epoch:.2f}x")
 
 
 if __name__ == "__main__":
     print(f"torch {torch.__version__}, {os.cpu_count()} cpus")
     with tempfile.TemporaryDirectory() as d:
-        inference(pathlib.Path(d))
-        training(pathlib.Path(d))
+        for bidirectional in (False, True):
+            inference(pathlib.Path(d), bidirectional)
+        for bidirectional in (False, True):
+            training(pathlib.Path(d), bidirectional)

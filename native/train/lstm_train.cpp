@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "common/error.h"
 #include "common/splitmix64.h"
@@ -61,14 +62,21 @@ float LstmTrainer::forward(const Network& net, const Batch& b, float dropout, ui
       mask_[dst] = b.mask[src];
       mask_count_ += b.mask[src];
     }
-  run_lstm(net.w_ih, net.w_hh, net.b_ih, net.b_hh, fwd);
+  if (bidirectional_) {  // the two directions side by side, as at inference
+    Direction& bwd = dir_[1];
+    bwd.x.resize(TB * I);
+    for (int t = 0; t < T; ++t)
+      std::copy_n(fwd.x.data() + size_t(T - 1 - t) * B * I, size_t(B) * I, bwd.x.data() + size_t(t) * B * I);
+    std::thread backward([&] { run_lstm(net.w_ih_r, net.w_hh_r, net.b_ih_r, net.b_hh_r, bwd); });
+    run_lstm(net.w_ih, net.w_hh, net.b_ih, net.b_hh, fwd);
+    backward.join();
+  } else {
+    run_lstm(net.w_ih, net.w_hh, net.b_ih, net.b_hh, fwd);
+  }
   // hd = [h_fwd,t ; h_bwd,t] per row, then dropout.
   for (size_t r = 0; r < TB; ++r) std::copy_n(fwd.h.data() + (B + r) * H, H, hd_.data() + r * W);
   if (bidirectional_) {
-    Direction& bwd = dir_[1];
-    bwd.x.resize(TB * I);
-    for (int t = 0; t < T; ++t) std::copy_n(fwd.x.data() + size_t(T - 1 - t) * B * I, size_t(B) * I, bwd.x.data() + size_t(t) * B * I);
-    run_lstm(net.w_ih_r, net.w_hh_r, net.b_ih_r, net.b_hh_r, bwd);
+    const Direction& bwd = dir_[1];
     for (int t = 0; t < T; ++t)
       for (int s = 0; s < B; ++s)
         std::copy_n(bwd.h.data() + (size_t(T - t) * B + s) * H, H, hd_.data() + (size_t(t) * B + s) * W + H);
@@ -194,8 +202,10 @@ float LstmTrainer::loss_and_gradients(const Network& net, const Batch& b, float 
       std::copy_n(row, H, dh_fwd.data() + (size_t(t) * B + s) * H);
       std::copy_n(row + H, H, dh_bwd.data() + (size_t(T - 1 - t) * B + s) * H);
     }
+  std::thread backward(
+      [&] { backpropagate(net.w_hh_r, dir_[1], dh_bwd, grad->w_ih_r, grad->w_hh_r, grad->b_ih_r, grad->b_hh_r); });
   backpropagate(net.w_hh, dir_[0], dh_fwd, grad->w_ih, grad->w_hh, grad->b_ih, grad->b_hh);
-  backpropagate(net.w_hh_r, dir_[1], dh_bwd, grad->w_ih_r, grad->w_hh_r, grad->b_ih_r, grad->b_hh_r);
+  backward.join();
   return l;
 }
 

@@ -1,7 +1,8 @@
 // The training pass of the paper's network (§3.3): LSTM → dropout → Linear on
 // a batch of equal-length sequences, a masked mean squared error, and its
 // gradients by backpropagation through time; for a bidirectional network
-// through both directions, the backward one over the reversed sequence. Time-major buffers make every
+// through both directions, the backward one over the reversed sequence (the
+// two directions run on two threads; the numbers do not depend on it). Time-major buffers make every
 // product but the recurrent one a single large GEMM; the recurrent products
 // are [B × H]·[H × 4H] forward and [B × 4H]·[4H × H] backward.
 #pragma once

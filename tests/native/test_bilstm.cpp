@@ -11,6 +11,7 @@
 #include "common/error.h"
 #include "model/model.h"
 #include "model/safetensors.h"
+#include "train/checkpoint.h"
 #include "train/lstm_train.h"
 #include "train/trainer.h"
 
@@ -229,6 +230,36 @@ TEST(BiLstm, ModelFileWithAMismatchedRecordIsRefused) {
   f = read_safetensors(good);
   f.tensors["fc.weight"] = Tensor{{3, 10}, std::vector<float>(30, 0.f)};
   refused(f, "expected [3, 20]");
+}
+
+// A checkpoint keeps both directions and the input width (a semitone-sized
+// 40 here), and a causal run does not resume a bidirectional run's checkpoint
+// nor the other way round.
+TEST(BiLstm, CheckpointRoundTripAndRunIdentity) {
+  const std::string path = temp("bilstm.checkpoint.safetensors");
+  train::Checkpoint c;
+  c.run = {{"seed", "1"}, {"bidirectional", "true"}};
+  c.epoch = 1, c.best_epoch = 1, c.curve.resize(1);
+  c.current = c.best = c.adam_m = c.adam_v = Network::random(40, 6, 3, 2, true);
+  train::write_checkpoint(path, c);
+  const train::Checkpoint r = train::read_checkpoint(path, c.run, c.current);
+  EXPECT_TRUE(r.current.bidirectional);
+  EXPECT_EQ(r.current.w_hh_r, c.current.w_hh_r);
+  EXPECT_EQ(r.adam_v.fc_w, c.adam_v.fc_w);
+  try {
+    train::read_checkpoint(path, {{"seed", "1"}}, Network::random(40, 6, 3, 2));
+    ADD_FAILURE() << "a causal run resumed a bidirectional checkpoint";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("bidirectional = true, this run has bidirectional = (none)"),
+              std::string::npos)
+        << e.what();
+  }
+  c.run = {{"seed", "1"}};
+  c.current = c.best = c.adam_m = c.adam_v = Network::random(40, 6, 3, 2);
+  train::write_checkpoint(path, c);
+  EXPECT_THROW(train::read_checkpoint(path, {{"seed", "1"}, {"bidirectional", "true"}}, Network::random(40, 6, 3, 2, true)),
+               InvalidInput);
+  EXPECT_EQ(train::read_checkpoint(path, c.run, c.current).current.w_ih, c.current.w_ih);
 }
 
 // The task: the pose follows a low-pass filter of the features run backwards

@@ -1,16 +1,14 @@
 """The bidirectional LSTM against PyTorch (the independent oracle):
 torch.nn.LSTM(bidirectional=True) + Linear(2H, k) loaded by load_state_dict
-from the file's tensors; the training pass against torch autograd; a2b train
---bidirectional end to end. Tolerances as test_model_oracle.py's."""
+from the file's tensors; a2b train --bidirectional end to end. The training
+pass against torch autograd is test_model_oracle.py's (both networks).
+Tolerances as there."""
 import numpy as np
 import pytest
-import torch
 
-from model_tools import random_features, read_safetensors, torch_network, write_random_model
+from model_tools import random_features, read_safetensors, write_random_model
 from test_model_oracle import first_difference, torch_forward
 from test_train_cli import write_dataset
-
-torch.set_num_threads(1)
 
 
 @pytest.mark.parametrize("hidden,k,seed", [(200, 15, 0), (37, 7, 1), (8, 1, 2)])
@@ -41,39 +39,6 @@ def test_chunked_equals_sequential(a2b_module, tmp_path, threads):
     assert np.abs(model.predict(features, threads=threads, warmup=0) - seq).max() > 1e-3
 
 
-def test_gradients_match_torch_autograd(a2b_module):
-    rng = np.random.default_rng(12)
-    B, T, I, H, K = 5, 13, 28, 24, 4
-    a = 1 / np.sqrt(H)
-    w = {}
-    for suffix in ("", "_reverse"):
-        w[f"lstm.weight_ih_l0{suffix}"] = rng.uniform(-a, a, (4 * H, I))
-        w[f"lstm.weight_hh_l0{suffix}"] = rng.uniform(-a, a, (4 * H, H))
-        w[f"lstm.bias_ih_l0{suffix}"] = rng.uniform(-a, a, 4 * H)
-        w[f"lstm.bias_hh_l0{suffix}"] = rng.uniform(-a, a, 4 * H)
-    w["fc.weight"] = rng.uniform(-a, a, (K, 2 * H))
-    w["fc.bias"] = rng.uniform(-a, a, K)
-    w = {n: v.astype(np.float32) for n, v in w.items()}
-    x = rng.standard_normal((B, T, I)).astype(np.float32)
-    target = rng.standard_normal((B, T, K)).astype(np.float32)
-    mask = np.ones((B, T), np.float32)
-    mask[:, :2] = 0
-    loss, grads = a2b_module.lstm_loss_and_grads(w, x, target, mask)
-    assert sorted(grads) == sorted(w)
-
-    net = torch_network(dict(w)).double()
-    y = net(torch.from_numpy(x).double())
-    m = torch.from_numpy(mask).double()[..., None]
-    ref = (((y - torch.from_numpy(target).double()) ** 2) * m).sum() / (m.sum() * K)
-    ref.backward()
-    assert abs(loss - ref.item()) <= 1e-5 * abs(ref.item())
-    params = dict(net.named_parameters())
-    for name, g in grads.items():
-        want = params[name].grad.numpy()
-        rel = np.linalg.norm(g - want) / np.linalg.norm(want)
-        assert rel <= 1e-4, f"{name}: relative error {rel:.3g}"
-
-
 def test_train_bidirectional_matches_torch_and_says_so(a2b_module, cli, tmp_path):
     data = write_dataset(tmp_path / "data", a2b_module)
     model = tmp_path / "m.safetensors"
@@ -88,11 +53,8 @@ def test_train_bidirectional_matches_torch_and_says_so(a2b_module, cli, tmp_path
     assert tensors["fc.weight"].shape == (4, 32) and tensors["lstm.weight_hh_l0_reverse"].shape == (64, 16)
 
     features = np.load(data / "s2.features.npy")
-    x = (features - tensors["norm.input_mean"]) / tensors["norm.input_std"]
-    with torch.no_grad():
-        want = torch_network(tensors)(torch.from_numpy(x.astype(np.float32))[None])[0].numpy()
     got = a2b_module.Model(str(model)).forward(features, sequential=True)
-    assert np.abs(got - want).max() <= 1e-5
+    assert np.abs(got - torch_forward(tensors, features)).max() <= 1e-5
 
     info = cli("model", "info", model)
     assert info.returncode == 0 and "bidirectional LSTM 28 -> 2 x 16 -> Linear 4" in info.stdout

@@ -93,11 +93,12 @@ def dataset(a2b_module, tmp_path_factory):
     return write_dataset(tmp_path_factory.mktemp("kill") / "data", a2b_module, steps=3000)
 
 
-def test_train_killed_after_a_checkpoint_resumes_to_the_same_weights(dataset, tmp_path):
+@pytest.mark.parametrize("network", [[], ["--bidirectional"]], ids=["causal", "bidirectional"])
+def test_train_killed_after_a_checkpoint_resumes_to_the_same_weights(dataset, tmp_path, network):
     """Uninterrupted run vs. a run killed after its first checkpoint and
     started again with the same command: identical tensors, curve and
     best epoch (batch order and dropout are functions of seed and epoch)."""
-    args = ["train", dataset, "-o", "m.safetensors", "--hidden", "96", "--epochs", "8", *TRAIN]
+    args = ["train", dataset, "-o", "m.safetensors", *network, "--hidden", "96", "--epochs", "8", *TRAIN]
     reference, killed = tmp_path / "reference", tmp_path / "killed"
     reference.mkdir(), killed.mkdir()
     r = subprocess.run([str(CLI), *map(str, args)], cwd=reference, capture_output=True, text=True)

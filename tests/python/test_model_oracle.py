@@ -69,24 +69,28 @@ def test_chunked_equals_sequential(a2b_module, tmp_path, threads):
     assert np.abs(model.predict(features, threads=threads, warmup=0) - seq).max() > 1e-3
 
 
-def test_gradients_match_torch_autograd(a2b_module):
+@pytest.mark.parametrize("bidirectional", [False, True], ids=["causal", "bidirectional"])
+def test_gradients_match_torch_autograd(a2b_module, bidirectional):
+    """Both directions' tensors and the output layer reading [h_fwd ; h_bwd]
+    against torch.nn.LSTM(bidirectional=True) when bidirectional."""
     rng = np.random.default_rng(11)
     B, T, I, H, K = 6, 17, 28, 32, 5
     a = 1 / np.sqrt(H)
-    w = {
-        "lstm.weight_ih_l0": rng.uniform(-a, a, (4 * H, I)),
-        "lstm.weight_hh_l0": rng.uniform(-a, a, (4 * H, H)),
-        "lstm.bias_ih_l0": rng.uniform(-a, a, 4 * H),
-        "lstm.bias_hh_l0": rng.uniform(-a, a, 4 * H),
-        "fc.weight": rng.uniform(-a, a, (K, H)),
-        "fc.bias": rng.uniform(-a, a, K),
-    }
+    w = {}
+    for suffix in ("", "_reverse") if bidirectional else ("",):
+        w[f"lstm.weight_ih_l0{suffix}"] = rng.uniform(-a, a, (4 * H, I))
+        w[f"lstm.weight_hh_l0{suffix}"] = rng.uniform(-a, a, (4 * H, H))
+        w[f"lstm.bias_ih_l0{suffix}"] = rng.uniform(-a, a, 4 * H)
+        w[f"lstm.bias_hh_l0{suffix}"] = rng.uniform(-a, a, 4 * H)
+    w["fc.weight"] = rng.uniform(-a, a, (K, 2 * H if bidirectional else H))
+    w["fc.bias"] = rng.uniform(-a, a, K)
     w = {n: v.astype(np.float32) for n, v in w.items()}
     x = rng.standard_normal((B, T, I)).astype(np.float32)
     target = rng.standard_normal((B, T, K)).astype(np.float32)
     mask = np.ones((B, T), np.float32)
     mask[:, :3] = 0  # the delayed steps, as in training
     loss, grads = a2b_module.lstm_loss_and_grads(w, x, target, mask)
+    assert sorted(grads) == sorted(w)
 
     tensors = dict(w)
     net = torch_network(tensors).double()

@@ -12,6 +12,7 @@
 #include "common/version.h"
 #include "features/mfcc.h"
 #include "model/safetensors.h"
+#include "model/side_by_side.h"
 
 namespace a2b {
 
@@ -198,9 +199,8 @@ std::vector<float> run_network(const Network& net, const PackedNetwork& packed, 
   // y = fc_fwd · h_fwd + fc_b + fc_bwd · h_bwd: the output layer is linear, so
   // each direction applies its half of it and the halves add.
   std::vector<float> y_backward;
-  std::thread backward([&] { y_backward = run_backward(net, packed, x, T, o, std::max(1, threads / 2)); });
-  run_direction(net, packed.forward, net.fc_b, x, T, o, std::max(1, threads - threads / 2), y.data());
-  backward.join();
+  side_by_side([&] { y_backward = run_backward(net, packed, x, T, o, std::max(1, threads / 2)); },
+               [&] { run_direction(net, packed.forward, net.fc_b, x, T, o, std::max(1, threads - threads / 2), y.data()); });
   for (size_t i = 0; i < y.size(); ++i) y[i] += y_backward[i];
   return y;
 }

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
 
 #include "common/error.h"
 #include "common/splitmix64.h"
+#include "model/side_by_side.h"
 
 namespace a2b::train {
 
@@ -67,9 +67,8 @@ float LstmTrainer::forward(const Network& net, const Batch& b, float dropout, ui
     bwd.x.resize(TB * I);
     for (int t = 0; t < T; ++t)
       std::copy_n(fwd.x.data() + size_t(T - 1 - t) * B * I, size_t(B) * I, bwd.x.data() + size_t(t) * B * I);
-    std::thread backward([&] { run_lstm(net.w_ih_r, net.w_hh_r, net.b_ih_r, net.b_hh_r, bwd); });
-    run_lstm(net.w_ih, net.w_hh, net.b_ih, net.b_hh, fwd);
-    backward.join();
+    side_by_side([&] { run_lstm(net.w_ih_r, net.w_hh_r, net.b_ih_r, net.b_hh_r, bwd); },
+                 [&] { run_lstm(net.w_ih, net.w_hh, net.b_ih, net.b_hh, fwd); });
   } else {
     run_lstm(net.w_ih, net.w_hh, net.b_ih, net.b_hh, fwd);
   }
@@ -202,10 +201,9 @@ float LstmTrainer::loss_and_gradients(const Network& net, const Batch& b, float 
       std::copy_n(row, H, dh_fwd.data() + (size_t(t) * B + s) * H);
       std::copy_n(row + H, H, dh_bwd.data() + (size_t(T - 1 - t) * B + s) * H);
     }
-  std::thread backward(
-      [&] { backpropagate(net.w_hh_r, dir_[1], dh_bwd, grad->w_ih_r, grad->w_hh_r, grad->b_ih_r, grad->b_hh_r); });
-  backpropagate(net.w_hh, dir_[0], dh_fwd, grad->w_ih, grad->w_hh, grad->b_ih, grad->b_hh);
-  backward.join();
+  side_by_side(
+      [&] { backpropagate(net.w_hh_r, dir_[1], dh_bwd, grad->w_ih_r, grad->w_hh_r, grad->b_ih_r, grad->b_hh_r); },
+      [&] { backpropagate(net.w_hh, dir_[0], dh_fwd, grad->w_ih, grad->w_hh, grad->b_ih, grad->b_hh); });
   return l;
 }
 

@@ -101,8 +101,9 @@ def training(tmp, bidirectional, chunks=2500, seq=60, batch=100):
                 net(XV[i : i + batch])
 
     torch_epoch = best_of(epoch, 2)
+    threads = "a2b's two directions on two threads, PyTorch one" if bidirectional else "one thread"
     print(f"training epoch ({n_train} train + {n_val} validation chunks of {seq}, batch {batch}, {name} LSTM 200, "
-          "k 15, one thread):")
+          f"k 15, {threads}):")
     print(f"  a2b {a2b_epoch:.3f} s   PyTorch {torch_epoch:.3f} s   PyTorch/a2b {torch_epoch / a2b_epoch:.2f}x")
 
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include "common/error.h"
@@ -204,6 +205,34 @@ TEST(BiLstm, ModelFileRecordsBidirectionalAndRoundTrips) {
   EXPECT_EQ(c.metadata.count("bidirectional"), 0u);
   EXPECT_EQ(c.tensors.count("lstm.weight_ih_l0_reverse"), 0u);
   EXPECT_FALSE(load_model(causal).net.bidirectional);
+}
+
+// Every shipped model file (causal, written before the bidirectional record
+// existed) loads as causal, and writing it again gives the same tensors, byte
+// for byte, and the same metadata but the a2b version: the causal file format
+// is unchanged.
+TEST(BiLstm, ShippedCausalModelsRewriteUnchanged) {
+  const std::string here = __FILE__;
+  const std::filesystem::path models = here.substr(0, here.rfind("/tests/")) + "/models";
+  int seen = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(models)) {
+    if (entry.path().extension() != ".safetensors") continue;
+    ++seen;
+    const Model m = load_model(entry.path().string());
+    EXPECT_FALSE(m.net.bidirectional) << entry.path();
+    const std::string again = temp("rewritten.safetensors");
+    save_model(again, m);
+    SafeTensors a = read_safetensors(entry.path().string()), b = read_safetensors(again);
+    ASSERT_EQ(a.tensors.size(), b.tensors.size()) << entry.path();
+    for (const auto& [name, t] : a.tensors) {
+      ASSERT_TRUE(b.tensors.count(name)) << name;
+      EXPECT_EQ(t.shape, b.tensors.at(name).shape) << name;
+      EXPECT_EQ(t.data, b.tensors.at(name).data) << name;
+    }
+    a.metadata.erase("a2b_version"), b.metadata.erase("a2b_version");
+    EXPECT_EQ(a.metadata, b.metadata) << entry.path();
+  }
+  EXPECT_GE(seen, 2);
 }
 
 TEST(BiLstm, ModelFileWithAMismatchedRecordIsRefused) {

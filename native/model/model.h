@@ -90,7 +90,10 @@ struct PackedNetwork {
 // below 1e-3 px at W = 96 for PyTorch-initialised weights (LSTM 200) and at
 // W = 256 (4.9e-4 px; 1.1e-2 px at 192) for an LSTM 200 trained by a2b train
 // on a task with a 16-step memory; from W = 384 both sit at the float
-// rounding floor of 1.2e-4 px. 384 steps = 4 s of audio.
+// rounding floor of 1.2e-4 px. 384 steps = 4 s of audio. A bidirectional
+// model's backward direction warms up from the future side of each chunk by
+// the same W: trained on the same task it reaches the floor at W = 256
+// (3.1e-3 px at 192), PyTorch-initialised at W = 128.
 constexpr int kDefaultWarmupSteps = 384;
 
 // A bidirectional network runs its two directions side by side (the

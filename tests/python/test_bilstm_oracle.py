@@ -78,3 +78,26 @@ def test_bidirectional_record_mismatch_is_refused(a2b_module, tmp_path):
     path = write_safetensors(tmp_path / "m.safetensors", random_tensors(1, bidirectional=True), metadata(a2b_module))
     with pytest.raises(a2b_module.InvalidInput, match="m.safetensors: has the tensors of a backward LSTM"):
         a2b_module.Model(str(path))
+
+
+def test_bake_and_predict_with_a_bidirectional_model(a2b_module, cli, tmp_path):
+    """A bidirectional model file bakes and predicts like a causal one."""
+    from a2b_paths import ROOT
+
+    example = ROOT / "examples" / "piano_phrase.flac"
+    model = write_random_model(tmp_path / "m.safetensors", a2b_module, seed=4, hidden=16, k=5, delay=0,
+                               bidirectional=True)
+    r = cli("bake", example, "--instrument", "piano", "--model", model, "-o", tmp_path / "b.glb", "--keypoints-out",
+            tmp_path / "k.npy")
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "b.glb").stat().st_size > 0
+    r = cli("predict", example, "--model", model, "-o", tmp_path / "p.npy", "--threads", 2)
+    assert r.returncode == 0, r.stderr
+    predicted = np.load(tmp_path / "p.npy")
+    assert predicted.shape[1:] == (50, 2) and np.isfinite(predicted).all()
+    # The backward direction makes early poses depend on later sound.
+    loaded = a2b_module.Model(str(model))
+    x = random_features(400, seed=9)
+    changed = x.copy()
+    changed[300:] += 2
+    assert np.abs(loaded.predict(x)[280:300] - loaded.predict(changed)[280:300]).max() > 1e-3

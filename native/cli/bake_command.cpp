@@ -1,14 +1,17 @@
 // a2b bake: the main job. A recording in, an animated performer out (GLB/glTF),
-// with a progress bar when stderr is a terminal.
+// with a progress bar when stderr is a terminal; several recordings baked in
+// parallel (bake_batch.h); the keys on every frame or reduced (export/keys.h).
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "cli/args.h"
+#include "cli/bake_batch.h"
 #include "cli/command.h"
 #include "cli/io_guard.h"
 #include "cli/model_check.h"
@@ -41,28 +44,76 @@ std::string find_data(const std::string& relative) {
   return "";
 }
 
+// The key options (docs/guide-cli.md): without --reduce-keys, a LINEAR key on every frame.
+exporter::ClipKeys key_options(const Args& args) {
+  exporter::ClipKeys keys;
+  keys.reduce = args.has("--reduce-keys");
+  for (const char* option : {"--interpolation", "--keys-on", "--keep-constant"})
+    if (!keys.reduce && args.has(option))
+      throw InvalidInput(std::string("option ") + option + " shapes reduced keys; add --reduce-keys DEGREES");
+  motion::KeyReductionOptions& r = keys.reduction;
+  r.tolerance_degrees = args.number("--reduce-keys", 0.5, 0, 90);
+  const std::string interpolation = args.get("--interpolation", "bezier");
+  if (interpolation != "bezier" && interpolation != "linear")
+    throw InvalidInput("option --interpolation: '" + interpolation + "' is not one of bezier, linear");
+  r.bezier = interpolation == "bezier";
+  const std::string on = args.get("--keys-on", "ones");
+  if (on != "ones" && on != "twos") throw InvalidInput("option --keys-on: '" + on + "' is not one of ones, twos");
+  r.step = on == "twos" ? 2 : 1;
+  r.drop_constant = !args.has("--keep-constant");
+  return keys;
+}
+
+// Where each input's GLB goes: -o for one input; else <stem>.glb in
+// --output-folder (or the working folder). Two inputs may not share one.
+std::vector<std::string> output_paths(const Args& args, const std::vector<std::string>& inputs) {
+  const std::string single = args.get("-o", args.get("--output"));
+  if (!single.empty() && inputs.size() > 1)
+    throw InvalidInput("-o names one output but " + std::to_string(inputs.size()) +
+                       " inputs were given; use --output-folder DIR (each input becomes DIR/<name>.glb)");
+  if (!single.empty() && args.has("--output-folder"))
+    throw InvalidInput("give -o or --output-folder, not both");
+  const std::string folder = args.get("--output-folder");
+  if (args.has("--output-folder") && !fs::is_directory(folder))
+    throw InvalidInput("--output-folder " + folder + ": no such folder");
+  std::vector<std::string> outputs;
+  std::map<fs::path, size_t> taken;  // output (absolute, normalised) -> its input
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const std::string name = fs::path(inputs[i]).stem().string() + ".glb";
+    outputs.push_back(!single.empty() ? single : folder.empty() ? name : (fs::path(folder) / name).string());
+    const auto [it, added] = taken.emplace(fs::absolute(outputs[i]).lexically_normal(), i);
+    if (!added)
+      throw InvalidInput("inputs " + inputs[it->second] + " and " + inputs[i] + " would both be baked to " + outputs[i] +
+                         "; rename one or bake them into different folders");
+  }
+  return outputs;
+}
+
 int run_bake(const std::vector<std::string>& argv) {
-  Args args(argv, {}, {"--instrument", "-o", "--output", "--fps", "--model", "--smoothing", "--keypoints-out",
-                       "--keypoints", "--rig", "--threads"});
-  if (args.positional().size() != 1)
-    throw InvalidInput("a2b bake takes one audio file, got " + std::to_string(args.positional().size()));
+  Args args(argv, {"--keep-constant", "--quiet"},
+            {"--instrument", "-o", "--output", "--output-folder", "--fps", "--model", "--smoothing", "--keypoints-out",
+             "--keypoints", "--rig", "--threads", "--jobs", "--reduce-keys", "--interpolation", "--keys-on"});
+  const std::vector<std::string>& inputs = args.positional();
+  if (inputs.empty()) throw InvalidInput("a2b bake takes one or more audio files, got none");
   BakeOptions o;
-  o.audio = args.positional()[0];
   const std::string instrument = args.get("--instrument");
   if (instrument.empty()) throw InvalidInput("a2b bake needs --instrument piano or --instrument violin");
   if (instrument != "piano" && instrument != "violin")
     throw InvalidInput("option --instrument: '" + instrument + "' is not one of piano, violin");
   o.fps = args.number("--fps", 24, 23.976, 120);
   o.threads = static_cast<int>(args.number("--threads", 1, 1, 256));
+  const int jobs = static_cast<int>(args.number("--jobs", default_parallel_bakes(inputs.size(), o.threads), 1, 256));
   const std::string smoothing = args.get("--smoothing", "6");
   if (smoothing == "none" || smoothing == "off")
     o.smoothing_hz = 0;
   else  // 0 is not "none" (say none); far below 0.5 Hz the filter's padding outgrows any clip and freezes it
     o.smoothing_hz = args.number("--smoothing", 6, 0.5, 43.2);
+  o.keys = key_options(args);
   o.keypoints_out = args.get("--keypoints-out");
   o.keypoints_in = args.get("--keypoints");
-  o.output = args.get("-o", args.get("--output"));
-  if (o.output.empty()) o.output = fs::path(o.audio).stem().string() + ".glb";
+  if (inputs.size() > 1 && (!o.keypoints_out.empty() || !o.keypoints_in.empty()))
+    throw InvalidInput(std::string(o.keypoints_in.empty() ? "--keypoints-out" : "--keypoints") +
+                       " names one stream; it takes one input, got " + std::to_string(inputs.size()));
 
   const std::string performer = instrument == "piano" ? "pianist" : "violinist";
   o.rig = args.get("--rig");
@@ -80,38 +131,33 @@ int run_bake(const std::vector<std::string>& argv) {
     }
   }
 
-  const bool tty = isatty(fileno(stderr));
-  int last = -1;
-  auto progress = [&](double f, const char* stage) {
-    if (!tty) return;
-    const int pct = static_cast<int>(std::lround(100 * f));
-    if (pct == last) return;
-    last = pct;
-    const int width = 30, fill = pct * width / 100;
-    std::fprintf(stderr, "\r[%s%s] %3d%% %-9s", std::string(fill, '#').c_str(), std::string(width - fill, ' ').c_str(),
-                 pct, stage);
-    std::fflush(stderr);
-  };
-  check_extension("-o", o.output, {".glb", ".gltf"});
-  check_outputs({o.audio, o.model, o.rig, o.keypoints_in}, {{"-o", o.output}, {"--keypoints-out", o.keypoints_out}});
+  // Every output is checked before the first bake starts.
+  const std::vector<std::string> outputs = output_paths(args, inputs);
+  std::vector<std::string> read = {o.model, o.rig, o.keypoints_in};
+  std::vector<Output> written = {{"--keypoints-out", o.keypoints_out}};
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    check_extension("-o", outputs[i], {".glb", ".gltf"});
+    read.push_back(inputs[i]);
+    written.push_back({"-o", outputs[i]});
+  }
+  check_outputs(read, written);
   if (!o.model.empty()) check_model_instrument(o.model, instrument);
-  remove_stale_temp_files(o.output);  // a killed bake's partial GLB
-  OutputFiles outputs({o.output, o.keypoints_out});  // the keypoints are written first: a failure after removes them
-  const BakeResult r = bake(o, progress);
-  outputs.keep();
-  if (tty) std::fprintf(stderr, "\n");
-  for (const std::string& w : r.warnings) std::fprintf(stderr, "a2b: warning: %s\n", w.c_str());
-  std::fprintf(stderr, "a2b: %s: %.2f s, %lld steps at 96 Hz -> %lld frames at %.3f fps, clip '%s' -> %s\n",
-               o.audio.c_str(), r.audio_seconds, static_cast<long long>(r.steps), static_cast<long long>(r.frames), o.fps,
-               r.clip.c_str(), o.output.c_str());
-  return 0;
+  std::vector<BakeOptions> bakes;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    bakes.push_back(o);
+    bakes.back().audio = inputs[i];
+    bakes.back().output = outputs[i];
+    remove_stale_temp_files(outputs[i]);  // a killed bake's partial GLB
+  }
+  return run_bakes(bakes, jobs, args.has("--quiet"));
 }
 
 const Command bake_command{
     "bake",
-    "AUDIO --instrument piano|violin [-o OUT.glb|.gltf] [--fps 24] [--model FILE] [--smoothing HZ|none] "
-    "[--keypoints-out K.npy] [--keypoints K.npy] [--rig FILE] [--threads N]",
-    "the main job: a recording in, an animated performer with its instrument out (glTF 2.0)", &run_bake};
+    "AUDIO... --instrument piano|violin [-o OUT.glb|.gltf | --output-folder DIR] [--jobs N] [--quiet] [--fps 24] "
+    "[--model FILE] [--smoothing HZ|none] [--reduce-keys DEGREES [--interpolation bezier|linear] [--keys-on "
+    "ones|twos] [--keep-constant]] [--keypoints-out K.npy] [--keypoints K.npy] [--rig FILE] [--threads N]",
+    "the main job: recordings in, animated performers with their instruments out (glTF 2.0)", &run_bake};
 
 }  // namespace
 }  // namespace a2b::cli

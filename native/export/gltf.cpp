@@ -12,6 +12,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "export/conversion.h"
+#include "export/keys.h"
 #include "export/mesh.h"
 
 namespace a2b::exporter {
@@ -182,19 +183,23 @@ class AtomicFileBuffer : public std::streambuf {
   AtomicFile& file_;
 };
 
-void encode_gltf_to(const rig::Rig& rig, const Clip& clip, bool binary, std::ostream& out);
+void encode_gltf_to(const rig::Rig& rig, const Clip& clip, bool binary, const ClipKeys& keys, KeyReport& report,
+                    std::ostream& out);
 
 }  // namespace
 
-std::string encode_gltf(const rig::Rig& rig, const Clip& clip, bool binary) {
+std::string encode_gltf(const rig::Rig& rig, const Clip& clip, bool binary, const ClipKeys& keys, KeyReport* report) {
   std::ostringstream out;
-  encode_gltf_to(rig, clip, binary, out);
+  KeyReport counts;
+  encode_gltf_to(rig, clip, binary, keys, report ? *report : counts, out);
   return out.str();
 }
 
 namespace {
 
-void encode_gltf_to(const rig::Rig& rig, const Clip& clip, bool binary, std::ostream& out) {
+void encode_gltf_to(const rig::Rig& rig, const Clip& clip, bool binary, const ClipKeys& keys, KeyReport& report,
+                    std::ostream& out) {
+  report = KeyReport{};
   if (clip.frames.empty()) throw InvalidInput("nothing to export: the clip has no frames");
   check_finite(clip, rig);
   if (rig.bones.size() > 255) throw RigError(rig.path + ": more than 255 bones cannot be skinned with 8-bit joints");
@@ -270,20 +275,31 @@ void encode_gltf_to(const rig::Rig& rig, const Clip& clip, bool binary, std::ost
     scene_nodes.push_back(prop_node[i]);
   }
 
-  // The clip.
+  // The clip: each channel keyed as `keys` asks; channels keyed on the same
+  // frames share their times.
   const size_t F = clip.frames.size();
-  std::vector<float> times(F);
-  for (size_t f = 0; f < F; ++f) times[f] = static_cast<float>(clip.fps.time(static_cast<int64_t>(f)));
   tinygltf::Animation anim;
   anim.name = clip.name;
-  const int input = g.floats(times, TINYGLTF_TYPE_SCALAR, 1, 0, true);
-  g.model.bufferViews.back().target = 0;
-  auto channel = [&](int node, const char* path, const std::vector<float>& values, int type, int comps) {
-    tinygltf::AnimationSampler s;
-    s.input = input;
-    s.output = g.floats(values, type, comps, 0, false);
+  std::map<std::vector<int64_t>, int> times_of;
+  auto input = [&](const std::vector<int64_t>& frames) {
+    auto [it, added] = times_of.emplace(frames, -1);
+    if (!added) return it->second;
+    std::vector<float> times(frames.size());
+    for (size_t j = 0; j < frames.size(); ++j) times[j] = static_cast<float>(clip.fps.time(frames[j]));
+    it->second = g.floats(times, TINYGLTF_TYPE_SCALAR, 1, 0, true);
     g.model.bufferViews.back().target = 0;
-    s.interpolation = "LINEAR";
+    return it->second;
+  };
+  auto channel = [&](int node, const char* path, const std::vector<double>& values, int type, int comps,
+                     const ClipKeys& how, KeyReport& counts) {
+    const bool rotation = comps == 4;
+    const ChannelKeys k = key_channel(values, static_cast<int64_t>(F), comps, rotation, clip.fps, how, counts);
+    if (k.dropped) return;
+    tinygltf::AnimationSampler s;
+    s.input = input(k.frames);
+    s.output = g.floats(k.output, type, comps, 0, false);
+    g.model.bufferViews.back().target = 0;
+    s.interpolation = k.interpolation;
     anim.samplers.push_back(s);
     tinygltf::AnimationChannel c;
     c.sampler = static_cast<int>(anim.samplers.size() - 1);
@@ -291,38 +307,50 @@ void encode_gltf_to(const rig::Rig& rig, const Clip& clip, bool binary, std::ost
     c.target_path = path;
     anim.channels.push_back(c);
   };
-  auto push_quat = [](std::vector<float>& out, Quat q) {
+  auto push_quat = [](std::vector<double>& out, Quat q) {
     q.normalize();
-    // Keep consecutive keys in the same hemisphere for interpolation.
+    // Keep consecutive keys in the same hemisphere for interpolation (in the
+    // float32 the file holds, as before keys were reduced).
     if (out.size() >= 4) {
       const size_t n = out.size();
-      const double dot = out[n - 4] * q.x() + out[n - 3] * q.y() + out[n - 2] * q.z() + out[n - 1] * q.w();
+      const double dot = float(out[n - 4]) * q.x() + float(out[n - 3]) * q.y() + float(out[n - 2]) * q.z() +
+                         float(out[n - 1]) * q.w();
       if (dot < 0) q.coeffs() = -q.coeffs();
     }
-    out.insert(out.end(), {float(q.x()), float(q.y()), float(q.z()), float(q.w())});
+    out.insert(out.end(), {q.x(), q.y(), q.z(), q.w()});
   };
+  const int first_bone = animated_bones(rig).front();
+  std::vector<double> first_rotation;  // kept for a clip whose every channel is constant
   for (int b : animated_bones(rig)) {
-    std::vector<float> rot;
+    std::vector<double> rot;
     rot.reserve(4 * F);
     const rig::Bone& bone = rig.bones[b];
     for (const ik::Pose& p : clip.frames) {
       const Quat r = bone.local_rest * p.local[b];
       push_quat(rot, bone.parent < 0 ? C * r : r);
     }
-    channel(b, "rotation", rot, TINYGLTF_TYPE_VEC4, 4);
+    channel(b, "rotation", rot, TINYGLTF_TYPE_VEC4, 4, keys, report);
+    if (b == first_bone) first_rotation = std::move(rot);
   }
   for (size_t i = 0; i < rig.props.size(); ++i) {
     if (!rig.props[i].animated) continue;
-    std::vector<float> loc, rot;
+    std::vector<double> loc, rot;
     loc.reserve(3 * F);
     rot.reserve(4 * F);
     for (const ik::Pose& p : clip.frames) {
       const Vec3 t = to_gltf(p.props[i].location);
-      loc.insert(loc.end(), {float(t.x()), float(t.y()), float(t.z())});
+      loc.insert(loc.end(), {t.x(), t.y(), t.z()});
       push_quat(rot, to_gltf(p.props[i].rotation));
     }
-    channel(prop_node[i], "translation", loc, TINYGLTF_TYPE_VEC3, 3);
-    channel(prop_node[i], "rotation", rot, TINYGLTF_TYPE_VEC4, 4);
+    channel(prop_node[i], "translation", loc, TINYGLTF_TYPE_VEC3, 3, keys, report);
+    channel(prop_node[i], "rotation", rot, TINYGLTF_TYPE_VEC4, 4, keys, report);
+  }
+  if (anim.channels.empty()) {  // every channel is constant: glTF wants one, so the first bone's stays
+    ClipKeys kept = keys;
+    kept.reduction.drop_constant = false;
+    KeyReport counts;
+    channel(first_bone, "rotation", first_rotation, TINYGLTF_TYPE_VEC4, 4, kept, counts);
+    report.keys_after += counts.keys_after, report.channels_after += counts.channels_after;
   }
   g.model.animations.push_back(anim);
 
@@ -340,7 +368,8 @@ void encode_gltf_to(const rig::Rig& rig, const Clip& clip, bool binary, std::ost
 
 }  // namespace
 
-void write_gltf(const std::string& path, const rig::Rig& rig, const Clip& clip) {
+void write_gltf(const std::string& path, const rig::Rig& rig, const Clip& clip, const ClipKeys& keys,
+                KeyReport* report) {
   auto ends = [&](const char* s) {
     const size_t n = std::strlen(s);
     return path.size() >= n && path.compare(path.size() - n, n, s) == 0;
@@ -356,7 +385,8 @@ void write_gltf(const std::string& path, const rig::Rig& rig, const Clip& clip) 
   AtomicFileBuffer buffer(file);
   std::ostream out(&buffer);
   out.exceptions(std::ios::badbit);
-  encode_gltf_to(rig, clip, binary, out);
+  KeyReport counts;
+  encode_gltf_to(rig, clip, binary, keys, report ? *report : counts, out);
   file.commit();
 }
 

@@ -5,7 +5,9 @@
 //   rigidly to its bone), one node per prop ("piano", "bench", "violin", "bow").
 //   One animation named after the recording: a rotation channel per IK-driven
 //   bone and translation + rotation channels for the violin and the bow, LINEAR,
-//   keyed at every frame f at time f/fps (time 0 = the recording's first sample).
+//   keyed at every frame f at time f/fps (time 0 = the recording's first sample),
+//   or with the keys reduced (keys.h: CUBICSPLINE or LINEAR, constant channels
+//   dropped).
 // Every value is checked finite before anything is written; the file is
 // written atomically.
 #pragma once
@@ -13,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "export/keys.h"
 #include "ik/ik.h"
 #include "motion/motion.h"
 #include "rig/rig.h"
@@ -27,9 +30,12 @@ struct Clip {
 
 // Builds the file's bytes (GLB when binary, else glTF JSON with a data URI).
 // Throws Error naming the frame, bone and value when one is not finite.
-std::string encode_gltf(const rig::Rig& rig, const Clip& clip, bool binary);
+// `keys`: how the channels are keyed; `report`, when given, receives what that made.
+std::string encode_gltf(const rig::Rig& rig, const Clip& clip, bool binary, const ClipKeys& keys = {},
+                        KeyReport* report = nullptr);
 // Writes `path` (.glb → binary, .gltf → JSON) atomically.
-void write_gltf(const std::string& path, const rig::Rig& rig, const Clip& clip);
+void write_gltf(const std::string& path, const rig::Rig& rig, const Clip& clip, const ClipKeys& keys = {},
+                KeyReport* report = nullptr);
 
 // The bones a bake animates (the IK-driven ones), in rig order.
 std::vector<int> animated_bones(const rig::Rig& rig);

@@ -40,13 +40,31 @@ std::vector<double> slopes_of(const std::vector<double>& v, int64_t F, int n) {
   return m;
 }
 
+// How the keys interpolate between kept keys: per component (linear or cubic
+// Hermite), or spherically (linear rotations in glTF).
+enum class Interpolation { linear, hermite, slerp };
+
+// Slerp from a to b at s (glTF 2.0, Appendix "Interpolation"): the shorter arc
+// between the normalised ends.
+void slerp(const double* a, const double* b, double s, double* out) {
+  double dot = 0, na = 0, nb = 0;
+  for (int c = 0; c < 4; ++c) dot += a[c] * b[c], na += a[c] * a[c], nb += b[c] * b[c];
+  na = std::sqrt(na), nb = std::sqrt(nb);
+  const double cosine = dot / (na * nb), sign = cosine < 0 ? -1.0 : 1.0;
+  const double angle = std::acos(std::min(1.0, std::abs(cosine)));
+  double wa = 1 - s, wb = s;  // nearly equal ends: the chord is the arc
+  if (angle > 1e-9) wa = std::sin((1 - s) * angle) / std::sin(angle), wb = std::sin(s * angle) / std::sin(angle);
+  for (int c = 0; c < 4; ++c) out[c] = wa * a[c] / na + sign * wb * b[c] / nb;
+}
+
 // The value the key interpolation gives at frame index i between kept keys a < b.
-void interpolate(const std::vector<double>& v, const std::vector<double>& m, int n, bool bezier, int64_t a, int64_t b,
-                 int64_t i, double* out) {
+void interpolate(const std::vector<double>& v, const std::vector<double>& m, int n, Interpolation how, int64_t a,
+                 int64_t b, int64_t i, double* out) {
   const double s = double(i - a) / double(b - a), d = double(b - a);
+  if (how == Interpolation::slerp) return slerp(&v[a * n], &v[b * n], s, out);
   for (int c = 0; c < n; ++c) {
     const double va = v[a * n + c], vb = v[b * n + c];
-    if (!bezier) {
+    if (how == Interpolation::linear) {
       out[c] = va + s * (vb - va);
       continue;
     }
@@ -58,8 +76,8 @@ void interpolate(const std::vector<double>& v, const std::vector<double>& m, int
 
 using Deviation = std::function<double(const double* baked, const double* interpolated)>;
 
-ReducedKeys reduce(const std::vector<double>& v, int64_t F, int n, const KeyReductionOptions& o, double tolerance,
-                   const Deviation& deviation) {
+ReducedKeys reduce(const std::vector<double>& v, int64_t F, int n, const KeyReductionOptions& o, Interpolation how,
+                   double tolerance, const Deviation& deviation) {
   for (double x : v)
     if (!std::isfinite(x)) throw InvalidInput("key reduction: the channel holds a non-finite value");
   const std::vector<double> m = o.bezier ? slopes_of(v, F, n) : std::vector<double>(v.size(), 0.0);
@@ -74,7 +92,7 @@ ReducedKeys reduce(const std::vector<double>& v, int64_t F, int n, const KeyRedu
   auto worst_in = [&](int64_t a, int64_t b) {
     std::pair<double, int64_t> worst{0.0, -1};
     for (int64_t i = a + 1; i < b; ++i) {
-      interpolate(v, m, n, o.bezier, a, b, i, at.data());
+      interpolate(v, m, n, how, a, b, i, at.data());
       const double e = deviation(&v[i * n], at.data());
       if (e > worst.first) worst = {e, i};
     }
@@ -83,18 +101,18 @@ ReducedKeys reduce(const std::vector<double>& v, int64_t F, int n, const KeyRedu
 
   std::vector<int64_t> keys = {0};
   if (F > 1) keys.push_back(F - 1);
-  std::vector<std::pair<int64_t, int64_t>> todo;
-  if (F > 2) todo.push_back({0, F - 1});
-  while (!todo.empty()) {
-    const auto [a, b] = todo.back();
-    todo.pop_back();
+  std::vector<std::pair<int64_t, int64_t>> spans;
+  if (F > 2) spans.push_back({0, F - 1});
+  while (!spans.empty()) {
+    const auto [a, b] = spans.back();
+    spans.pop_back();
     const auto [error, where] = worst_in(a, b);
     if (error <= tolerance) continue;
     const int64_t k = allowed_between(a, b, where);
     if (k < 0) continue;  // on twos, no frame between a and b may hold a key
     keys.push_back(k);
-    todo.push_back({a, k});
-    todo.push_back({k, b});
+    spans.push_back({a, k});
+    spans.push_back({k, b});
   }
   std::sort(keys.begin(), keys.end());
 
@@ -118,7 +136,10 @@ ReducedKeys reduce(const std::vector<double>& v, int64_t F, int n, const KeyRedu
 ReducedKeys reduce_rotation_keys(const std::vector<double>& q, int64_t F, const KeyReductionOptions& options) {
   check(options, F, 4, q.size());
   const double to_degrees = 180.0 / M_PI;
-  return reduce(q, F, 4, options, options.tolerance_degrees, [&](const double* baked, const double* got) {
+  const Interpolation how = options.bezier      ? Interpolation::hermite
+                            : options.spherical ? Interpolation::slerp
+                                                : Interpolation::linear;
+  return reduce(q, F, 4, options, how, options.tolerance_degrees, [&](const double* baked, const double* got) {
     double dot = 0, nb = 0, ng = 0;
     for (int c = 0; c < 4; ++c) dot += baked[c] * got[c], nb += baked[c] * baked[c], ng += got[c] * got[c];
     const double cosine = std::min(1.0, std::abs(dot) / std::sqrt(nb * ng));
@@ -128,7 +149,8 @@ ReducedKeys reduce_rotation_keys(const std::vector<double>& q, int64_t F, const 
 
 ReducedKeys reduce_vector_keys(const std::vector<double>& v, int64_t F, int n, const KeyReductionOptions& options) {
   check(options, F, n, v.size());
-  return reduce(v, F, n, options, options.tolerance_distance, [n](const double* baked, const double* got) {
+  const Interpolation how = options.bezier ? Interpolation::hermite : Interpolation::linear;
+  return reduce(v, F, n, options, how, options.tolerance_distance, [n](const double* baked, const double* got) {
     double d2 = 0;
     for (int c = 0; c < n; ++c) d2 += (baked[c] - got[c]) * (baked[c] - got[c]);
     return std::sqrt(d2);

@@ -11,6 +11,8 @@
 // tangents are the baked curve's own slopes at the kept keys (central
 // differences): written as Bezier handles a third of the way to the next key
 // (in frames), Blender and glTF's CUBICSPLINE evaluate exactly these cubics.
+// Linear rotations are interpolated per component (Blender's F-curves) or,
+// with `spherical`, by slerp (glTF's LINEAR rotation sampler).
 // Rotation deviation is the angle between the baked and the interpolated
 // (normalised) quaternion; location deviation is the distance. "On twos"
 // keeps keys on every second frame only (from the first); the deviation is
@@ -27,6 +29,7 @@ struct KeyReductionOptions {
   double tolerance_degrees = 0.5;   // rotations: [0, 90]; 0 keeps every key a step allows
   double tolerance_distance = 1e-4; // locations, scene units (metres): ≥ 0
   bool bezier = true;               // false: linear between keys
+  bool spherical = false;           // linear rotations by slerp (glTF), not per component (Blender)
   int step = 1;                     // 1: keys on ones, 2: on twos (1 … 8)
   bool drop_constant = true;        // report components that never move as constant
 };
@@ -39,8 +42,8 @@ struct ReducedKeys {
   double max_deviation = 0;         // over every frame: degrees (rotation) or distance (location)
 };
 
-// Thins a rotation track `q` [F × 4] (w, x, y, z; sign-continuous, as the bake
-// writes it). Throws InvalidInput on bad options or a non-finite value.
+// Thins a rotation track `q` [F × 4] (w, x, y, z or x, y, z, w: the deviation
+// does not depend on the order; sign-continuous, as the bake writes it). Throws InvalidInput on bad options or a non-finite value.
 ReducedKeys reduce_rotation_keys(const std::vector<double>& q, int64_t F, const KeyReductionOptions& options);
 
 // Thins a location (or any vector) track `v` [F × n].

@@ -74,7 +74,7 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
 
   if (!o.output.empty()) {
     report(0.95, "export");
-    exporter::write_gltf(o.output, rig, r.animation);
+    exporter::write_gltf(o.output, rig, r.animation, o.keys, &r.keys);
   }
   report(1.0, "done");  // ends the last stage
   return r;

@@ -23,6 +23,7 @@ struct BakeOptions {
   double fps = 24;            // 23.976 … 120
   double smoothing_hz = 6;    // cut-off of the zero-phase low-pass; 0 = none (motion.h)
   int threads = 1;            // model inference threads
+  exporter::ClipKeys keys;    // how the glTF's channels are keyed (default: every frame)
 };
 
 struct BakeStage {
@@ -38,6 +39,7 @@ struct BakeResult {
   double clip_seconds = 0;     // time of the last key
   std::vector<BakeStage> stages;
   std::vector<std::string> warnings;  // from the audio: silence, channels in phase opposition
+  exporter::KeyReport keys;    // what the glTF's keying made (when a file was written)
   exporter::Clip animation;    // the baked frames: local rotations and props only (pose.rot, pose.head empty)
 };
 

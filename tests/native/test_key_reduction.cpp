@@ -112,6 +112,31 @@ TEST(KeyReduction, ConstantComponentsAndALocation) {
   EXPECT_EQ(a2b::motion::reduce_vector_keys(v, F, 3, o).constant, (std::vector<bool>{false, false, false}));
 }
 
+// A turn at constant speed about one axis is a slerp of its ends: spherical
+// linear keys (glTF's LINEAR) need only those two, checked against Eigen's
+// slerp; per-component linear keys (Blender's) need more.
+TEST(KeyReduction, SphericalLinearKeysFollowASlerp) {
+  const int64_t F = 121;
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, 0.8, -0.5).normalized();
+  std::vector<double> q;
+  for (int64_t i = 0; i < F; ++i) {
+    const Eigen::Quaterniond r(Eigen::AngleAxisd(0.02 * double(i), axis));  // 139° in all
+    q.insert(q.end(), {r.w(), r.x(), r.y(), r.z()});
+  }
+  KeyReductionOptions o;
+  o.bezier = false;
+  o.spherical = true;
+  o.tolerance_degrees = 0.01;
+  const ReducedKeys r = a2b::motion::reduce_rotation_keys(q, F, o);
+  EXPECT_EQ(r.keys, (std::vector<int64_t>{0, F - 1}));
+  EXPECT_LT(r.max_deviation, 1e-5);  // acos near 1: double rounding
+  const Eigen::Quaterniond first(q[0], q[1], q[2], q[3]), last(q[4 * (F - 1)], q[4 * F - 3], q[4 * F - 2], q[4 * F - 1]);
+  const Eigen::Quaterniond middle = first.slerp(0.5, last), baked(q[4 * 60], q[4 * 60 + 1], q[4 * 60 + 2], q[4 * 60 + 3]);
+  EXPECT_LT(middle.angularDistance(baked), 1e-9);
+  o.spherical = false;
+  EXPECT_GT(a2b::motion::reduce_rotation_keys(q, F, o).keys.size(), 2u);
+}
+
 TEST(KeyReduction, BadOptionsAreRefusedByName) {
   const std::vector<double> q = wandering_rotation(10, 1);
   KeyReductionOptions o;

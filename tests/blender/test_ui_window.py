@@ -2,7 +2,9 @@
 a virtual screen (ui_window.py, ui_driver.py). The add-on is enabled from the
 staged folder, the sidebar's tabs are turned with the mouse wheel to "a2b",
 a violinist is added and a recording baked through the add-on's operators,
-and the whole window is captured with bpy.ops.screen.screenshot. It fails if
+and the whole window is captured with bpy.ops.screen.screenshot, the sidebar
+at Blender's default width. It fails if a text of the panels would be cut at
+that width (panel_fit.py), if
 a panel's draw() fails (Blender prints it to the console), if a sub-panel did
 not draw, if a property or operator has no tooltip, if a disabled button does
 not say why, or if the performer does not show in the viewport. The
@@ -43,6 +45,13 @@ def test_add_performer_and_bake_in_a_real_window(tmp_path):
     assert "Select a sound strip in the Sequencer" in messages["bake_without_strip"], messages
     assert "Bake a performance first" in messages["export_before_bake"], messages
     assert info["undescribed"] == [], "properties without a tooltip"
+    # Every text fits the sidebar at Blender's default width (panel_fit.py measures them with blf).
+    fit = info["fit"]
+    print(f"sidebar {info['sidebar_width']} px (panels {fit['panel_width']:.0f} px): {fit['texts']} texts measured, "
+          f"cut: {fit['cut']}")
+    assert fit["texts"] > 40, fit
+    assert fit["cut"] == [], "\n".join(f"{panel}: '{text}' needs {need} px, has {have} px"
+                                       for panel, text, need, have in fit["cut"])
     assert info["operators_undescribed"] == [], "operators without a tooltip"
 
     after = read_rgb(session.after)

@@ -4,26 +4,33 @@ it saw. Blender calls the steps from bpy.app.timers once the window is up;
 each step runs after the UI has redrawn, so panels draw between steps.
 
 Steps: enable the add-on from the staged folder, open the sidebar, turn its
-tabs with the mouse wheel (simulated events) until the a2b panel draws, widen
-the sidebar by dragging its edge, take a screenshot of the empty scene, read
+tabs with the mouse wheel (simulated events) until the a2b panel draws (the
+sidebar keeps Blender's default width), take a screenshot of the empty scene, read
 the poll refusals of the disabled buttons (for the file and the strip
 source), add a performer and bake through the add-on's operators, pose the
-middle frame, frame the performer, take the final screenshot, quit.
+middle frame, frame the performer, take the final screenshot, measure every
+text of the panels against the sidebar's width (panel_fit.py), quit.
 
 The arguments are one JSON object after `--`: addon_parent, audio,
 instrument, model ('' for the shipped one), before_png, after_png.
 """
 import json
+import pathlib
 import sys
 import traceback
 
 import bpy
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import panel_fit  # noqa: E402
+
 ARGS = json.loads(sys.argv[sys.argv.index("--") + 1])
 MARKER = "A2B-UI-RESULT:"
 PANELS = ("A2B_PT_main", "A2B_PT_source", "A2B_PT_performer", "A2B_PT_bake", "A2B_PT_export")
 MAX_TAB_TURNS = 8
-SIDEBAR_WIDENING = 140  # pixels
+# Measured for fit: every a2b panel but the Bone Map list, whose labels are the a2b bone names.
+FIT_PANELS = ("A2B_PT_main", "A2B_PT_source", "A2B_PT_performer", "A2B_PT_bake", "A2B_PT_curves", "A2B_PT_takes",
+              "A2B_PT_export")
 
 drawn = set()  # the a2b panels whose draw() has run
 tab_turns = 0
@@ -84,7 +91,7 @@ def turn_tabs():
     global tab_turns
     if "A2B_PT_main" in drawn:
         result["tab_turns"] = tab_turns
-        return widen_sidebar
+        return shoot_empty_scene
     if tab_turns == MAX_TAB_TURNS:
         raise RuntimeError(f"the a2b tab did not show after {MAX_TAB_TURNS} turns of the sidebar's tabs")
     tab_turns += 1
@@ -93,23 +100,6 @@ def turn_tabs():
     window.event_simulate(type="MOUSEMOVE", value="NOTHING", x=x, y=y)
     window.event_simulate(type="WHEELDOWNMOUSE", value="PRESS", x=x, y=y)
     return turn_tabs
-
-
-def widen_sidebar():
-    """Drags the sidebar's left edge further left, as one would to read its
-    fields (Region.width is read-only): hover, press, move, release, each
-    after a redraw so that Blender finds the edge's action zone."""
-    window, _, _, sidebar = view3d()
-    x, y = sidebar.x + 9, sidebar.y + sidebar.height // 2
-    moves = [("MOUSEMOVE", "NOTHING", x), ("LEFTMOUSE", "PRESS", x), ("MOUSEMOVE", "NOTHING", x - SIDEBAR_WIDENING // 2),
-             ("MOUSEMOVE", "NOTHING", x - SIDEBAR_WIDENING), ("LEFTMOUSE", "RELEASE", x - SIDEBAR_WIDENING)]
-
-    def next_move():
-        kind, value, at = moves.pop(0)
-        window.event_simulate(type=kind, value=value, x=at, y=y)
-        return next_move if moves else shoot_empty_scene
-
-    return next_move
 
 
 def shoot_empty_scene():
@@ -159,9 +149,26 @@ def frame_performer(armature):
         obj.select_set(False)
 
 
+def measure_fit(sidebar):
+    """Every text of the panels against the sidebar's width, with either source's branch drawn."""
+    settings = bpy.context.scene.a2b
+    classes = [getattr(bpy.types, name) for name in FIT_PANELS]
+    cut, measured = [], 0
+    window, area, _, _ = view3d()
+    for source in ("FILE", "STRIP"):
+        settings.source = source
+        with bpy.context.temp_override(window=window, area=area, region=sidebar):  # the panels' own context
+            found, count, width = panel_fit.check_panels(bpy.context, sidebar, classes)
+        cut += [c for c in found if c not in cut]
+        measured += count
+    settings.source = "FILE"
+    result["fit"] = {"cut": cut, "texts": measured, "panel_width": width}
+
+
 def shoot_performer():
     screenshot(ARGS["after_png"])
     _, _, main, sidebar = view3d()
+    measure_fit(sidebar)
     result["regions"] = {r.type: [r.x, r.y, r.width, r.height] for r in (main, sidebar)}
     result["panels_drawn"] = sorted(drawn)
     settings = bpy.types.Scene.bl_rna.properties["a2b"].fixed_type

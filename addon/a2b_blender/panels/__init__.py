@@ -1,6 +1,7 @@
 """The "a2b" tab of the 3D Viewport's sidebar: a main panel (which says, in
 words, when the native core cannot load) with sub-panels Source, Performer,
 Bake and Export, as Blender's own panels are laid out."""
+import blf
 import bpy
 
 from ..core import native
@@ -21,20 +22,39 @@ class A2B_PT_main(bpy.types.Panel):
             box = layout.box()
             box.alert = True
             box.label(text="a2b cannot bake:", icon="ERROR")
-            for line in _wrap(problem, 42):
+            for line in _wrap(context, problem, _box_text_width(context)):
                 box.label(text=line)
         else:
             layout.label(text=f"a2b {native.load().__version__}", icon="SOUND")
 
 
-def _wrap(text, width):
+def _text_width(context, text):
+    """Pixels `text` takes in the UI's font, at the UI's scale."""
+    size = context.preferences.ui_styles[0].widget.points * context.preferences.system.ui_scale
+    try:
+        blf.size(0, size)
+    except TypeError:  # Blender 3.4 still wants the dpi
+        blf.size(0, size, 72)
+    return blf.dimensions(0, text)[0]
+
+
+def _box_text_width(context):
+    """What a line of text in a box of the sidebar may take: the region less the category tabs, the
+    panel's and the box's margins and the label's padding (4.5 units of 20 px × the UI scale)."""
+    return context.region.width - 4.5 * 20 * context.preferences.system.ui_scale
+
+
+def _wrap(context, text, width):
+    """`text` broken at spaces into lines no wider than `width` pixels in the UI font, so that
+    they fit the sidebar at any width."""
     words, lines, line = text.split(), [], ""
     for word in words:
-        if line and len(line) + 1 + len(word) > width:
+        longer = f"{line} {word}".strip()
+        if line and _text_width(context, longer) > width:
             lines.append(line)
             line = word
         else:
-            line = f"{line} {word}".strip()
+            line = longer
     return lines + [line] if line else lines
 
 
@@ -59,14 +79,18 @@ class A2B_PT_source(_SubPanel, bpy.types.Panel):
 
     def draw(self, context):
         settings, layout = _split(self, context)
-        layout.prop(settings, "source", expand=True)
+        row = layout.row()
+        row.use_property_split = False  # the two choices take the whole width (in the value column they are cut)
+        row.prop(settings, "source", expand=True)
         if settings.source == "FILE":
             layout.prop(settings, "audio_path")
             layout.prop(settings, "start_frame")
         else:
             strip = active_sound_strip(context.scene)
             if strip is None:
-                layout.label(text="Select a sound strip in the Sequencer", icon="INFO")
+                for number, line in enumerate(_wrap(context, "Select a sound strip in the Sequencer",
+                                                    _box_text_width(context))):
+                    layout.label(text=line, icon="INFO" if number == 0 else "BLANK1")
             else:
                 layout.label(text=f"{strip.name}: frame {strip.frame_final_start}", icon="SOUND")
 
@@ -81,10 +105,10 @@ class A2B_PT_performer(_SubPanel, bpy.types.Panel):
         layout.operator("a2b.add_performer", icon="ARMATURE_DATA")
         layout.prop(settings, "target")
         layout.prop(settings, "bone_map")
-        row = layout.row(align=True)
-        row.operator("a2b.propose_bone_map", icon="BONE_DATA")
-        row.operator("a2b.load_bone_map", text="Load", icon="FILE_FOLDER")
-        row.operator("a2b.save_bone_map", text="Save", icon="FILE_TICK")
+        row = layout.row(align=True)  # no icons: with them the three do not fit the default width
+        row.operator("a2b.propose_bone_map")
+        row.operator("a2b.load_bone_map", text="Load")
+        row.operator("a2b.save_bone_map", text="Save")
 
 
 class A2B_PT_bone_map(_SubPanel, bpy.types.Panel):
@@ -129,7 +153,7 @@ class A2B_PT_bake(_SubPanel, bpy.types.Panel):
         layout.operator("a2b.bake_all_strips", icon="SEQUENCE")
         if settings.last_bake:
             box = layout.box()
-            for line in _wrap(settings.last_bake, 36):
+            for line in _wrap(context, settings.last_bake, _box_text_width(context)):
                 box.label(text=line)
 
 
@@ -150,7 +174,7 @@ class A2B_PT_curves(_BakeOptions, bpy.types.Panel):
     def draw(self, context):
         settings, layout = _split(self, context)
         layout.enabled = settings.reduce_keys
-        layout.prop(settings, "reduce_tolerance", text="Tolerance (°)")
+        layout.prop(settings, "reduce_tolerance", text="Within (°)")
         layout.prop(settings, "key_interpolation")
         layout.row().prop(settings, "key_step", expand=True)
         layout.prop(settings, "drop_constant", text="Drop Constant")

@@ -44,7 +44,7 @@ class A2B_Settings(bpy.types.PropertyGroup):
         description="The armature to bake onto: an a2b performer, or your own rig through a bone map")
     bone_map: EnumProperty(
         name="Bone Map", description="How the target's bones are named",
-        items=[("a2b", "a2b / Rigify Metarig", "The a2b performer's own bone names (Rigify human metarig)"),
+        items=[("a2b", "a2b (Metarig)", "The a2b performer's own bone names (Rigify human metarig)"),
                ("mixamo", "Mixamo", "Mixamo characters (mixamorig:, mixamorig1: or mixamorig_ prefixes)"),
                ("rigify", "Rigify (DEF-)", "A generated Rigify rig's deform bones (refused: its constraints move "
                 "them; use Proposed to key its FK controls)"),
@@ -59,8 +59,9 @@ class A2B_Settings(bpy.types.PropertyGroup):
         name="Start Frame", default=1,
         description="Scene frame at which the recording's first sample plays (File source)")
     smoothing_hz: FloatProperty(
-        name="Smoothing (Hz)", default=6.0, min=0.0, soft_max=20.0, unit="NONE",
-        description="Cut-off of the zero-phase low-pass on the predicted motion, in Hz; 0 turns it off")
+        name="Cut-off (Hz)", default=6.0, min=0.0, soft_max=20.0, unit="NONE",
+        description="Smoothing: the cut-off of the zero-phase low-pass on the predicted motion, in Hz; 0 turns "
+                    "it off")
     delay_ms: FloatProperty(
         name="Delay (ms)", default=0.0, soft_min=-500.0, soft_max=500.0,
         description="Shifts the motion against the audio, in milliseconds (positive: the motion comes later)")
@@ -106,8 +107,8 @@ class A2B_Settings(bpy.types.PropertyGroup):
         name="Format", description="What to export the baked clip as",
         items=[("FBX_UNITY", "FBX for Unity", "FBX, Y up, 1 unit = 1 m, baked animation, deform bones only"),
                ("FBX_UNREAL", "FBX for Unreal", "FBX, Z up, centimetre scale, baked animation, deform bones only"),
-               ("GLB", "glTF Binary (.glb)", "glTF 2.0 binary with the animation, constraints sampled"),
-               ("GLTF", "glTF Separate (.gltf)", "glTF 2.0 with separate buffers")],
+               ("GLB", "glTF Binary", "glTF 2.0 binary (.glb) with the animation, constraints sampled"),
+               ("GLTF", "glTF Separate", "glTF 2.0 (.gltf) with separate buffers")],
         default="GLB")
     export_path: StringProperty(
         name="Export To", subtype="FILE_PATH", description="The file the clip is exported to")

@@ -103,6 +103,37 @@ TEST(ExportGlb, RoundTripThroughTinygltf) {
   }
 }
 
+// Reduced keys: a clip that holds still has every channel constant; glTF
+// wants one channel at least, so the first bone's stays (its two end keys:
+// the clip keeps its length), and the report counts what the file holds.
+TEST(ExportGlb, ReducedStillClipKeepsOneChannelAndItsLength) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
+  a2b::exporter::Clip clip = make_clip(rig, 1, 24);
+  clip.frames.assign(30, clip.frames.front());
+  a2b::exporter::ClipKeys keys;
+  keys.reduce = true;
+  a2b::exporter::KeyReport report;
+  const std::string bytes = a2b::exporter::encode_gltf(rig, clip, true, keys, &report);
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model m;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                          static_cast<unsigned>(bytes.size())))
+      << err;
+  const tinygltf::Animation& a = m.animations.at(0);
+  ASSERT_EQ(a.channels.size(), 1u);
+  EXPECT_EQ(a.channels[0].target_node, a2b::exporter::animated_bones(rig).front());
+  EXPECT_EQ(a.samplers[0].interpolation, "CUBICSPLINE");
+  const std::vector<float> t = floats(m, a.samplers[0].input);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_NEAR(t.back(), 29 / 24.0, 1e-6);
+  EXPECT_EQ(report.channels_after, 1);
+  EXPECT_EQ(report.keys_after, 2 * 4);
+  const size_t animated_props = std::count_if(rig.props.begin(), rig.props.end(), [](const auto& p) { return p.animated; });
+  EXPECT_EQ(report.channels_before, static_cast<int>(a2b::exporter::animated_bones(rig).size() + 2 * animated_props));
+  EXPECT_LT(report.max_degrees, 1e-9);
+}
+
 TEST(ExportGlb, NonFiniteInputIsRefusedWithNoFile) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
   const std::string dir = ::testing::TempDir() + "/a2b_export_nan";

@@ -140,6 +140,14 @@ def bake(c):
     c.option("--keypoints-out", c.output("k.npy"))
     c.option("--rig", c.file("rig"))
     c.option("--threads", c.number(["1", "2"]))
+    c.option("--reduce-keys", c.number(["0", "0.5", "2", "90"]))  # key options without it are refused
+    c.option("--interpolation", c.rng.choice(["bezier", "linear", "step"]), p=0.2)
+    c.option("--keys-on", c.rng.choice(["ones", "twos", "threes"]), p=0.2)
+    if c.coin(0.1):
+        c.args.append("--keep-constant")
+    c.option("--jobs", c.number(["1", "2"]), p=0.2)
+    if c.coin(0.1):
+        c.args.append("--quiet")
 
 
 def features(c):

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <string>
 #include <utility>
 
@@ -74,10 +73,43 @@ void interpolate(const std::vector<double>& v, const std::vector<double>& m, int
   }
 }
 
-using Deviation = std::function<double(const double* baked, const double* interpolated)>;
+// How far an interpolated value strays from the baked one, as a score that
+// grows with the deviation and is cheap per frame (no acos, no sqrt), with
+// the tolerance as a score and the score back in degrees or distance.
+struct Deviation {
+  virtual double score(const double* baked, const double* interpolated) const = 0;
+  virtual double score_of(double tolerance) const = 0;
+  virtual double in_units(double score) const = 0;
+  virtual ~Deviation() = default;
+};
+
+// 1 − cos(θ/2), θ the turn between the two (normalised) orientations.
+struct TurnDeviation final : Deviation {
+  double score(const double* baked, const double* got) const override {
+    double dot = 0, nb = 0, ng = 0;
+    for (int c = 0; c < 4; ++c) dot += baked[c] * got[c], nb += baked[c] * baked[c], ng += got[c] * got[c];
+    return 1.0 - std::min(1.0, std::abs(dot) / std::sqrt(nb * ng));
+  }
+  double score_of(double degrees) const override { return 1.0 - std::cos(degrees * M_PI / 360.0); }
+  double in_units(double score) const override { return 2.0 * std::acos(1.0 - score) * 180.0 / M_PI; }
+};
+
+// The squared distance.
+struct DistanceDeviation final : Deviation {
+  explicit DistanceDeviation(int n) : n(n) {}
+  double score(const double* baked, const double* got) const override {
+    double d2 = 0;
+    for (int c = 0; c < n; ++c) d2 += (baked[c] - got[c]) * (baked[c] - got[c]);
+    return d2;
+  }
+  double score_of(double distance) const override { return distance * distance; }
+  double in_units(double score) const override { return std::sqrt(score); }
+  int n;
+};
 
 ReducedKeys reduce(const std::vector<double>& v, int64_t F, int n, const KeyReductionOptions& o, Interpolation how,
-                   double tolerance, const Deviation& deviation) {
+                   double tolerance_in_units, const Deviation& deviation) {
+  const double tolerance = deviation.score_of(tolerance_in_units);
   for (double x : v)
     if (!std::isfinite(x)) throw InvalidInput("key reduction: the channel holds a non-finite value");
   const std::vector<double> m = o.bezier ? slopes_of(v, F, n) : std::vector<double>(v.size(), 0.0);
@@ -93,7 +125,7 @@ ReducedKeys reduce(const std::vector<double>& v, int64_t F, int n, const KeyRedu
     std::pair<double, int64_t> worst{0.0, -1};
     for (int64_t i = a + 1; i < b; ++i) {
       interpolate(v, m, n, how, a, b, i, at.data());
-      const double e = deviation(&v[i * n], at.data());
+      const double e = deviation.score(&v[i * n], at.data());
       if (e > worst.first) worst = {e, i};
     }
     return worst;
@@ -120,7 +152,9 @@ ReducedKeys reduce(const std::vector<double>& v, int64_t F, int n, const KeyRedu
   r.keys = keys;
   for (int64_t k : keys)
     for (int c = 0; c < n; ++c) r.slopes.push_back(m[k * n + c]);
-  for (size_t j = 0; j + 1 < keys.size(); ++j) r.max_deviation = std::max(r.max_deviation, worst_in(keys[j], keys[j + 1]).first);
+  double worst = 0;
+  for (size_t j = 0; j + 1 < keys.size(); ++j) worst = std::max(worst, worst_in(keys[j], keys[j + 1]).first);
+  r.max_deviation = deviation.in_units(worst);
   r.constant.assign(n, false);
   if (o.drop_constant)
     for (int c = 0; c < n; ++c) {
@@ -135,26 +169,16 @@ ReducedKeys reduce(const std::vector<double>& v, int64_t F, int n, const KeyRedu
 
 ReducedKeys reduce_rotation_keys(const std::vector<double>& q, int64_t F, const KeyReductionOptions& options) {
   check(options, F, 4, q.size());
-  const double to_degrees = 180.0 / M_PI;
   const Interpolation how = options.bezier      ? Interpolation::hermite
                             : options.spherical ? Interpolation::slerp
                                                 : Interpolation::linear;
-  return reduce(q, F, 4, options, how, options.tolerance_degrees, [&](const double* baked, const double* got) {
-    double dot = 0, nb = 0, ng = 0;
-    for (int c = 0; c < 4; ++c) dot += baked[c] * got[c], nb += baked[c] * baked[c], ng += got[c] * got[c];
-    const double cosine = std::min(1.0, std::abs(dot) / std::sqrt(nb * ng));
-    return 2.0 * std::acos(cosine) * to_degrees;  // the turn between the two orientations
-  });
+  return reduce(q, F, 4, options, how, options.tolerance_degrees, TurnDeviation());
 }
 
 ReducedKeys reduce_vector_keys(const std::vector<double>& v, int64_t F, int n, const KeyReductionOptions& options) {
   check(options, F, n, v.size());
   const Interpolation how = options.bezier ? Interpolation::hermite : Interpolation::linear;
-  return reduce(v, F, n, options, how, options.tolerance_distance, [n](const double* baked, const double* got) {
-    double d2 = 0;
-    for (int c = 0; c < n; ++c) d2 += (baked[c] - got[c]) * (baked[c] - got[c]);
-    return std::sqrt(d2);
-  });
+  return reduce(v, F, n, options, how, options.tolerance_distance, DistanceDeviation(n));
 }
 
 }  // namespace a2b::motion

@@ -1,10 +1,7 @@
 // a2b bake: the main job. A recording in, an animated performer out (GLB/glTF),
 // with a progress bar when stderr is a terminal; several recordings baked in
 // parallel (bake_batch.h); the keys on every frame or reduced (export/keys.h).
-#include <unistd.h>
-
-#include <cmath>
-#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -15,7 +12,6 @@
 #include "cli/command.h"
 #include "cli/io_guard.h"
 #include "cli/model_check.h"
-#include "cli/output_folder.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "pipeline/bake.h"

@@ -141,8 +141,10 @@ bool FrameSolve::violin_ready() const {
 }
 
 // Arm s reaching wrist W (as far as it can): the elbow on the circle the two
-// bones allow, where the 2D shows it (keypoint ke), the previous frame's
-// elbow breaking ties.
+// bones allow, near where the 2D shows it (keypoint ke) and, twice as much,
+// near the previous frame's elbow: a 2D elbow off the rig's circle (the
+// synthetic violinist draws its arms shorter than the rig's) would otherwise
+// swing the forearm more than 10 cm a frame.
 void FrameSolve::arm_to(int s, Vec3 W, int ke) {
   const int ub = sv_.upper_[s], fb = sv_.fore_[s], hb = sv_.hand_[s];
   pose_.local[ub] = pose_.local[fb] = pose_.local[hb] = Quat::Identity();

@@ -68,6 +68,18 @@ a2b::ik::SolveReport solve_truth(const a2b::rig::Rig& rig, const a2b::synth::Sco
   r.held_hands = log.held_hands;
   if (rig.instrument == "piano") r.image_within_white_key = a2b::ik::image_hand_within_white_key(k, in.fps, in.notes);
   std::fputs(a2b::ik::report_markdown(r, rig.name + " on true keypoints").c_str(), stdout);
+  // Where contact wins over the 2D point: the elbows' and wrists' image error (for the record).
+  const char* names[4] = {"right elbow", "right wrist", "left elbow", "left wrist"};
+  const int joints[4] = {3, 4, 6, 7};
+  for (int i = 0; i < 4; ++i) {
+    double worst = 0, mean = 0;
+    for (int64_t f = 0; f < frames; ++f) {
+      const a2b::ik::Vec2 at = solver.camera().project(a2b::ik::keypoint(rig, in.poses[f], joints[i]));
+      const double e = std::hypot(at.x() - k[f * 100 + 2 * joints[i]], at.y() - k[f * 100 + 2 * joints[i] + 1]);
+      worst = std::max(worst, e), mean += e / frames;
+    }
+    std::printf("%s against its 2D: mean %.1f px, worst %.1f px\n", names[i], mean, worst);
+  }
   return r;
 }
 

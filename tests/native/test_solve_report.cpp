@@ -207,4 +207,28 @@ TEST(SolveOnTruth, ViolinistPlays) {
   EXPECT_LE(bow_deg, 10.0);
 }
 
+// The Haydn first violin of docs/solve/ (bars 1–24 of op. 1 no. 1), true
+// keypoints: the reached targets held at the target, the others at today's
+// level, each saying so.
+TEST(SolveOnTruth, ViolinistPlaysTheHaydn) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
+  const std::string here = __FILE__;
+  const a2b::synth::Score score = a2b::synth::read_midi(
+      here.substr(0, here.rfind("/tests/")) + "/docs/solve/scores/haydn_quartet_violin1.mid", a2b::synth::Instrument::violin);
+  const a2b::ik::SolveReport r = solve_truth(rig, score);
+  EXPECT_EQ(r.pop_frames, 0);                      // target: zero pops. Reached
+  EXPECT_EQ(r.held_hands, 0);                      // no hand held by the continuity rule (440 last session)
+  EXPECT_LE(std::fabs(r.violin_pitch_deg.mean), 5.0);  // near level (+1.6°). Reached
+  EXPECT_LE(r.chin_gap_cm.max, 0.01);              // chin rest on the jaw. Reached
+  EXPECT_GE(r.bow_travel_ratio_median, 0.8);       // target ≥ 0.8 × the truth's. Reached (1.02)
+  EXPECT_GT(r.strokes, 200);
+  EXPECT_LE(r.bow_string_offset_deg.max, 10.0);    // target within 10° of perpendicular. Reached (0°)
+  EXPECT_GE(r.bow_on_note_string, 0.85);           // all frames: not reached (88.5 %); held at 85 %
+  EXPECT_LE(r.bow_grip_cm.mean, 0.5);              // the frog in the hand: 0.05 cm on average
+  EXPECT_GE(r.left_stop_within, 0.65);             // all stops within 1.5 cm: not reached (70 %); held at 65 %
+  EXPECT_GE(r.first_position_within, 0.6);         // first position: 68 %; held at 60 %
+  EXPECT_GE(r.left_hand_around_neck, 0.95);        // thumb and crook around the neck. Reached (100 %)
+  EXPECT_EQ(r.locked_elbow_share, 0.0);
+}
+
 }  // namespace

@@ -232,7 +232,8 @@ void FrameSolve::bend_knuckles_onto_keys(int s, double lo, double hi) {
     double best_o = cost(t), best_a = 0;
     const Eigen::Matrix3d step = Eigen::AngleAxisd(M_PI / 96, h).toRotationMatrix();
     Vec3 tp = t, tn = t;
-    for (int i = 1; i <= 48 && (weigh_image || best_o > 0); ++i) {  // turns of i·1.875°, smallest first
+    const int steps = hinge ? 48 : 24;  // the thumb turns at most 45°
+    for (int i = 1; i <= steps && (weigh_image || best_o > 0); ++i) {  // turns of i·1.875°, smallest first
       tp = step * tp;
       tn = step.transpose() * tn;
       for (int sg = 1; sg >= -1; sg -= 2) {

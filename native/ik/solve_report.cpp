@@ -12,6 +12,7 @@ namespace {
 
 constexpr double kPopMetres = 0.10;  // a joint moving more than this in one frame is a pop
 constexpr double kDeg = 180 / M_PI;
+constexpr double kPressedCm = 0.3;  // a fingertip this far below the key top presses the key
 
 struct Acc {
   double sum = 0, max = -1e300, min = 1e300;
@@ -69,21 +70,28 @@ void measure_piano(const ReportInput& in, SolveReport& r) {
   r.penetration_share = pen.n ? double(deep) / pen.n : 0;
   std::vector<double> key_x(128, 0);
   for (const rig::Keyboard::Key& k : kb.layout()) key_x[k.midi] = k.centre.x();
-  Acc dist;
-  int within = 0;
+  Acc dist, played;
+  int within = 0, pressed = 0;
   for (const PlayedNote& n : in.notes) {
     const int f = static_cast<int>(std::lround(n.start * in.fps));
     if (f < 0 || f >= static_cast<int>(in.poses.size()) || n.pitch < kb.lowest_midi || n.pitch >= kb.lowest_midi + kb.keys)
       continue;
-    double best = 1e300;
-    for (int j = 0; j < 5; ++j)
-      best = std::min(best, std::fabs(keypoint(rig, in.poses[f], fingertip(n.hand, j)).x() - key_x[n.pitch]));
+    double best = 1e300, depth = 0;
+    for (int j = 0; j < 5; ++j) {
+      const Vec3 t = keypoint(rig, in.poses[f], fingertip(n.hand, j));
+      const double dx = std::fabs(t.x() - key_x[n.pitch]);
+      if (dx < best) best = dx, depth = std::max(0.0, top - t.z());
+    }
     dist.add(100 * best);
     if (best <= kb.white_width) ++within;
+    played.add(100 * depth);
+    if (100 * depth >= kPressedCm) ++pressed;
   }
   r.onsets = dist.n;
   r.hand_to_note_cm = dist.stat();
   r.hand_within_white_key = dist.n ? double(within) / dist.n : 0;
+  r.played_depth_cm = played.stat();
+  r.played_pressed_share = played.n ? double(pressed) / played.n : 0;
 }
 
 void measure_violin(const ReportInput& in, SolveReport& r) {
@@ -239,6 +247,9 @@ std::string report_json(const SolveReport& r) {
     j += b + stat_json(r.hand_to_note_cm);
     std::snprintf(b, sizeof b, ",\n  \"image_within_white_key\": %.4f", r.image_within_white_key);
     j += b;
+    j += ",\n  \"played_depth_cm\": " + stat_json(r.played_depth_cm);
+    std::snprintf(b, sizeof b, ",\n  \"played_pressed_share\": %.4f", r.played_pressed_share);
+    j += b;
   } else {
     j += ",\n  \"violin_pitch_deg\": " + stat_json(r.violin_pitch_deg) + ",\n  \"chin_gap_cm\": " + stat_json(r.chin_gap_cm) +
          ",\n  \"bow_contact_cm\": " + stat_json(r.bow_contact_cm) + ",\n  \"bow_travel_ratio\": " + stat_json(r.bow_travel_ratio);
@@ -273,6 +284,10 @@ std::string report_markdown(const SolveReport& r, const std::string& title) {
                   100 * r.hand_within_white_key, r.onsets);
     m += b;
     m += "| nearest fingertip of the playing hand to the key (x) | " + stat_text(r.hand_to_note_cm, " cm") + " | ≤ 2.35 cm |\n";
+    m += "| that fingertip's depth into its key at the onset | " + stat_text(r.played_depth_cm, " cm") + " | pressed |\n";
+    std::snprintf(b, sizeof b, "| onsets with that fingertip pressed ≥ %.1f cm into the key | %.1f %% | all |\n", kPressedCm,
+                  100 * r.played_pressed_share);
+    m += b;
     if (r.image_within_white_key >= 0) {
       std::snprintf(b, sizeof b, "| the same in the 2D keypoints themselves (image frame) | %.1f %% | — |\n", 100 * r.image_within_white_key);
       m += b;

@@ -45,6 +45,8 @@ struct SolveReport {
   double hand_within_white_key = 0;  // share of onsets with a fingertip of the playing hand within one white key (x)
   Stat hand_to_note_cm;              // that fingertip's x distance to the key's centre
   double image_within_white_key = -1;  // the same in the keypoints themselves (image frame; −1: not measured)
+  Stat played_depth_cm;              // at each onset, that fingertip's depth below the key top (the press)
+  double played_pressed_share = 0;   // share of onsets where it is pressed at least kPressedCm into its key
   // Violin.
   Stat violin_pitch_deg;           // the violin's long axis above the horizontal (negative: drooping)
   Stat chin_gap_cm;                // chin rest to the jaw (the head's chin point)

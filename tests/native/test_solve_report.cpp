@@ -113,7 +113,14 @@ TEST(SolveOnTruth, PianistPlaysTheChorale) {
   const std::string here = __FILE__;
   const a2b::synth::Score score = a2b::synth::read_midi(
       here.substr(0, here.rfind("/tests/")) + "/docs/solve/scores/bach_bwv66.6_chorale.mid", a2b::synth::Instrument::piano);
-  expect_pianist_plays(solve_truth(rig, score));
+  const a2b::ik::SolveReport r = solve_truth(rig, score);
+  expect_pianist_plays(r);
+  // The played finger presses its key: not reached. At 23.9 % of the onsets
+  // the playing fingertip is ≥ 0.3 cm into its key (0 % on the louder scales
+  // above): the truth lifts the whole hand with loudness, the pressing
+  // fingertip included (synth/performer.cpp). Held: 20 %.
+  EXPECT_EQ(r.played_depth_cm.count, r.onsets);
+  EXPECT_GE(r.played_pressed_share, 0.2);
 }
 
 TEST(SolveOnTruth, ViolinistHoldsContinuity) {

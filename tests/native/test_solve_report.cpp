@@ -51,6 +51,12 @@ a2b::synth::Score violin_score() {
   return s;
 }
 
+// A real score of docs/solve/scores/.
+a2b::synth::Score docs_score(const std::string& name, a2b::synth::Instrument instrument) {
+  const std::string here = __FILE__;
+  return a2b::synth::read_midi(here.substr(0, here.rfind("/tests/")) + "/docs/solve/scores/" + name + ".mid", instrument);
+}
+
 a2b::ik::SolveReport solve_truth(const a2b::rig::Rig& rig, const a2b::synth::Score& score) {
   const a2b::synth::Performance truth = a2b::synth::perform(score, a2b::synth::PerformerOptions{});
   const int64_t frames = static_cast<int64_t>(truth.frames.size());
@@ -124,9 +130,7 @@ TEST(SolveOnTruth, PianistPlaysOnTheKeys) {
 // The real score of docs/solve/ (a Bach chorale, 23.5 s).
 TEST(SolveOnTruth, PianistPlaysTheChorale) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
-  const std::string here = __FILE__;
-  const a2b::synth::Score score = a2b::synth::read_midi(
-      here.substr(0, here.rfind("/tests/")) + "/docs/solve/scores/bach_bwv66.6_chorale.mid", a2b::synth::Instrument::piano);
+  const a2b::synth::Score score = docs_score("bach_bwv66.6_chorale", a2b::synth::Instrument::piano);
   const a2b::ik::SolveReport r = solve_truth(rig, score);
   expect_pianist_plays(r);
   // The played finger presses its key: not reached. At 23.9 % of the onsets
@@ -219,9 +223,7 @@ TEST(SolveOnTruth, ViolinistPlays) {
 // level, each saying so.
 TEST(SolveOnTruth, ViolinistPlaysTheHaydn) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
-  const std::string here = __FILE__;
-  const a2b::synth::Score score = a2b::synth::read_midi(
-      here.substr(0, here.rfind("/tests/")) + "/docs/solve/scores/haydn_quartet_violin1.mid", a2b::synth::Instrument::violin);
+  const a2b::synth::Score score = docs_score("haydn_quartet_violin1", a2b::synth::Instrument::violin);
   const a2b::ik::SolveReport r = solve_truth(rig, score);
   EXPECT_EQ(r.pop_frames, 0);                      // target: zero pops. Reached
   EXPECT_EQ(r.held_hands, 0);                      // no hand held by the continuity rule (440 last session)

@@ -1,9 +1,8 @@
 """The add-on's bake in real Blender (Debian's 3.4 with legacy actions, the
 bpy modules 4.5 and 5.0 with slotted ones): one new Action per bake with an
 F-curve per channel and a key on every frame, the frame range and the sound
-strip set, the user's action untouched; the violin and bow constraints aim
-within 1°; bad input cancels with one sentence and leaves the scene as it
-was. The model is a seeded random one (tests/python/model_tools.py), never
+strip set, the user's action untouched (the violin and bow: test_props.py);
+bad input cancels with one sentence and leaves the scene as it was. The model is a seeded random one (tests/python/model_tools.py), never
 a shipped model."""
 import subprocess
 import sys
@@ -108,29 +107,6 @@ def test_bake_writes_a_new_action_per_bake(blender, inputs):
     assert info["strips"][0] == ["take twenty", 1, "SOUND"] or info["strips"][0] == ("take twenty", 1, "SOUND")
     assert info["action1_intact"] and info["mine_same"]
     assert info["tracks"] == ["user track"]
-
-
-def test_violin_and_bow_constraints_aim_within_a_degree(blender, inputs):
-    info = blender(SETUP.format(fps=FPS, **inputs) + textwrap.dedent("""
-        from mathutils import Vector
-        bpy.ops.a2b.add_performer()
-        bpy.ops.a2b.bake_performance()
-        errors = []
-        for frame in (1, 97, 193, 301, 479):
-            scene.frame_set(frame)
-            graph = bpy.context.evaluated_depsgraph_get()
-            for prop in ("violin", "bow"):
-                obj = bpy.data.objects[f"violinist {prop}"].evaluated_get(graph)
-                aim = bpy.data.objects[f"violinist {prop} aim"].evaluated_get(graph)
-                axis = (obj.matrix_world.to_3x3() @ Vector((0, 1, 0))).normalized()
-                to = (aim.matrix_world.translation - obj.matrix_world.translation).normalized()
-                errors.append(axis.angle(to) * 57.29577951308232)
-            hand = bpy.data.objects["violinist"].pose.bones["hand.L"]
-        moved = bpy.data.objects["violinist violin"].evaluated_get(graph).matrix_world.translation
-        result({"errors": errors})
-    """))
-    assert len(info["errors"]) == 10
-    assert max(info["errors"]) < 1.0, info["errors"]
 
 
 @pytest.mark.parametrize("case, words", [

@@ -1,6 +1,7 @@
 """Batches, in every Blender of the matrix (issue 16): Bake Every Sound Strip
-makes one take (Action) per sound strip of the Sequencer, each the length of
-its strip, none of them muted (they play one after another); headless.py
+makes one take (the armature's Action, and the violin's and bow's) per sound
+strip of the Sequencer, each the length of its strip, none of them muted
+(they play one after another); headless.py
 given a folder bakes every recording in it, one take each, into one .blend."""
 import subprocess
 import textwrap
@@ -36,7 +37,9 @@ def test_bake_every_sound_strip(blender, inputs, three_takes):  # noqa: F811
                  "strips": len(strips(scene)), "source": settings.source}})
     """))
     assert info["outcome"][0] == ["FINISHED"], info["outcome"]
-    assert info["takes"] == [["take 1", 4 * FPS], ["take 2", 3 * FPS], ["take 3", 5 * FPS]], info["takes"]
+    # Each take: the armature's Action and the violin's and bow's (scene/props.py), the strip's length.
+    assert info["takes"] == [[f"take {n}{prop}", seconds * FPS] for n, seconds in ((1, 4), (2, 3), (3, 5))
+                             for prop in ("", " bow", " violin")], info["takes"]
     assert info["muted"] == [] and info["strips"] == 3 and info["source"] == "FILE"
 
 

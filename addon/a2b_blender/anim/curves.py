@@ -34,15 +34,20 @@ class Written:
     constants: dict = field(default_factory=dict)
 
 
-def write_channels(writer, channels, frames, a2b=None, reduction=None):
+def bone_path(bone, name):
+    return f'pose.bones["{bone}"].{name}'
+
+
+def write_channels(writer, channels, frames, a2b=None, reduction=None, path_of=bone_path):
     """Writes {bone: {property: values [F, n]}} at scene `frames` through the
-    ActionWriter; thinned when `reduction` is given (then `a2b` is the core)."""
+    ActionWriter; thinned when `reduction` is given (then `a2b` is the core).
+    `path_of(bone, property)` is the data path (an object's own transform for a prop)."""
     frames = np.asarray(frames, dtype=np.float32)
     out = Written()
     out.bones = len(channels)
     for bone, properties in channels.items():
         for name, values in properties.items():
-            path = f'pose.bones["{bone}"].{name}'
+            path = path_of(bone, name)
             if name == "rotation_quaternion":  # q and −q are one turn, but keys interpolate between values
                 values = continuous(np.asarray(values, dtype=np.float64)).astype(np.float32)
             out.keys_before += values.size

@@ -11,7 +11,7 @@ from mathutils import Vector
 from ..anim import curves
 from ..anim.keys import ActionWriter, check_finite
 from ..core import paths, retarget, timing
-from . import bone_maps, controls, sound, takes
+from . import bone_maps, controls, props, sound, takes
 
 
 class BakeError(Exception):
@@ -322,6 +322,11 @@ def readout(request, action):
     line = f"{action.name}: {len(request.frames)} frames at {fps} fps, {w.keys_after} keys on {w.bones} bones"
     if request.reduction is not None:
         line += f" (from {w.keys_before}, within {w.degrees:.2f}°)"
+    p = request.prop_written
+    if p.bones:
+        line += f"; {p.keys_after} keys on {p.bones} props"
+        if request.reduction is not None:
+            line += f" (within {p.degrees:.2f}°, {1000 * p.distance:.2f} mm)"
     return line
 
 
@@ -331,8 +336,10 @@ def apply(request, result):
     channels = (a2b_channels if request.bone_map is None else retargeted_channels)(request, result)
     changes = SceneChanges(request, [b for b, p in channels.items() if "rotation_quaternion" in p])
     writer = ActionWriter(request.armature, request.clip)
+    prop_keys = props.PropKeys(request, result)
     try:
         request.written = curves.write_channels(writer, channels, request.frames, request.a2b, request.reduction)
+        request.prop_written = prop_keys.write(request)
         for bone in changes.modes:
             request.armature.pose.bones[bone].rotation_mode = "QUATERNION"
         action = writer.assign()
@@ -348,12 +355,14 @@ def apply(request, result):
             changes.muted_strips = takes.mute_earlier_sounds(sound.strips(scene), request.armature, heard, span)
         if request.take_strips:
             changes.track, changes.muted_tracks = takes.push_take(request.armature, action, request.start, span)
+        prop_keys.assign(request, span)
         scene.frame_start = int(request.frames[0])
         scene.frame_end = int(request.frames[-1])
         if request.sync_audio:
             scene.sync_mode = "AUDIO_SYNC"  # a slow viewport drops frames rather than drift from the sound
     except BaseException:  # also KeyboardInterrupt: Ctrl+C in a background Blender's console
         changes.restore()
+        prop_keys.restore()
         writer.discard()
         raise
     return action

@@ -11,6 +11,7 @@ import bpy
 import numpy as np
 
 from ..anim.keys import action_fcurves
+from .props import prop_actions
 
 FBX_PRESETS = {
     # Unity: Y up, −Z forward, metres as units (Unity's 1 unit = 1 m).
@@ -49,12 +50,13 @@ def select_performer(context, armature):
 
 
 @contextlib.contextmanager
-def clip_at_time_zero(scene, action):
+def clip_at_time_zero(scene, actions):
     """Exporters write scene frame f at time f / fps; the clip must start at
-    time 0 with its sound, so the action and the frame range are moved to
-    start at frame 0 for the export, and moved back afterwards."""
+    time 0 with its sound, so the actions (the armature's, the props') and
+    the frame range are moved to start at frame 0 for the export, and moved
+    back afterwards."""
     shift = scene.frame_start
-    curves = action_fcurves(action) if action is not None else []
+    curves = [fcurve for action in actions for fcurve in action_fcurves(action)]
 
     def move(by):
         for fcurve in curves:
@@ -136,7 +138,8 @@ def export_clip(context, armature, fmt, path):
     action = armature.animation_data.action if armature.animation_data else None
     try:
         take = action.name if action is not None else context.scene.name
-        with clip_at_time_zero(context.scene, action), scene_named(context.scene, take):
+        actions = ([action] if action is not None else []) + prop_actions(armature)
+        with clip_at_time_zero(context.scene, actions), scene_named(context.scene, take):
             _write(fmt, temp)
         if not fmt.startswith("FBX"):
             name_gltf_clips(temp, take)

@@ -1,11 +1,12 @@
 """A performer in Blender from a rig file: the armature (Rigify metarig bone
-names), the mannequin skinned to it, the props, and the look-at constraints
-of DESIGN.md — the violin carried by the head (Child Of a socket on the head
-bone) and aimed at the left hand (Damped Track), the bow carried by the right
-hand and aimed at the violin's bridge. All geometry comes from the core
+names), the mannequin skinned to it, and the props, children of the
+armature (the violin and bow are keyed by the bake with the core's solve:
+scene/props.py). All geometry comes from the core
 (_a2b.load_rig, _a2b.rig_meshes); this module only makes Blender data."""
 import bpy
 from mathutils import Matrix, Vector
+
+from .props import ANIMATED
 
 # Viewport/render colours of the rig's materials (linear RGB).
 COLOURS = {
@@ -68,24 +69,18 @@ def _link(context, obj, parent=None):
     return obj
 
 
-def _empty(context, name, size=0.03):
-    empty = bpy.data.objects.new(name, None)
-    empty.empty_display_type = "PLAIN_AXES"
-    empty.empty_display_size = size
-    return _link(context, empty)
-
-
-def _parent_to_bone(obj, armature, bone, world):
-    """Parents obj to a bone keeping `world` as its rest transform."""
-    obj.parent = armature
-    obj.parent_type = "BONE"
-    obj.parent_bone = bone
-    # A bone child sits at the bone's tail, in the bone's frame.
-    pose_bone = armature.data.bones[bone]
-    bone_world = armature.matrix_world @ pose_bone.matrix_local
-    tail = bone_world @ Matrix.Translation((0.0, pose_bone.length, 0.0))
-    obj.matrix_parent_inverse = Matrix.Identity(4)
-    obj.matrix_basis = tail.inverted() @ world
+def _rest_basis(prop, armature_space_of):
+    """A prop's transform before any bake, in the armature's frame: at its
+    attachment point, its axis (Y) turned towards its aim point — where the
+    first bake's keys will move it from."""
+    attach = Vector(prop["attach"]["rest"])
+    aim_info = prop["aim"]
+    if "prop" in aim_info:  # a point of another prop, in that prop's frame
+        aim = armature_space_of[aim_info["prop"]] @ Vector(aim_info["local"])
+    else:
+        aim = Vector(aim_info["rest"])
+    turn = Vector((0.0, 1.0, 0.0)).rotation_difference(aim - attach)
+    return Matrix.Translation(attach) @ turn.to_matrix().to_4x4()
 
 
 def build_performer(context, a2b, rig_path, location=(0.0, 0.0, 0.0)):
@@ -127,42 +122,20 @@ def build_performer(context, a2b, rig_path, location=(0.0, 0.0, 0.0)):
     modifier = body.modifiers.new("Armature", "ARMATURE")
     modifier.object = armature
 
-    props = {}
+    # The props: children of the armature. An animated one (violin, bow) is
+    # keyed by the bake with the core's solve (scene/props.py), in the
+    # armature's frame; no constraints (docs/guide-blender.md, "Props").
+    rest = {}
     for prop in rig["props"]:
         mesh, _ = _mesh(f"{name} {prop['name']}", meshes[prop["name"]])
-        obj = _link(context, bpy.data.objects.new(f"{name} {prop['name']}", mesh))
+        obj = _link(context, bpy.data.objects.new(f"{name} {prop['name']}", mesh), parent=armature)
         obj["a2b_prop"] = prop["name"]
-        props[prop["name"]] = (obj, prop)
-        if not prop["animated"]:
-            obj.parent = armature
+        if prop["animated"]:
+            obj[ANIMATED] = True
+            obj.rotation_mode = "QUATERNION"
+            rest[prop["name"]] = _rest_basis(prop, rest)
+            obj.matrix_basis = rest[prop["name"]]
     context.view_layer.update()
-
-    # Look-at props: a socket on the carrying bone, an aim target, constraints.
-    for prop_name, (obj, prop) in props.items():
-        if not prop["animated"]:
-            continue
-        attach_world = armature.matrix_world @ Matrix.Translation(Vector(prop["attach"]["rest"]))
-        socket = _empty(context, f"{name} {prop_name} socket")
-        _parent_to_bone(socket, armature, prop["attach"]["bone"], attach_world)
-        aim = _empty(context, f"{name} {prop_name} aim")
-        aim_info = prop["aim"]
-        if "prop" in aim_info:  # a point of another prop, in that prop's frame
-            carrier = props[aim_info["prop"]][0]
-            aim.parent = carrier
-            aim.location = aim_info["local"]
-        else:
-            _parent_to_bone(aim, armature, aim_info["bone"], armature.matrix_world @ Matrix.Translation(Vector(aim_info["rest"])))
-        context.view_layer.update()
-        obj.matrix_world = attach_world
-        child_of = obj.constraints.new("CHILD_OF")
-        child_of.name = "a2b carried"
-        child_of.target = socket
-        child_of.inverse_matrix = socket.matrix_world.inverted()
-        track = obj.constraints.new("DAMPED_TRACK")
-        track.name = "a2b aimed"
-        track.target = aim
-        track.track_axis = "TRACK_Y"
-        context.view_layer.update()
     armature.select_set(True)
     context.view_layer.objects.active = armature
     return armature

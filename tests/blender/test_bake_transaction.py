@@ -231,10 +231,10 @@ def test_two_hundred_bakes_in_one_session_keep_memory_flat(inputs, tmp_path, del
             if outcome[0] != ["FINISHED"]:
                 failures.append((bake, outcome))
                 break
-            if {delete}:  # as a user re-baking: the last bake's action, sound strip and sound go
-                action = arm.animation_data.action
-                arm.animation_data.action = None
-                bpy.data.actions.remove(action)
+            if {delete}:  # as a user re-baking: the last bake's actions (the props' too), sound strip and sound go
+                from a2b_blender.scene.props import prop_actions
+                for action in [arm.animation_data.action] + prop_actions(arm):
+                    bpy.data.actions.remove(action)
                 for strip in list(sound.strips(scene)):
                     sound.strips(scene).remove(strip)
                 for s in list(bpy.data.sounds):
@@ -256,6 +256,6 @@ def test_two_hundred_bakes_in_one_session_keep_memory_flat(inputs, tmp_path, del
         assert info["actions"] == 0 and info["strips"] == 0
         assert growth < GROWTH_PER_BAKE_LIMIT, f"{growth / 1024:.1f} kB per bake"
     else:
-        assert info["actions"] == BAKES and info["strips"] == 1
-        # 180 F-curves × 48 keys per bake, stored by Blender: about 0.4 MB.
+        assert info["actions"] == 3 * BAKES and info["strips"] == 1  # the armature's, the violin's, the bow's
+        # 180 + 14 F-curves × 48 keys per bake, stored by Blender: about 0.45 MB.
         assert growth < KEPT_GROWTH_PER_BAKE_LIMIT, f"{growth / 1024:.1f} kB per bake"

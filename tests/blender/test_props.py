@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from a2b_paths import CLI, ROOT
-from blender_run import run_in_blender
+from blender_run import RUNNERS, run_in_blender
 from test_cli_and_blender import C, quat_matrix, read_glb
 
 sys.path.insert(0, str(ROOT / "tests" / "python"))
@@ -189,7 +189,7 @@ def _quaternion(R):
     return q
 
 
-@pytest.mark.parametrize("runner", ["blender-3.4", "bpy-5.0"])
+@pytest.mark.parametrize("runner", RUNNERS)
 def test_cli_glb_blender_and_the_addons_glb_agree_on_the_props(runner, tiny_model, tmp_path):
     """The bundled example at 24 fps: the CLI's GLB prop nodes, the props as
     Blender evaluates them, and the add-on's exported GLB, frame by frame."""
@@ -222,3 +222,42 @@ def test_cli_glb_blender_and_the_addons_glb_agree_on_the_props(runner, tiny_mode
               f"the add-on's GLB within {exported_metres:.1e} m, {exported_degrees:.1e}°")
         assert metres <= METRES and degrees <= DEGREES, (prop, metres, degrees)
         assert exported_metres <= METRES and exported_degrees <= DEGREES, (prop, exported_metres, exported_degrees)
+
+
+@pytest.mark.parametrize("runner", RUNNERS)
+def test_the_fbx_export_carries_the_props(runner, tiny_model, tmp_path):
+    """FBX for Unity: each prop's Model has translation and rotation curves
+    with a key per frame that move as the solve does. (Blender's FBX importer
+    does not read back the animation of a mesh under an armature, in 3.4 nor
+    5.0, so the file itself is read, with the importer's own parser.)"""
+    out = tmp_path / "clip.fbx"
+    info = run_in_blender(SETUP.format(model=tiny_model, audio=str(EXAMPLE), props=PROPS) + textwrap.dedent(f"""
+        bpy.ops.a2b.bake_performance()
+        settings.export_format = "FBX_UNITY"
+        settings.export_path = {str(out)!r}
+        outcome = sorted(bpy.ops.a2b.export_clip())
+        from io_scene_fbx import parse_fbx
+        root, _ = parse_fbx.parse({str(out)!r})
+        section = lambda name: next(e for e in root.elems if e.id == name)
+        objects = {{o.props[0]: o for o in section(b"Objects").elems}}
+        label = lambda o: o.props[1].split(b"\\x00")[0].decode()
+        links = [(c.props[1], c.props[2]) for c in section(b"Connections").elems]
+        curves = {{}}  # prop → {{"T"/"R": [per axis: (keys, spread of values)]}}
+        for node, model in links:
+            if objects.get(node) is None or objects[node].id != b"AnimationCurveNode" or objects.get(model) is None \
+                    or label(objects[model]) not in {["violinist " + p for p in PROPS]!r}:
+                continue
+            for curve, parent in links:
+                if parent == node and objects.get(curve) is not None and objects[curve].id == b"AnimationCurve":
+                    values = next(e for e in objects[curve].elems if e.id == b"KeyValueFloat").props[0]
+                    curves.setdefault(label(objects[model]), {{}}).setdefault(label(objects[node]), []).append(
+                        [len(values), float(max(values) - min(values))])
+        result({{"outcome": outcome, "frames": scene.frame_end - scene.frame_start + 1, "curves": curves}})
+    """), tmp_path, runner=runner)
+    assert info["outcome"] == ["FINISHED"]
+    for prop in PROPS:
+        channels = info["curves"][f"violinist {prop}"]
+        for kind in ("T", "R"):
+            assert len(channels[kind]) == 3, channels
+            assert {keys for keys, _ in channels[kind]} == {info["frames"]}, (prop, kind, channels[kind])
+            assert max(spread for _, spread in channels[kind]) > 0.01, (prop, kind, "does not move")

@@ -12,6 +12,7 @@ from ..anim import curves
 from ..anim.keys import ActionWriter, check_finite
 from ..core import paths, retarget, timing
 from . import bone_maps, controls, props, sound, takes
+from .assigned import AssignedAction
 
 
 class BakeError(Exception):
@@ -264,11 +265,7 @@ class SceneChanges:
     def __init__(self, request, bones):
         armature, scene = request.armature, request.scene
         self.request = request
-        data = armature.animation_data
-        self.had_animation_data = data is not None
-        self.action = data.action if data is not None else None
-        self.slot = getattr(data, "action_slot", None) if data is not None else None
-        self.fake_user = self.action.use_fake_user if self.action is not None else None
+        self.assigned = AssignedAction(armature)
         # Changing a bone's rotation mode converts its rotation: keep the values too.
         self.modes = {b: (armature.pose.bones[b].rotation_mode, tuple(armature.pose.bones[b].rotation_quaternion),
                           tuple(armature.pose.bones[b].rotation_euler), tuple(armature.pose.bones[b].rotation_axis_angle))
@@ -295,14 +292,7 @@ class SceneChanges:
                 bpy.data.sounds.remove(strip_sound)
         if not self.had_editor and scene.sequence_editor is not None:
             scene.sequence_editor_clear()
-        if not self.had_animation_data:
-            armature.animation_data_clear()
-        elif armature.animation_data.action != self.action:
-            armature.animation_data.action = self.action
-            if self.slot is not None:
-                armature.animation_data.action_slot = self.slot
-        if self.action is not None:
-            self.action.use_fake_user = self.fake_user
+        self.assigned.restore(armature)
         for bone, location in self.locations.items():
             armature.pose.bones[bone].location = location
         for bone, (mode, quaternion, euler, axis_angle) in self.modes.items():

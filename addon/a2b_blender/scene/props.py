@@ -10,6 +10,7 @@ as it was. A user's own rig (a bone map) has no a2b props: nothing is keyed."""
 from ..anim import curves
 from ..anim.keys import ActionWriter, check_finite
 from . import takes
+from .assigned import AssignedAction
 
 ANIMATED = "a2b_prop_animated"  # custom property of a prop object the bake keys
 
@@ -28,26 +29,15 @@ def object_path(_, name):
 
 
 class _Before:
-    """A prop object's animation and transform as they were before the bake."""
+    """A prop object's Action and transform as they were before the bake."""
 
     def __init__(self, obj):
-        data = obj.animation_data
-        self.had_animation_data = data is not None
-        self.action = data.action if data is not None else None
-        self.slot = getattr(data, "action_slot", None) if data is not None else None
-        self.fake_user = self.action.use_fake_user if self.action is not None else None
+        self.assigned = AssignedAction(obj)
         self.rotation_mode = obj.rotation_mode
         self.basis = obj.matrix_basis.copy()
 
     def restore(self, obj):
-        if not self.had_animation_data:
-            obj.animation_data_clear()
-        elif obj.animation_data.action != self.action:
-            obj.animation_data.action = self.action
-            if self.slot is not None:
-                obj.animation_data.action_slot = self.slot
-        if self.action is not None:
-            self.action.use_fake_user = self.fake_user
+        self.assigned.restore(obj)
         obj.rotation_mode = self.rotation_mode
         obj.matrix_basis = self.basis
 

@@ -261,3 +261,26 @@ def test_the_fbx_export_carries_the_props(runner, tiny_model, tmp_path):
             assert len(channels[kind]) == 3, channels
             assert {keys for keys, _ in channels[kind]} == {info["frames"]}, (prop, kind, channels[kind])
             assert max(spread for _, spread in channels[kind]) > 0.01, (prop, kind, "does not move")
+
+
+def test_props_of_an_earlier_a2b_are_warned_about_by_name(blender, tiny_model):
+    """A violinist added by an a2b that held the props by constraints: the
+    bake keys the bones, and says by name which prop it did not key."""
+    info = blender(SETUP.format(model=tiny_model, audio=str(EXAMPLE), props=PROPS) + textwrap.dedent("""
+        violin = props[0]
+        del violin["a2b_prop_animated"]
+        violin.constraints.new("CHILD_OF").name = "a2b carried"
+        from a2b_blender.scene import bake
+        real, seen = bake.apply, []
+        def spy(request, result):
+            action = real(request, result)
+            seen.extend(request.warnings)
+            return action
+        bake.apply = spy
+        outcome = sorted(bpy.ops.a2b.bake_performance())
+        result({"outcome": outcome, "warnings": seen, "violin": violin.animation_data is not None,
+                "bow": props[1].animation_data.action.name})
+    """))
+    assert info["outcome"] == ["FINISHED"]
+    assert [w for w in info["warnings"] if "violinist violin" in w and "not keyed" in w], info["warnings"]
+    assert not info["violin"] and info["bow"] == "piano_phrase bow"

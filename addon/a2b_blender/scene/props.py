@@ -49,6 +49,10 @@ class PropKeys:
 
     def __init__(self, request, result):
         self.props = {} if request.bone_map is not None else animated_props(request.armature, result["props"])
+        for obj in request.scene.objects:  # a performer added by an a2b before the props were keyed
+            if "a2b_prop" in obj and "a2b carried" in obj.constraints:
+                request.warnings.append(f"'{obj.name}' is held by an earlier a2b's constraints and is not keyed: "
+                                        "add the performer again for the solved violin and bow")
         self.result = result
         self.writers, self.before, self.tracks, self.muted = {}, {}, [], []
         self.written = curves.Written()

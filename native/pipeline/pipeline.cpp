@@ -111,6 +111,18 @@ Frames frames_at_times(const rig::Rig& rig, const KeypointStream& stream, const 
   return f;
 }
 
+// q and -q are one rotation, but a clip interpolates between its keys (glTF's
+// LINEAR and CUBICSPLINE, Blender's F-curves): a key whose sign flips from the
+// frame before turns the bone the long way round in between. Each rotation
+// takes the sign nearest the previous frame's.
+static void keep_hemisphere(const ik::Pose& previous, ik::Pose& pose) {
+  for (size_t b = 0; b < pose.local.size() && b < previous.local.size(); ++b)
+    if (pose.local[b].dot(previous.local[b]) < 0) pose.local[b].coeffs() = -pose.local[b].coeffs();
+  for (size_t p = 0; p < pose.props.size() && p < previous.props.size(); ++p)
+    if (pose.props[p].rotation.dot(previous.props[p].rotation) < 0)
+      pose.props[p].rotation.coeffs() = -pose.props[p].rotation.coeffs();
+}
+
 std::vector<ik::Pose> solve(const rig::Rig& rig, const Frames& frames, bool local_only, const Progress& progress) {
   const ik::Solver solver(rig, frames.camera);
   std::vector<ik::Pose> poses;
@@ -118,6 +130,7 @@ std::vector<ik::Pose> solve(const rig::Rig& rig, const Frames& frames, bool loca
   ik::Pose previous;  // the last frame whole, for the solver's continuity
   for (int64_t f = 0; f < frames.count; ++f) {
     ik::Pose pose = solver.solve(frames.keypoints.data() + f * 100, f ? &previous : nullptr);
+    if (f) keep_hemisphere(poses.back(), pose);
     if (local_only) {
       previous.local = pose.local, previous.rot.swap(pose.rot), previous.head.swap(pose.head);
       std::vector<rig::Quat>().swap(pose.rot);

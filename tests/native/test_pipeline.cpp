@@ -86,4 +86,30 @@ TEST(Pipeline, OneValidityCheckForEveryStream) {
   EXPECT_THROW(a2b::pipeline::frames_at_times(rig, s, {0.0, NAN}), a2b::InvalidInput);
 }
 
+// A clip interpolates between keys: q and -q are one rotation, but a key whose
+// sign flips from the previous frame's turns the bone the long way round in
+// between. Keypoints jumping at random (as an untrained model's do) made the
+// violinist's hands flip sign.
+TEST(Pipeline, RotationsKeepTheirHemisphereFromFrameToFrame) {
+  for (const char* name : {"violinist", "pianist"}) {
+    const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path(name));
+    std::vector<float> k = swaying_stream(rig, 960);
+    uint32_t seed = 1;
+    for (float& v : k) {  // up to ±60 px of noise on every coordinate
+      seed = seed * 1664525u + 1013904223u;
+      v += static_cast<float>((seed >> 8) % 1200) / 10.0f - 60.0f;
+    }
+    const a2b::pipeline::KeypointStream stream = stream_of(k);
+    const a2b::motion::FrameRate fps = a2b::motion::frame_rate(24);
+    const std::vector<a2b::ik::Pose> poses = a2b::pipeline::solve(
+        rig, a2b::pipeline::frames_at_times(rig, stream, a2b::motion::frame_times(240, fps)), true);
+    for (size_t f = 1; f < poses.size(); ++f) {
+      for (size_t b = 0; b < rig.bones.size(); ++b)
+        ASSERT_GE(poses[f].local[b].dot(poses[f - 1].local[b]), 0.0) << name << " " << rig.bones[b].name << " frame " << f;
+      for (size_t p = 0; p < poses[f].props.size(); ++p)
+        ASSERT_GE(poses[f].props[p].rotation.dot(poses[f - 1].props[p].rotation), 0.0) << name << " prop " << p;
+    }
+  }
+}
+
 }  // namespace

@@ -96,7 +96,7 @@ make_real() {  # instrument seed_base
       dir=$WORK/$inst/takes/real_$(printf %03d "$i")_$r
       [ -f "$dir/take.json" ] && continue
       "$A2B" synth --instrument "$inst" --score "${mids[$k]}" --seed $((base + 1000 * r + i)) --interpret \
-        --soundfont "${TRAIN_SOUNDFONTS[$(((i + r) % NSF))]}" --vary --camera --lead 2 --out "$dir" --quiet
+        --soundfont "${TRAIN_SOUNDFONTS[$(((i + r) % NSF))]}" --vary --camera --lead $((2 + (i + r) % 5)) --out "$dir" --quiet
     done
   done
 }

@@ -36,6 +36,32 @@ class TimeWarp {
   std::vector<double> table_;
 };
 
+// Slurs in score time: for each note, whether it is slurred to its hand's
+// previous onset. A hand's onsets (a chord is one) are walked in order; an
+// onset joins the group of the one before when that one's notes last until
+// 0.1 s before it and the group has fewer than `slur` onsets.
+std::vector<bool> slurred_notes(const Score& score, int slur) {
+  std::vector<bool> out(score.notes.size(), false);
+  if (slur < 2) return out;
+  for (int hand : {kRightHand, kLeftHand}) {
+    double onset = -INFINITY, end = -INFINITY;  // the hand's latest onset and its notes' end
+    int in_group = 0;
+    for (size_t i = 0; i < score.notes.size(); ++i) {
+      const Note& n = score.notes[i];
+      if (n.hand != hand) continue;
+      if (n.start - onset > 0.02) {  // a new onset
+        const bool joins = n.start - end <= 0.1 && in_group < slur;
+        in_group = joins ? in_group + 1 : 1;
+        onset = n.start, end = n.end;
+      } else {
+        end = std::max(end, n.end);
+      }
+      out[i] = in_group > 1;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Interpretation Interpretation::random(Rng& rng) {
@@ -47,6 +73,8 @@ Interpretation Interpretation::random(Rng& rng) {
   const double a = rng.uniform();
   h.articulation = a < 0.5 ? Articulation::written : a < 0.75 ? Articulation::staccato : Articulation::legato;
   h.staccato = rng.uniform(0.3, 0.6);
+  const double slurs = rng.uniform();
+  h.slur = h.articulation == Articulation::staccato || slurs < 0.5 ? 0 : std::min(4, 2 + static_cast<int>(6 * (slurs - 0.5)));
   return h;
 }
 
@@ -63,12 +91,20 @@ Score interpret(const Score& score, const Interpretation& how) {
         break;
       }
   const double overlap = score.instrument == Instrument::piano ? 0.03 : 0.0;
+  const std::vector<bool> slurred = how.articulation == Articulation::staccato ? std::vector<bool>(score.notes.size(), false)
+                                                                               : slurred_notes(score, how.slur);
+  // A note is held into the next onset (legato) when that onset is slurred to it.
+  std::vector<bool> slurred_on(score.notes.size(), false);
+  for (size_t i = 0; i < score.notes.size(); ++i)
+    for (size_t j = i + 1; j < score.notes.size() && score.notes[j].start <= next_onset[i]; ++j)
+      if (score.notes[j].hand == score.notes[i].hand && score.notes[j].start == next_onset[i] && slurred[j]) slurred_on[i] = true;
   for (size_t i = 0; i < out.notes.size(); ++i) {
     Note& n = out.notes[i];
+    n.slurred = slurred[i];
     double end = n.end;
     if (how.articulation == Articulation::staccato) end = n.start + std::max(0.06, (n.end - n.start) * how.staccato);
-    if (how.articulation == Articulation::legato && std::isfinite(next_onset[i]))
-      end = std::max(n.end, next_onset[i] + overlap);
+    const bool legato = how.articulation == Articulation::legato || slurred_on[i];
+    if (legato && std::isfinite(next_onset[i])) end = std::max(n.end, next_onset[i] + overlap);
     const double swell = 1 + how.swell * std::sin(2 * M_PI * n.start / how.swell_period + how.swell_phase);
     n.velocity = std::clamp(static_cast<int>(std::lround(n.velocity * how.loudness * swell)), 1, 127);
     n.end = warp(end);

@@ -25,10 +25,12 @@ struct Interpretation {
   double swell = 0, swell_period = 12, swell_phase = 0;
   Articulation articulation = Articulation::written;
   double staccato = 0.45;
+  int slur = 0;  // onsets per slur, 0 or 1: none
 
   // A random interpretation: tempo 0.8–1.25, rubato 0–12 % over 4–12 s,
   // loudness 0.7–1.25, swell 0–30 % over 6–20 s, articulation written 50 %,
-  // staccato (held 30–60 %) 25 %, legato 25 %.
+  // staccato (held 30–60 %) 25 %, legato 25 %; unless staccato, slurs of
+  // 2–4 onsets half the time.
   static Interpretation random(Rng& rng);
 };
 

@@ -247,7 +247,33 @@ struct Stroke {
   double velocity = 64;
   int pitch = 60, low_pitch = 60;       // top note (the left hand's) and the lowest
   double vibrato = 0;
+  bool slurred = false;                 // in the previous stroke's bow
 };
+
+// Bow distribution: a bow (one note, or the notes of a slur) ends where a
+// bow of its length centred on the middle of the bow would, so the bow stays
+// near its middle; the notes of a slur share it by their durations, without
+// a change of direction between them.
+void distribute_bow(std::vector<Stroke>& st) {
+  double pos = 0.3;
+  int dir = 1;
+  auto duration = [](const Stroke& s) { return std::max(0.03, std::min(s.end, s.next) - s.start); };
+  for (size_t first = 0, last; first < st.size(); first = last) {
+    last = first + 1;
+    while (last < st.size() && st[last].slurred) ++last;
+    double total = 0, travel = 0;
+    for (size_t i = first; i < last; ++i) total += duration(st[i]), travel += (0.3 + 0.9 * st[i].velocity / 127) * duration(st[i]);
+    const double end = std::clamp(0.5 + dir * 0.5 * std::clamp(travel, 0.04, 0.85), 0.05, 0.95);
+    double done = 0;
+    for (size_t i = first; i < last; ++i) {
+      st[i].s0 = pos + (end - pos) * done / total;
+      done += duration(st[i]);
+      st[i].s1 = i + 1 == last ? end : pos + (end - pos) * done / total;
+    }
+    pos = end;
+    dir = -dir;
+  }
+}
 
 std::vector<Stroke> plan_bow(const Score& score) {
   std::vector<Stroke> st;
@@ -264,23 +290,11 @@ std::vector<Stroke> plan_bow(const Score& score) {
     }
     Stroke s;
     s.start = n.start, s.end = n.end, s.velocity = n.velocity, s.pitch = s.low_pitch = n.pitch;
-    s.string = string_of(n.pitch), s.vibrato = n.vibrato;
+    s.string = string_of(n.pitch), s.vibrato = n.vibrato, s.slurred = n.slurred;
     st.push_back(s);
   }
-  double pos = 0.3;
-  int dir = 1;
-  for (size_t i = 0; i < st.size(); ++i) {
-    Stroke& s = st[i];
-    s.next = i + 1 < st.size() ? st[i + 1].start : s.end + 1;
-    const double dur = std::max(0.03, std::min(s.end, s.next) - s.start);
-    const double travel = std::clamp((0.3 + 0.9 * s.velocity / 127) * dur, 0.04, 0.85);
-    // Bow distribution: each stroke ends where a stroke of its length centred
-    // on the middle of the bow would, so the bow stays near its middle.
-    s.s0 = pos;
-    s.s1 = std::clamp(0.5 + dir * 0.5 * travel, 0.05, 0.95);
-    pos = s.s1;
-    dir = -dir;
-  }
+  for (size_t i = 0; i < st.size(); ++i) st[i].next = i + 1 < st.size() ? st[i + 1].start : st[i].end + 1;
+  distribute_bow(st);
   return st;
 }
 

@@ -21,6 +21,7 @@ struct Note {
   int velocity = 64;          // 1..127
   int hand = kRightHand;      // piano: the hand that plays it; violin: always right (one voice)
   double vibrato = 0;         // violin: 0..1, rendered as modulation (CC1) and played by the left hand
+  bool slurred = false;       // slurred to the hand's previous note (interpretation.h): violin, in the same bow
   int channel = 0, track = 0; // where a MIDI file had it (0-based)
 };
 

@@ -470,3 +470,62 @@ TEST(Interpretation, ArticulationAndDynamics) {
 
 }  // namespace
 }  // namespace a2b::synth
+
+namespace {
+// A violin line: 12 connected notes of 0.4 s, a rest of 1 s, 5 more.
+Score slur_line() {
+  Score s;
+  s.instrument = Instrument::violin;
+  double t = 0;
+  for (int i = 0; i < 17; ++i, t += 0.4) {
+    if (i == 12) t += 1.0;
+    s.notes.push_back({t, t + 0.36, 64 + (i * 5) % 9, 80, kRightHand});
+  }
+  s.sort();
+  return s;
+}
+}  // namespace
+
+TEST(Interpretation, SlursGroupConnectedOnsetsAndARestEndsAGroup) {
+  const Score s = slur_line();
+  Interpretation h;
+  h.slur = 3;
+  const Score p = interpret(s, h);
+  ASSERT_EQ(p.notes.size(), 17u);
+  // Groups of three: 0-2, 3-5, 6-8, 9-11; the rest starts another: 12-14, 15-16.
+  for (int i = 0; i < 17; ++i) {
+    const int in_group = i < 12 ? i % 3 : (i - 12) % 3;
+    EXPECT_EQ(p.notes[i].slurred, in_group > 0) << "note " << i;
+    const bool held = i + 1 < 17 && p.notes[i + 1].slurred;  // legato into a slurred note, meeting it (violin)
+    EXPECT_NEAR(p.notes[i].end, held ? p.notes[i + 1].start : s.notes[i].end, 1e-9) << "note " << i;
+  }
+  h.articulation = Articulation::staccato;  // no slurs with staccato
+  for (const Note& n : interpret(s, h).notes) EXPECT_FALSE(n.slurred);
+  h = {};
+  for (const Note& n : interpret(s, h).notes) EXPECT_FALSE(n.slurred);  // none by default
+}
+
+TEST(Violinist, ASlurIsPlayedInOneBow) {
+  Interpretation h;
+  h.slur = 3;
+  const Score s = interpret(slur_line(), h);
+  const Performance p = perform(s, {});
+  const Bow bow = bow_motion(keypoints(p));
+  auto mean_v = [&](const Note& n) {
+    const size_t k0 = static_cast<size_t>(std::ceil(n.start * p.fps)) + 1, k1 = static_cast<size_t>(std::floor(n.end * p.fps));
+    double sum = 0;
+    for (size_t k = k0; k <= k1; ++k) sum += bow.v.at(k);
+    return sum / double(k1 - k0 + 1);
+  };
+  // Within a slur the bow keeps its direction; from one bow to the next it reverses.
+  int same = 0, reversed = 0, slurred = 0, changes = 0;
+  for (size_t i = 1; i < s.notes.size(); ++i) {
+    const double a = mean_v(s.notes[i - 1]), b = mean_v(s.notes[i]);
+    ASSERT_GT(std::abs(a), 0.3) << "note " << i - 1 << ": the bow moves";
+    if (s.notes[i].slurred) ++slurred, same += a * b > 0;
+    else ++changes, reversed += a * b < 0;
+  }
+  EXPECT_EQ(slurred, 11);
+  EXPECT_EQ(same, slurred);
+  EXPECT_EQ(reversed, changes);
+}

@@ -22,6 +22,15 @@
 # for <features> = mfcc28 and semitone. A model is evaluated on a test dataset
 # of its own feature set (a2b dataset --features, a2b eval).
 #
+# and the second round of issue 13 (real-score takes with slurs and the
+# generated takes' 2-6 s lead-in and lead-out): each row is
+# scripts/build_models.sh itself for one instrument, with the settings below
+# (one change from the row before it or from the shipped model), its model in
+# $A2B_WORK/rows/<name>/<instrument>.safetensors:
+#   <instrument>_real<N>_<network>   N real-score pieces (24 or 48), causal
+#                                    LSTM (lstm, the delay given) or bilstm
+# ROUND2_ONLY=1 trains only these (the earlier rows' takes were another set).
+#
 # Models go to $A2B_WORK/<instrument>/ablations/<name>.safetensors (out of git);
 # a finished one is kept, so a rerun resumes. ABLATION_EPOCHS (default 30) and
 # ABLATION_PATIENCE (default 10) are the final model's unless set lower to
@@ -93,6 +102,26 @@ all_variants() {  # instrument
   train_variant "$inst" no_delay "dataset-$FEATURES" --pca-k 15 --delay-ms 0
   train_variant "$inst" upsampling_2x dataset-upsample-2 --pca-k 15
 }
+
+# name, instrument, then build_models.sh's settings.
+ROUND2=(
+  "piano_real48_bilstm piano REAL_PIECES=48 PIANO_NETWORK=bilstm"
+  "piano_real48_lstm_200ms piano REAL_PIECES=48 PIANO_NETWORK=lstm PIANO_DELAY_MS=200"
+  "piano_real48_lstm_400ms piano REAL_PIECES=48 PIANO_NETWORK=lstm PIANO_DELAY_MS=400"
+  "violin_real48_bilstm violin REAL_PIECES=48 VIOLIN_NETWORK=bilstm"
+  "violin_real48_lstm_24ms violin REAL_PIECES=48 VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24"
+)
+round2_row() {  # name instrument settings...
+  local name=$1 inst=$2 dir=$WORK/rows/$1
+  shift 2
+  [ -f "$dir/$inst.safetensors" ] && return
+  env "$@" INSTRUMENTS="$inst" A2B_MODELS="$dir" EPOCHS="$EPOCHS" scripts/build_models.sh
+}
+for row in "${ROUND2[@]}"; do
+  read -r -a r <<< "$row"
+  round2_row "${r[@]}"
+done
+[ -n "${ROUND2_ONLY:-}" ] && exit 0
 
 start=$(date +%s)
 for inst in piano violin; do

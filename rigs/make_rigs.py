@@ -222,6 +222,10 @@ LIMITS = {  # degrees: swing (away from the rest direction) and twist (about the
 # hinge's plane. Anatomical ranges: knuckle (MCP) -25..100 with +-25 spread,
 # middle joint (PIP) -10..115, end joint (DIP) -15..95 (a little play each).
 FLEX = {".01": ([-25, 100], 25), ".02": ([-10, 115], 10), ".03": ([-15, 95], 10)}
+# The pianist's little finger spreads further at its knuckle (40°): stretched
+# with the thumb it spans a chord wider than an octave (the little finger's
+# abduction is the hand's largest).
+PIANIST_PINKY_SPREAD = 40
 
 
 def key_layout(n_keys=88, lowest_midi=21, white_width=0.0235):
@@ -268,7 +272,7 @@ def write(name, instrument, poser, props, keyboard, hands, extra_points):
         "keypoints": keypoints(),
         "points": points,
         "hands": hands,
-        "limits": {k: v for k, v in expand_limits().items()},
+        "limits": expand_limits(PIANIST_PINKY_SPREAD if instrument == "piano" else None),
         "mesh": mesh,
         "props": props,
     }
@@ -277,7 +281,7 @@ def write(name, instrument, poser, props, keyboard, hands, extra_points):
     (HERE / f"{name}.json").write_text(json.dumps(rig, indent=1) + "\n")
 
 
-def expand_limits():
+def expand_limits(pinky_spread=None):
     out = {}
     for k, v in LIMITS.items():
         if k.startswith("spine"):
@@ -287,6 +291,8 @@ def expand_limits():
                 out[f"{k}.{s}"] = {"swing": v[0], "twist": v[1]}
                 if k.startswith("f_"):
                     flex, spread = FLEX[k[-3:]]
+                    if k == "f_pinky.01" and pinky_spread is not None:
+                        spread = pinky_spread
                     out[f"{k}.{s}"].update({"flex": flex, "spread": spread})
     return out
 
@@ -359,6 +365,16 @@ def violinist():
         box([0, 0.19, 0.012], [0.045, 0.004, 0.03], "bow_hair"),
     ]
     bridge = [0, 0.19, 0.03]
+    # The strings G, D, A, E (G on the bass side, -X) from the bridge to the nut:
+    # 11.3 mm apart on the bridge's arc (its tangent turns 7.3 deg per string,
+    # the bow's tilt from one string to the next), 5.3 mm apart at the nut;
+    # a 0.325 m string length.
+    strings = {}
+    arc = 0.0113 / (2 * math.sin(math.radians(3.65)))
+    for k, name in enumerate("GDAE"):
+        phi = math.radians((k - 1.5) * 7.3)
+        strings[f"{name}_bridge"] = r([arc * math.sin(phi), 0.19, 0.03 - arc * (1 - math.cos(phi))])
+        strings[f"{name}_nut"] = r([(k - 1.5) * 0.0053, 0.515, 0.012])
     # Bow local frame: origin at the frog in the right hand, +Y to the tip.
     bow_shapes = [
         {"shape": "cylinder", "from": [0, -0.02, 0], "to": [0, 0.73, 0], "radius": 0.005, "material": "bow"},
@@ -369,14 +385,18 @@ def violinist():
         {"name": "violin", "animated": True, "attach": {"bone": "spine.006", "point": r(chin)},
          "aim": {"bone": "hand.L", "point": r(grip_l)}, "axis": [0, 1, 0], "up": [0, 0, 1],
          "up_hint": {"bone": "spine.006", "vector": [-0.55, 0.0, 0.83]},
-         "shapes": violin_shapes, "points": {"bridge": bridge, "chin_rest": [0, 0, 0]}},
+         "shapes": violin_shapes, "points": {"bridge": bridge, "chin_rest": [0, 0, 0], **strings}},
         {"name": "bow", "animated": True, "attach": {"bone": "hand.R", "point": r(grip_r)},
          "aim": {"prop": "violin", "point": "bridge"}, "axis": [0, 1, 0], "up": [0, 0, 1],
          "up_hint": {"bone": "hand.R", "vector": [0, 0, 1]},
          "shapes": bow_shapes, "points": {"frog": [0, 0, 0], "tip": [0, 0.73, 0]}},
     ]
     hands = {"L": {"palm_hint": [-0.7, 0.7, 0]}, "R": {"palm_hint": [0, 0, -1]}}
-    extra = {"violin_grip": {"bone": "hand.L", "point": r(grip_l)}, "bow_grip": {"bone": "hand.R", "point": r(grip_r)}}
+    # The underside of the left jaw, where the chin rest's cup meets it (on the
+    # head's surface, 5 cm under and in front of the head bone's base).
+    jaw = hb + np.array([0.035, -0.05, 0.0155])
+    extra = {"violin_grip": {"bone": "hand.L", "point": r(grip_l)}, "bow_grip": {"bone": "hand.R", "point": r(grip_r)},
+             "jaw": {"bone": "spine.006", "point": r(jaw)}}
     write("violinist", "violin", p, props, None, hands, extra)
 
 

@@ -61,7 +61,7 @@ a2b::ik::SolveReport solve_truth(const a2b::rig::Rig& rig, const a2b::synth::Sco
   a2b::ik::SolveLog log;
   for (int64_t f = 0; f < frames; ++f)
     in.poses.push_back(solver.solve(k.data() + f * 100, f ? &in.poses.back() : nullptr, &log));
-  if (rig.instrument == "violin") in.truth_bow_travel = a2b::ik::truth_bow_travel(k, in.fps, in.notes);
+  if (rig.instrument == "violin") in.truth_bow_travel = a2b::ik::truth_bow_travel(k, in.fps, in.notes, a2b::synth::kViolinBowPx);
   a2b::ik::SolveReport r = a2b::ik::measure_solve(in);
   r.held_hands = log.held_hands;
   if (rig.instrument == "piano") r.image_within_white_key = a2b::ik::image_hand_within_white_key(k, in.fps, in.notes);
@@ -78,40 +78,87 @@ TEST(SolveOnTruth, PianoKeyboardHasItsBassOnThePerformersLeft) {
   EXPECT_NEAR(rig.keyboard->x_max() - rig.keyboard->x_min(), 52 * rig.keyboard->white_width, 1e-9);
 }
 
-TEST(SolveOnTruth, PianistPlaysOnTheKeys) {
-  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
-  const a2b::ik::SolveReport r = solve_truth(rig, piano_score());
-  // Target: no fingertip below a key top by more than the key's travel. Reached
-  // but for a few samples (1.2 % here, 2 % on the chorale of docs/solve/): held
-  // at 1.5 % of fingertip samples and 0.2 cm on average.
-  EXPECT_LE(r.penetration_share, 0.015);
-  EXPECT_LE(r.penetration_cm.mean, 0.2);
+// The piano's targets on true keypoints, all reached on the scales written
+// here and on the Bach chorale of docs/solve/ (figures: scales / chorale).
+void expect_pianist_plays(const a2b::ik::SolveReport& r) {
+  // The truth first: the synthetic pianist's playing finger has its 2D tip on
+  // its key (100 % / 96.9 %: the chorale's left hand plays chords up to a 13th,
+  // wider than a hand); held at 95 %.
+  EXPECT_GE(r.image_within_white_key, 0.95);
+  // No fingertip below a key top by more than the key's travel (max 0.27 / 0.71 cm).
+  EXPECT_EQ(r.penetration_share, 0.0);
+  EXPECT_LE(r.penetration_cm.max, r.key_travel_cm);
   EXPECT_GT(r.penetration_cm.count, 1000);
-  // Target: ≥ 90 % of onsets with the playing hand within one white key. Not
-  // reached (the truth's own 2D has a fingertip there for only part of the
-  // onsets); held: the solve keeps at least 85 % of what the 2D shows, and half of all onsets.
-  EXPECT_GE(r.hand_within_white_key, 0.85 * r.image_within_white_key);
-  EXPECT_GE(r.hand_within_white_key, 0.5);
-  // Natural arms (a locked arm is 180°): not reached for the right arm on this
-  // piece (176° on average; 147° on the Bach chorale of docs/solve/), the left
-  // is bent (155°); held: the two arms' mean under 168°.
-  EXPECT_LT(0.5 * (r.elbow_deg[0].mean + r.elbow_deg[1].mean), 168);
-  // Target: zero pops. Not reached (17 % of frames here, fingertips); held: under 20 %.
-  EXPECT_LE(r.pop_frames, r.frames / 5);
+  // ≥ 90 % of onsets with the playing hand within one white key (100 % / 91.4 %).
+  EXPECT_GE(r.hand_within_white_key, 0.9);
+  // Natural arms: bent elbows (mean 143° / 148° on the wide scales, 122° / 130°
+  // on the chorale; 180° = straight, 147° / 156° and 22 % over 160° before), none over 160°.
+  EXPECT_LT(r.elbow_deg[0].mean, 150);
+  EXPECT_LT(r.elbow_deg[1].mean, 150);
+  EXPECT_EQ(r.locked_elbow_share, 0.0);
+  // Zero pops, and no hand needed the continuity hold (SolveLog.held_hands;
+  // 336 on the chorale before the truth's fix).
+  EXPECT_EQ(r.pop_frames, 0);
+  EXPECT_EQ(r.held_hands, 0);
 }
 
-TEST(SolveOnTruth, ViolinistHoldsContinuity) {
+TEST(SolveOnTruth, PianistPlaysOnTheKeys) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
+  expect_pianist_plays(solve_truth(rig, piano_score()));
+}
+
+// The real score of docs/solve/ (a Bach chorale, 23.5 s).
+TEST(SolveOnTruth, PianistPlaysTheChorale) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
+  const std::string here = __FILE__;
+  const a2b::synth::Score score = a2b::synth::read_midi(
+      here.substr(0, here.rfind("/tests/")) + "/docs/solve/scores/bach_bwv66.6_chorale.mid", a2b::synth::Instrument::piano);
+  const a2b::ik::SolveReport r = solve_truth(rig, score);
+  expect_pianist_plays(r);
+  // The played finger presses its key: not reached. At 23.9 % of the onsets
+  // the playing fingertip is ≥ 0.3 cm into its key (0 % on the louder scales
+  // above): the truth lifts the whole hand with loudness, the pressing
+  // fingertip included (synth/performer.cpp). Held: 20 %.
+  EXPECT_EQ(r.played_depth_cm.count, r.onsets);
+  EXPECT_GE(r.played_pressed_share, 0.2);
+}
+
+TEST(SolveOnTruth, ViolinistPlays) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
   const a2b::ik::SolveReport r = solve_truth(rig, violin_score());
-  // Target: zero pops. Not reached; held: under 10 % of frames.
-  EXPECT_LE(r.pop_frames, r.frames / 10);
+  // Target: zero pops. Reached (the instrument holds the hands; no hand is
+  // held by the continuity rule).
+  EXPECT_EQ(r.pop_frames, 0);
+  EXPECT_EQ(r.held_hands, 0);
   EXPECT_EQ(r.locked_elbow_share, 0.0);
-  // The bow's targets (travel ≥ 0.8 × the truth's, within 10° of
-  // perpendicular) and the violin's (near level, chin contact) are not
-  // reached; the measures must exist and be finite.
+  // The violin near level (held level in the chest's frame: only the chest's
+  // sway tilts it) with its chin rest under the jaw. Reached.
+  EXPECT_LE(std::fabs(r.violin_pitch_deg.mean), 5.0);
+  EXPECT_LE(std::max(std::fabs(r.violin_pitch_deg.min), std::fabs(r.violin_pitch_deg.max)), 10.0);
+  EXPECT_LE(r.chin_gap_cm.max, 0.01);
+  // The bow within 10° of perpendicular to the strings: reached (it is
+  // perpendicular by construction).
+  EXPECT_LE(r.bow_string_offset_deg.max, 10.0);
+  // The bow's travel per stroke ≥ 0.8 × the truth's: reached on the Haydn of
+  // docs/solve/ (0.97); on this short score 0.74 (its 0.4 s notes cross
+  // strings inside the stroke, the crossing limited to 5° a frame); held at 0.7.
   EXPECT_GT(r.strokes, 5);
-  EXPECT_TRUE(std::isfinite(r.bow_travel_ratio_median));
-  EXPECT_TRUE(std::isfinite(r.violin_pitch_deg.mean));
+  EXPECT_GE(r.bow_travel_ratio_median, 0.7);
+  // The bow on the note's string: not all frames (86 % on the Haydn; the
+  // crossing takes two frames, the truth's 60 ms); held at 50 % here.
+  EXPECT_GE(r.bow_on_note_string, 0.5);
+  // The right hand holds the frog: within 1 cm on average, 3 cm at worst
+  // (where the hand's limits stop its turn).
+  EXPECT_LE(r.bow_grip_cm.mean, 1.0);
+  EXPECT_LE(r.bow_grip_cm.max, 3.0);
+  // Left fingertips on the notes' stops: the target is all within a
+  // fingertip's width (1.5 cm); reached here (100 % of 5), 72 % on the Haydn
+  // (the 2D's vibrato and string offsets); held at 1.5 cm on average.
+  EXPECT_GT(r.left_stop_cm.count, 3);
+  EXPECT_LE(r.left_stop_cm.mean, 1.5);
+  EXPECT_GE(r.first_position_within, 0.6);
+  // The crook around the neck (its axis 2–4.5 cm away: the neck's half depth and the hand's flesh).
+  EXPECT_LE(r.left_crook_to_neck_cm.max, 5.0);
 }
 
 }  // namespace

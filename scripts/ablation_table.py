@@ -32,7 +32,7 @@ def read_report(path):
     values = {}
     for line in text.splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) >= 2 and cells[0] in CHECKS:
+        if len(cells) >= 2 and cells[0] in CHECKS and CHECKS[cells[0]] not in values:  # the summary comes first
             values[CHECKS[cells[0]]] = cells[1]
         if len(cells) >= 7 and cells[0] == "final":
             values["error, px"] = cells[1]

@@ -27,8 +27,9 @@
 # scripts/build_models.sh itself for one instrument, with the settings below
 # (one change from the row before it or from the shipped model), its model in
 # $A2B_WORK/rows/<name>/<instrument>.safetensors:
-#   <instrument>_real<N>_<network>   N real-score pieces (24 or 48), causal
-#                                    LSTM (lstm, the delay given) or bilstm
+#   <instrument>_real48[x2]_<network>   48 real-score pieces (x2: each played
+#                                       twice, RENDERS=2), causal LSTM with the
+#                                       delay given or bidirectional (bilstm)
 # ROUND2_ONLY=1 trains only these (the earlier rows' takes were another set).
 #
 # Models go to $A2B_WORK/<instrument>/ablations/<name>.safetensors (out of git);
@@ -104,12 +105,12 @@ all_variants() {  # instrument
 }
 
 # name, instrument, then build_models.sh's settings.
-ROUND2=(
-  "piano_real48_bilstm piano REAL_PIECES=48 PIANO_NETWORK=bilstm"
-  "piano_real48_lstm_200ms piano REAL_PIECES=48 PIANO_NETWORK=lstm PIANO_DELAY_MS=200"
-  "piano_real48_lstm_400ms piano REAL_PIECES=48 PIANO_NETWORK=lstm PIANO_DELAY_MS=400"
-  "violin_real48_bilstm violin REAL_PIECES=48 VIOLIN_NETWORK=bilstm"
-  "violin_real48_lstm_24ms violin REAL_PIECES=48 VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24"
+ROUND2=(  # the shipped models are the defaults: piano_real48_lstm_200ms, violin_real48_bilstm
+  "piano_real48_bilstm piano PIANO_NETWORK=bilstm"
+  "piano_real48_lstm_400ms piano PIANO_DELAY_MS=400"
+  "piano_real48x2_lstm_200ms piano RENDERS=2"
+  "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24"
+  "violin_real48x2_bilstm violin RENDERS=2"
 )
 round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1

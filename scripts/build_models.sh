@@ -144,7 +144,7 @@ for inst in $INSTRUMENTS; do
   make_dataset "$inst" "$f"
   echo "== $inst data ready after $(( $(date +%s) - start )) s"
   [ -n "${DATA_ONLY:-}" ] && continue
-  logs+=("$WORK/$inst.$net.train.log")
+  logs+=("$WORK/$inst.train.${MODELS//\//_}.log")  # one per output folder: rows may train side by side
   train_model "$inst" "$f" "$ms" "$net" > "${logs[-1]}" 2>&1 &
   pids+=($!)
 done

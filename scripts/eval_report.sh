@@ -12,6 +12,14 @@
 # that have been trained (in $A2B_WORK/<instrument>/ablations) are further
 # rows of the generator table.
 #
+# docs/eval/<instrument>/ablation.md is the ablation table on real music: the
+# final model and every row of scripts/ablations.sh's second round that has
+# been trained ($A2B_WORK/rows/<name>/<instrument>.safetensors, each evaluated
+# once into $A2B_WORK/row-evals/<name>, no video), plus the rows of
+# A2B_ROW_EVALS ("LABEL=DIR ...": folders of such row reports kept from
+# another A2B_WORK, e.g. takes of an earlier synthetic performer; LABEL says
+# which in the table).
+#
 # Real music: the committed test set of scripts/real_scores.py (compositions
 # from the music21 corpus that no training piece shares a 12-note run with,
 # plus the hand-written examples/<instrument>_phrase.mid), played by the
@@ -90,6 +98,27 @@ for inst in "${insts[@]}"; do
   "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/real-test-$features" --takes "${R#"$ROOT"/}" --out "$REPORTS/$inst" \
     --title "a2b $inst: real music, held out" --video-audio "$first/audio.wav" --speech "$SPEECH" --note "$note" \
     "final=$model"
+
+  # The ablation table: the final model, then the rows.
+  ablation=("final (models/$inst.safetensors)=$REPORTS/$inst")
+  for row in "$WORK"/rows/*/"$inst.safetensors"; do
+    [ -f "$row" ] || continue
+    [ -f "${row%.safetensors}.checkpoint.safetensors" ] && continue  # still training
+    [ "$(set_of "$row")" = "$features" ] || continue
+    name=$(basename "$(dirname "$row")") out=$WORK/row-evals/$(basename "$(dirname "$row")")
+    [ -f "$out/report.md" ] || "$A2B" eval --test "$WORK/$inst/real-test-$features" --takes "$R" --out "$out" \
+      --title "row $name" --speech "$SPEECH" "final=$row"
+    ablation+=("$name=$out")
+  done
+  for extra in ${A2B_ROW_EVALS:-}; do
+    label=${extra%%=*}
+    for out in "${extra#*=}"/"$inst"_*/; do
+      [ -f "$out/report.md" ] && ablation+=("$(basename "$out") ($label)=$out")
+    done
+  done
+  /usr/bin/python3 scripts/ablation_table.py --instrument "$inst" --out "$REPORTS/$inst/ablation.md" \
+    --intro "Features x look-ahead x data on the real-music test set of [report.md](report.md), each row one change (models/README.md says which). Every number is a2b eval's (docs/metrics.md), read from each row's own report by scripts/ablation_table.py." \
+    "${ablation[@]}"
 
   # Generator pieces: the second, clearly labelled table (with the ablation variants).
   G=$WORK/$inst/test-takes

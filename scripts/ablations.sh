@@ -105,9 +105,9 @@ all_variants() {  # instrument
 }
 
 # name, instrument, then build_models.sh's settings.
-ROUND2=(  # the shipped models are the defaults: piano_real48_lstm_200ms, violin_real48_bilstm
+ROUND2=(  # the shipped models are the defaults: piano_real48_lstm_400ms, violin_real48_bilstm
   "piano_real48_bilstm piano PIANO_NETWORK=bilstm"
-  "piano_real48_lstm_400ms piano PIANO_DELAY_MS=400"
+  "piano_real48_lstm_200ms piano PIANO_DELAY_MS=200"
   "piano_real48x2_lstm_200ms piano RENDERS=2"
   "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24"
   "violin_real48x2_bilstm violin RENDERS=2"

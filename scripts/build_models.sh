@@ -3,7 +3,7 @@
 # from synthetic performances (DESIGN.md "The synthetic performer"), with fixed seeds.
 # The defaults are the settings that won on real music (models/README.md):
 # generated + 48 real-score pieces for both; piano MFCC-28, causal LSTM with
-# a 200 ms delay; violin the semitone set, bidirectional LSTM.
+# a 400 ms delay; violin the semitone set, bidirectional LSTM.
 # PIANO_FEATURES / PIANO_DELAY_MS / PIANO_NETWORK and the VIOLIN_ ones,
 # REAL_PIECES and RENDERS choose others (the rows of scripts/ablations.sh):
 #
@@ -55,7 +55,7 @@ REAL_PIECES=${REAL_PIECES:-48}
 RENDERS=${RENDERS:-1}
 # The winning setting per instrument (models/README.md).
 PIANO_FEATURES=${PIANO_FEATURES:-mfcc28}
-PIANO_DELAY_MS=${PIANO_DELAY_MS:-200}
+PIANO_DELAY_MS=${PIANO_DELAY_MS:-400}
 VIOLIN_FEATURES=${VIOLIN_FEATURES:-semitone}
 VIOLIN_DELAY_MS=${VIOLIN_DELAY_MS:-24}
 # lstm (causal: hears DELAY_MS ahead, for streaming) or bilstm (the whole

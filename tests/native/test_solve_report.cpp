@@ -6,9 +6,11 @@
 // change that loses ground fails (docs/solve/report.md has the full figures).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ik/ik.h"
@@ -49,6 +51,12 @@ a2b::synth::Score violin_score() {
   return s;
 }
 
+// A real score of docs/solve/scores/.
+a2b::synth::Score docs_score(const std::string& name, a2b::synth::Instrument instrument) {
+  const std::string here = __FILE__;
+  return a2b::synth::read_midi(here.substr(0, here.rfind("/tests/")) + "/docs/solve/scores/" + name + ".mid", instrument);
+}
+
 a2b::ik::SolveReport solve_truth(const a2b::rig::Rig& rig, const a2b::synth::Score& score) {
   const a2b::synth::Performance truth = a2b::synth::perform(score, a2b::synth::PerformerOptions{});
   const int64_t frames = static_cast<int64_t>(truth.frames.size());
@@ -66,6 +74,18 @@ a2b::ik::SolveReport solve_truth(const a2b::rig::Rig& rig, const a2b::synth::Sco
   r.held_hands = log.held_hands;
   if (rig.instrument == "piano") r.image_within_white_key = a2b::ik::image_hand_within_white_key(k, in.fps, in.notes);
   std::fputs(a2b::ik::report_markdown(r, rig.name + " on true keypoints").c_str(), stdout);
+  // Where contact wins over the 2D point: the elbows' and wrists' image error (for the record).
+  const char* names[4] = {"right elbow", "right wrist", "left elbow", "left wrist"};
+  const int joints[4] = {3, 4, 6, 7};
+  for (int i = 0; i < 4; ++i) {
+    double worst = 0, mean = 0;
+    for (int64_t f = 0; f < frames; ++f) {
+      const a2b::ik::Vec2 at = solver.camera().project(a2b::ik::keypoint(rig, in.poses[f], joints[i]));
+      const double e = std::hypot(at.x() - k[f * 100 + 2 * joints[i]], at.y() - k[f * 100 + 2 * joints[i] + 1]);
+      worst = std::max(worst, e), mean += e / frames;
+    }
+    std::printf("%s against its 2D: mean %.1f px, worst %.1f px\n", names[i], mean, worst);
+  }
   return r;
 }
 
@@ -110,9 +130,7 @@ TEST(SolveOnTruth, PianistPlaysOnTheKeys) {
 // The real score of docs/solve/ (a Bach chorale, 23.5 s).
 TEST(SolveOnTruth, PianistPlaysTheChorale) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("pianist"));
-  const std::string here = __FILE__;
-  const a2b::synth::Score score = a2b::synth::read_midi(
-      here.substr(0, here.rfind("/tests/")) + "/docs/solve/scores/bach_bwv66.6_chorale.mid", a2b::synth::Instrument::piano);
+  const a2b::synth::Score score = docs_score("bach_bwv66.6_chorale", a2b::synth::Instrument::piano);
   const a2b::ik::SolveReport r = solve_truth(rig, score);
   expect_pianist_plays(r);
   // The played finger presses its key: not reached. At 23.9 % of the onsets
@@ -121,6 +139,37 @@ TEST(SolveOnTruth, PianistPlaysTheChorale) {
   // fingertip included (synth/performer.cpp). Held: 20 %.
   EXPECT_EQ(r.played_depth_cm.count, r.onsets);
   EXPECT_GE(r.played_pressed_share, 0.2);
+}
+
+// The Blender add-on carries the props by constraints (the violin on the jaw
+// aimed at the left hand's grip, the bow in the right hand aimed at the
+// bridge: ik::place_props); on the solved poses of the truth those look-ats
+// reproduce the solve's violin and bow within a few degrees: the add-on shows
+// the same playing. Returns the worst angle of each long axis, degrees.
+std::pair<double, double> look_at_vs_solve(const a2b::rig::Rig& rig, const a2b::synth::Score& score) {
+  const a2b::synth::Performance truth = a2b::synth::perform(score, a2b::synth::PerformerOptions{});
+  const int64_t frames = static_cast<int64_t>(truth.frames.size());
+  std::vector<float> k(frames * 100), c(50);
+  for (int64_t f = 0; f < frames; ++f) a2b::synth::person_to_keypoints(truth.frames[f][0], k.data() + f * 100, c.data());
+  const a2b::ik::Solver solver(rig, a2b::ik::align_camera(rig, k.data(), frames));
+  const int vi = rig.prop("violin"), bi = rig.prop("bow");
+  double worst_v = 0, worst_b = 0;
+  a2b::ik::Pose previous;
+  for (int64_t f = 0; f < frames; ++f) {
+    const a2b::ik::Pose p = solver.solve(k.data() + f * 100, f ? &previous : nullptr);
+    a2b::ik::Pose looked = p;
+    a2b::ik::place_props(rig, looked);
+    auto angle = [&](int prop) {
+      const a2b::rig::Vec3 a = p.props[prop].rotation * rig.props[prop].axis, b = looked.props[prop].rotation * rig.props[prop].axis;
+      return std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / M_PI;
+    };
+    worst_v = std::max(worst_v, angle(vi));
+    worst_b = std::max(worst_b, angle(bi));
+    EXPECT_LT((p.props[vi].location - looked.props[vi].location).norm(), 1e-9);  // both on the jaw
+    previous = p;
+  }
+  std::printf("the add-on's look-ats against the solve: violin axis worst %.2f deg, bow axis worst %.2f deg\n", worst_v, worst_b);
+  return {worst_v, worst_b};
 }
 
 TEST(SolveOnTruth, ViolinistPlays) {
@@ -159,6 +208,36 @@ TEST(SolveOnTruth, ViolinistPlays) {
   EXPECT_GE(r.first_position_within, 0.6);
   // The crook around the neck (its axis 2–4.5 cm away: the neck's half depth and the hand's flesh).
   EXPECT_LE(r.left_crook_to_neck_cm.max, 5.0);
+  // Thumb and palm around the neck: the thumb's tip on the G side, the crook on the E side. Reached.
+  EXPECT_GE(r.left_hand_around_neck, 0.95);
+  // What Blender shows: its constraints within 4.8° (violin) and 7.1° (bow: it
+  // aims at the bridge, the solve plays at the string's sounding point) of the
+  // solve; held at 10°. Keying the solved props in the add-on would close it.
+  const auto [violin_deg, bow_deg] = look_at_vs_solve(rig, violin_score());
+  EXPECT_LE(violin_deg, 10.0);
+  EXPECT_LE(bow_deg, 10.0);
+}
+
+// The Haydn first violin of docs/solve/ (bars 1–24 of op. 1 no. 1), true
+// keypoints: the reached targets held at the target, the others at today's
+// level, each saying so.
+TEST(SolveOnTruth, ViolinistPlaysTheHaydn) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
+  const a2b::synth::Score score = docs_score("haydn_quartet_violin1", a2b::synth::Instrument::violin);
+  const a2b::ik::SolveReport r = solve_truth(rig, score);
+  EXPECT_EQ(r.pop_frames, 0);                      // target: zero pops. Reached
+  EXPECT_EQ(r.held_hands, 0);                      // no hand held by the continuity rule (440 last session)
+  EXPECT_LE(std::fabs(r.violin_pitch_deg.mean), 5.0);  // near level (+1.6°). Reached
+  EXPECT_LE(r.chin_gap_cm.max, 0.01);              // chin rest on the jaw. Reached
+  EXPECT_GE(r.bow_travel_ratio_median, 0.8);       // target ≥ 0.8 × the truth's. Reached (1.02)
+  EXPECT_GT(r.strokes, 200);
+  EXPECT_LE(r.bow_string_offset_deg.max, 10.0);    // target within 10° of perpendicular. Reached (0°)
+  EXPECT_GE(r.bow_on_note_string, 0.85);           // all frames: not reached (88.5 %); held at 85 %
+  EXPECT_LE(r.bow_grip_cm.mean, 0.5);              // the frog in the hand: 0.05 cm on average
+  EXPECT_GE(r.left_stop_within, 0.65);             // all stops within 1.5 cm: not reached (70 %); held at 65 %
+  EXPECT_GE(r.first_position_within, 0.6);         // first position: 68 %; held at 60 %
+  EXPECT_GE(r.left_hand_around_neck, 0.95);        // thumb and crook around the neck. Reached (100 %)
+  EXPECT_EQ(r.locked_elbow_share, 0.0);
 }
 
 }  // namespace

@@ -22,6 +22,16 @@
 # for <features> = mfcc28 and semitone. A model is evaluated on a test dataset
 # of its own feature set (a2b dataset --features, a2b eval).
 #
+# and the second round of issue 13 (real-score takes with slurs and the
+# generated takes' 2-6 s lead-in and lead-out): each row is
+# scripts/build_models.sh itself for one instrument, with the settings below
+# (one change from the row before it or from the shipped model), its model in
+# $A2B_WORK/rows/<name>/<instrument>.safetensors:
+#   <instrument>_real48[x2]_<network>   48 real-score pieces (x2: each played
+#                                       twice, RENDERS=2), causal LSTM with the
+#                                       delay given or bidirectional (bilstm)
+# ROUND2_ONLY=1 trains only these (the earlier rows' takes were another set).
+#
 # Models go to $A2B_WORK/<instrument>/ablations/<name>.safetensors (out of git);
 # a finished one is kept, so a rerun resumes. ABLATION_EPOCHS (default 30) and
 # ABLATION_PATIENCE (default 10) are the final model's unless set lower to
@@ -93,6 +103,26 @@ all_variants() {  # instrument
   train_variant "$inst" no_delay "dataset-$FEATURES" --pca-k 15 --delay-ms 0
   train_variant "$inst" upsampling_2x dataset-upsample-2 --pca-k 15
 }
+
+# name, instrument, then build_models.sh's settings.
+ROUND2=(  # the shipped models are the defaults: piano_real48_lstm_400ms, violin_real48_bilstm
+  "piano_real48_bilstm piano PIANO_NETWORK=bilstm"
+  "piano_real48_lstm_200ms piano PIANO_DELAY_MS=200"
+  "piano_real48x2_lstm_200ms piano RENDERS=2"
+  "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24"
+  "violin_real48x2_bilstm violin RENDERS=2"
+)
+round2_row() {  # name instrument settings...
+  local name=$1 inst=$2 dir=$WORK/rows/$1
+  shift 2
+  [ -f "$dir/$inst.safetensors" ] && return
+  env "$@" INSTRUMENTS="$inst" A2B_MODELS="$dir" EPOCHS="$EPOCHS" scripts/build_models.sh
+}
+for row in "${ROUND2[@]}"; do
+  read -r -a r <<< "$row"
+  round2_row "${r[@]}"
+done
+[ -n "${ROUND2_ONLY:-}" ] && exit 0
 
 start=$(date +%s)
 for inst in piano violin; do

@@ -76,7 +76,12 @@ def make_skeleton(instrument):
     def make(png, work):
         video = ROOT / "docs" / "eval" / instrument / "skeleton.mp4"
         stills = []
-        for i, seconds in enumerate(SKELETON_SECONDS):
+        duration = float(subprocess.run(["ffprobe", "-v", "error", "-show_entries", "format=duration", "-of", "csv=p=0",
+                                         str(video)], check=True, capture_output=True, text=True).stdout)
+        # A video shorter than the stills' times (the report's first test run can be short) gives
+        # stills at the same fractions of its own length.
+        scale = min(1.0, 0.95 * duration / max(SKELETON_SECONDS))
+        for i, seconds in enumerate(s * scale for s in SKELETON_SECONDS):
             still = work / f"{instrument}_still_{i}.png"
             subprocess.run(["ffmpeg", "-y", "-loglevel", "error", "-ss", f"{seconds}", "-i", str(video),
                             "-frames:v", "1", "-vf", SKELETON_CROP, str(still)], check=True)

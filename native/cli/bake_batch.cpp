@@ -12,8 +12,8 @@
 #include <string>
 #include <thread>
 
+#include "cli/command.h"
 #include "cli/output_folder.h"
-#include "common/error.h"
 
 namespace a2b::cli {
 namespace {
@@ -97,26 +97,6 @@ std::string summary(const BakeOptions& o, const BakeResult& r) {
     text += line;
   }
   return text;
-}
-
-struct Failure {
-  std::string sentence;
-  int status = 1;
-};
-
-// The failure in flight as main() words it (main.cpp), so that one bake fails alike alone or in a batch.
-Failure current_failure() {
-  try {
-    throw;
-  } catch (const Error& e) {
-    return {std::string("a2b: error: ") + e.what()};
-  } catch (const std::filesystem::filesystem_error& e) {
-    return {std::string("a2b: error: ") + e.path1().string() + ": " + e.code().message()};
-  } catch (const std::bad_alloc&) {
-    return {"a2b: error: out of memory"};
-  } catch (const std::exception& e) {
-    return {std::string("a2b: internal error: ") + e.what(), 3};
-  }
 }
 
 }  // namespace

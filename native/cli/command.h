@@ -22,4 +22,13 @@ struct Command {
 
 const std::vector<const Command*>& commands();
 
+// The exception in flight (call inside a catch) as one sentence for stderr,
+// "a2b: error: ..." with exit status 1, or "a2b: internal error: ..." with 3:
+// the wording of every failure, whether main() or one bake of a batch meets it.
+struct Failure {
+  std::string sentence;
+  int status = 1;
+};
+Failure current_failure();
+
 }  // namespace a2b::cli

@@ -86,6 +86,20 @@ void keep_freed_memory() {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
 
+Failure current_failure() {
+  try {
+    throw;
+  } catch (const Error& e) {
+    return {std::string("a2b: error: ") + e.what()};
+  } catch (const std::filesystem::filesystem_error& e) {  // a path the checks before work did not foresee
+    return {std::string("a2b: error: ") + e.path1().string() + ": " + e.code().message()};
+  } catch (const std::bad_alloc&) {
+    return {"a2b: error: out of memory"};
+  } catch (const std::exception& e) {
+    return {std::string("a2b: internal error: ") + e.what(), 3};
+  }
+}
+
 }  // namespace a2b::cli
 
 int main(int argc, char** argv) {
@@ -95,17 +109,9 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
   try {
     return a2b::cli::run(argc, argv);
-  } catch (const a2b::Error& e) {
-    std::fprintf(stderr, "a2b: error: %s\n", e.what());
-    return 1;
-  } catch (const std::filesystem::filesystem_error& e) {  // a path the checks before work did not foresee
-    std::fprintf(stderr, "a2b: error: %s: %s\n", e.path1().c_str(), e.code().message().c_str());
-    return 1;
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "a2b: error: out of memory\n");
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "a2b: internal error: %s\n", e.what());
-    return 3;
+  } catch (...) {
+    const a2b::cli::Failure failure = a2b::cli::current_failure();
+    std::fprintf(stderr, "%s\n", failure.sentence.c_str());
+    return failure.status;
   }
 }

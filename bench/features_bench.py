@@ -13,7 +13,10 @@ time, for a2b and its references in one run:
                     a2b's options (Kaldi's recipe, which a2b reproduces)
 
 Torch runs with torch.set_num_threads(1). Each figure is the best of 3.
-Run:  /usr/bin/python3 bench/features_bench.py [--minutes 10]
+With --before BUILD (a build folder of another commit, e.g. the one before a
+change), that build's three CLI rows are printed too, each run alternating
+with this build's run of the same row, so that both see the same machine.
+Run:  /usr/bin/python3 bench/features_bench.py [--minutes 10] [--before OTHER/build]
 """
 import argparse
 import os
@@ -44,17 +47,25 @@ def write_test_wav(path, minutes, rate=44100):
 
 
 def best_of(fn, repeats=3):
-    times = []
+    return best_of_alternating([fn], repeats)[0]
+
+
+def best_of_alternating(fns, repeats=3):
+    """The best time of each function, the functions run in turn each repeat."""
+    times = [[] for _ in fns]
     for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
+        for fn, own in zip(fns, times):
+            start = time.perf_counter()
+            fn()
+            own.append(time.perf_counter() - start)
+    return [min(own) for own in times]
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--minutes", type=int, default=10)
+    parser.add_argument("--before", type=pathlib.Path,
+                        help="a build folder of another commit, its CLI rows measured alternately with this build's")
     args = parser.parse_args()
     import _a2b
     import torch
@@ -66,16 +77,23 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         wav = pathlib.Path(tmp) / "bench.wav"
         write_test_wav(wav, args.minutes)
+        # Written back now, so that the kernel's writeback of its 106 MB does
+        # not run during (and slow the fsync of) the first rows' outputs.
+        os.sync()
         out = pathlib.Path(tmp) / "f.npy"
         rows = []
 
-        cli = [str(BUILD / "a2b"), "features", str(wav), "-o", str(out)]
-        rows.append(("a2b CLI, 1 thread", best_of(lambda: subprocess.run(cli, check=True, capture_output=True))))
-        # The pitch-aware set (features/semitone.h) beside MFCC-28, end to end the same way.
-        for instrument in ("piano", "violin"):
-            semi = cli + ["--features", "semitone", "--instrument", instrument]
-            rows.append((f"a2b CLI semitone {instrument}, 1 thread",
-                         best_of(lambda: subprocess.run(semi, check=True, capture_output=True))))
+        # MFCC-28 and the pitch-aware set (features/semitone.h), end to end the same way.
+        cli_rows = [("a2b CLI, 1 thread", [])] + [
+            (f"a2b CLI semitone {instrument}, 1 thread", ["--features", "semitone", "--instrument", instrument])
+            for instrument in ("piano", "violin")]
+        builds = [("", BUILD)] + ([(" (before)", args.before)] if args.before else [])
+        for name, flags in cli_rows:
+            runs = [lambda build=build, flags=flags: subprocess.run(
+                [str(build / "a2b"), "features", str(wav), "-o", str(out)] + flags, check=True, capture_output=True)
+                for _, build in builds]
+            for (tag, _), seconds in zip(builds, best_of_alternating(runs)):
+                rows.append((name + tag, seconds))
 
         def a2b_in_process(threads):
             samples, rate = _a2b.load_audio(str(wav))
@@ -109,15 +127,19 @@ def main():
 
     torch_time = dict(rows)["torchaudio MFCC, 1 thread"]
     print(f"\ndecode + features of {args.minutes} min of 44.1 kHz stereo 16-bit WAV (best of 3)\n")
-    print(f"{'':36s} {'seconds':>8s} {'x real time':>12s} {'vs torchaudio':>14s}")
+    print(f"{'':45s} {'seconds':>8s} {'x real time':>12s} {'vs torchaudio':>14s}")
     for name, seconds in rows:
-        print(f"{name:36s} {seconds:8.3f} {duration / seconds:12.0f} {torch_time / seconds:13.1f}x")
+        print(f"{name:45s} {seconds:8.3f} {duration / seconds:12.0f} {torch_time / seconds:13.1f}x")
     one = dict(rows)["a2b CLI, 1 thread"]
     print(f"\ntargets: >= 2000x real time on one thread (a2b CLI: {duration / one:.0f}x), "
           f">= 8x torchaudio (a2b CLI: {torch_time / one:.1f}x)")
     for instrument in ("piano", "violin"):
         semi = dict(rows)[f"a2b CLI semitone {instrument}, 1 thread"]
         print(f"semitone {instrument}: {duration / semi:.0f}x real time (target >= 2000x; MFCC-28 {duration / one:.0f}x)")
+    if args.before:
+        before = dict(rows)
+        print(f"before ({args.before}): MFCC-28 {duration / before['a2b CLI, 1 thread (before)']:.0f}x, " + ", ".join(
+            f"semitone {i} {duration / before[f'a2b CLI semitone {i}, 1 thread (before)']:.0f}x" for i in ("piano", "violin")))
 
 
 if __name__ == "__main__":

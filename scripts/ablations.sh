@@ -105,18 +105,26 @@ all_variants() {  # instrument
 }
 
 # name, instrument, then build_models.sh's settings.
-ROUND2=(  # the shipped models are the defaults: piano_real48_lstm_400ms, violin_real48_bilstm
-  "piano_real48_bilstm piano PIANO_NETWORK=bilstm"
-  "piano_real48_lstm_200ms piano PIANO_DELAY_MS=200"
-  "piano_real48x2_lstm_200ms piano RENDERS=2"
-  "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24"
-  "violin_real48x2_bilstm violin RENDERS=2"
+# Session 5's rows were one change from its defaults (RENDERS=1, 30 epochs);
+# session 6 made RENDERS=2 and the piano's 45 epochs the defaults (the shipped
+# models: piano_real48x2_lstm_400ms with 45 epochs, violin_real48x2_bilstm)
+# and added its rows. EPOCHS (ABLATION_EPOCHS) applies to every row unless the row sets it.
+ROUND2=(
+  "piano_real48_lstm_400ms piano RENDERS=1"
+  "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1"
+  "piano_real48_lstm_200ms piano PIANO_DELAY_MS=200 RENDERS=1"
+  "piano_real48x2_lstm_200ms piano PIANO_DELAY_MS=200"
+  "piano_real48x2_lstm_400ms_30epochs piano EPOCHS=30"
+  "piano_real96x2_lstm_400ms piano REAL_PIECES=96"
+  "violin_real48_bilstm violin RENDERS=1"
+  "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24 RENDERS=1"
+  "violin_real96x2_bilstm violin REAL_PIECES=96"
 )
 round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1
   shift 2
   [ -f "$dir/$inst.safetensors" ] && return
-  env "$@" INSTRUMENTS="$inst" A2B_MODELS="$dir" EPOCHS="$EPOCHS" scripts/build_models.sh
+  env EPOCHS="$EPOCHS" "$@" INSTRUMENTS="$inst" A2B_MODELS="$dir" scripts/build_models.sh
 }
 for row in "${ROUND2[@]}"; do
   read -r -a r <<< "$row"

@@ -2,8 +2,9 @@
 # Rebuilds the shipped models, models/piano.safetensors and models/violin.safetensors,
 # from synthetic performances (DESIGN.md "The synthetic performer"), with fixed seeds.
 # The defaults are the settings that won on real music (models/README.md):
-# generated + 48 real-score pieces for both; piano MFCC-28, causal LSTM with
-# a 400 ms delay; violin the semitone set, bidirectional LSTM.
+# generated + 48 real-score pieces, each played twice (RENDERS=2), for both;
+# piano MFCC-28, causal LSTM with a 400 ms delay; violin the semitone set,
+# bidirectional LSTM.
 # PIANO_FEATURES / PIANO_DELAY_MS / PIANO_NETWORK and the VIOLIN_ ones,
 # REAL_PIECES and RENDERS choose others (the rows of scripts/ablations.sh):
 #
@@ -52,7 +53,7 @@ INSTRUMENTS=${INSTRUMENTS:-piano violin}
 GEN_PIECES=${GEN_PIECES:-12}
 GEN_SECONDS=${GEN_SECONDS:-90}
 REAL_PIECES=${REAL_PIECES:-48}
-RENDERS=${RENDERS:-1}
+RENDERS=${RENDERS:-2}
 # The winning setting per instrument (models/README.md).
 PIANO_FEATURES=${PIANO_FEATURES:-mfcc28}
 PIANO_DELAY_MS=${PIANO_DELAY_MS:-400}
@@ -62,7 +63,10 @@ VIOLIN_DELAY_MS=${VIOLIN_DELAY_MS:-24}
 # recording, both directions: a bake's look-ahead; DELAY_MS is then ignored).
 PIANO_NETWORK=${PIANO_NETWORK:-lstm}
 VIOLIN_NETWORK=${VIOLIN_NETWORK:-bilstm}
-EPOCHS=${EPOCHS:-30}
+# Epochs at most (patience 10): the piano's loss still fell after 30 (best
+# epoch 37 of 45), the violin stops early. EPOCHS sets both (ablations.sh).
+PIANO_EPOCHS=${EPOCHS:-${PIANO_EPOCHS:-45}}
+VIOLIN_EPOCHS=${EPOCHS:-${VIOLIN_EPOCHS:-30}}
 SF2=/usr/share/sounds/sf2
 read -r -a TRAIN_SOUNDFONTS <<< "${SOUNDFONTS:-$SF2/FluidR3_GM.sf2 $SF2/TimGM6mb.sf2 $SF2/sf_GMbank.sf2 /usr/share/sounds/sf3/FluidR3Mono_GM.sf3}"
 NSF=${#TRAIN_SOUNDFONTS[@]}
@@ -120,11 +124,11 @@ make_dataset() {  # instrument features
   "$A2B" dataset "${takes[@]}" --reference "$WORK/$inst/reference" -o "$out" --features "$f" --threads 2 --quiet
 }
 
-train_model() {  # instrument features delay_ms network
+train_model() {  # instrument features delay_ms network epochs
   local inst=$1 f=$2 ms=$3 look=(--delay-ms "$3")
   [ "$4" = bilstm ] && look=(--bidirectional)
   nice -n 10 "$A2B" train "$WORK/$inst/$(dataset_name "$f")" -o "$MODELS/$inst.safetensors" --instrument "$inst" \
-    --features "$f" "${look[@]}" --epochs "$EPOCHS" --patience 10 --seed 1 --pca-k 15 \
+    --features "$f" "${look[@]}" --epochs "$5" --patience 10 --seed 1 --pca-k 15 \
     --curve "$MODELS/$inst.curve" --quiet
 }
 
@@ -137,15 +141,15 @@ for inst in $INSTRUMENTS; do
   make_generated "$inst" "$base"
   make_real "$inst" "$base"
   if [ "$inst" = violin ]; then
-    f=$VIOLIN_FEATURES ms=$VIOLIN_DELAY_MS net=$VIOLIN_NETWORK
+    f=$VIOLIN_FEATURES ms=$VIOLIN_DELAY_MS net=$VIOLIN_NETWORK epochs=$VIOLIN_EPOCHS
   else
-    f=$PIANO_FEATURES ms=$PIANO_DELAY_MS net=$PIANO_NETWORK
+    f=$PIANO_FEATURES ms=$PIANO_DELAY_MS net=$PIANO_NETWORK epochs=$PIANO_EPOCHS
   fi
   make_dataset "$inst" "$f"
   echo "== $inst data ready after $(( $(date +%s) - start )) s"
   [ -n "${DATA_ONLY:-}" ] && continue
   logs+=("$WORK/$inst.train.${MODELS//\//_}.log")  # one per output folder: rows may train side by side
-  train_model "$inst" "$f" "$ms" "$net" > "${logs[-1]}" 2>&1 &
+  train_model "$inst" "$f" "$ms" "$net" "$epochs" > "${logs[-1]}" 2>&1 &
   pids+=($!)
 done
 for p in "${pids[@]}"; do wait "$p"; done

@@ -2,7 +2,6 @@
 
 #include <samplerate.h>
 #include <sndfile.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -14,6 +13,7 @@
 #include <regex>
 
 #include "common/error.h"
+#include "common/huge_pages.h"
 #include "common/limits.h"
 #include "common/open_error.h"
 
@@ -331,18 +331,6 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void downmix(const i
   downmix_body(in, frames, channels, 1.0f / 32768.0f, mono, channel_energy, mix_energy);
 }
 
-// Reserves room for `count` samples and asks the kernel to back it with
-// transparent huge pages: an hour of audio is 600 MB, and filling it 4 KB page
-// by page costs more page faults than the MFCC's log. Only advice: where THP
-// is off it changes nothing.
-void reserve_in_huge_pages(std::vector<float>& samples, size_t count) {
-  samples.reserve(count);
-  constexpr uintptr_t kHugePage = uintptr_t(2) << 20;
-  const uintptr_t begin = (reinterpret_cast<uintptr_t>(samples.data()) + kHugePage - 1) & ~(kHugePage - 1);
-  const uintptr_t end = (reinterpret_cast<uintptr_t>(samples.data() + count)) & ~(kHugePage - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-}
-
 // Checks the header, then decodes, downmixes, resamples and normalises an
 // open file of `file_bytes` bytes; `path` names it in messages.
 Audio decode(SNDFILE* file, SF_INFO& sfinfo, const std::string& path, int64_t file_bytes,
@@ -360,6 +348,7 @@ Audio decode(SNDFILE* file, SF_INFO& sfinfo, const std::string& path, int64_t fi
   // with what is decoded.
   const int64_t trusted_frames =
       std::min<int64_t>(sfinfo.frames, file_bytes * limits::kTrustedFramesPerByte + kBlockFrames);
+  // An hour of audio is 600 MB.
   reserve_in_huge_pages(audio.samples, static_cast<size_t>(trusted_frames * ratio) + 1024);
 
   MonoResampler resampler(sfinfo.samplerate, options.sample_rate, options.passband_hz, audio.samples);

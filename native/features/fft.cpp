@@ -3,18 +3,29 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstddef>
 
 namespace a2b {
+namespace {
+
+// The element of Z that position `pos` of a block of `length` holds after the
+// passes: a radix-R pass leaves in sub-block r (of length/R) the transform
+// whose k-th output is Z[R k + r], so the digits of the position come out
+// reversed.
+int output_index(int pos, int length) {
+  if (length == 1) return 0;
+  const int radix = length >= 4 ? 4 : 2, sub = length / radix;
+  return radix * output_index(pos % sub, sub) + pos / sub;
+}
+
+}  // namespace
 
 FftPlan::FftPlan(int n_) : n(n_), m(n_ / 2) {
   assert(n >= 16 && (n & (n - 1)) == 0);
-  // The sub-transform length shrinks by 4 (or 2 once) while the stride grows
-  // by the same factor.
-  int stride = 1;
-  for (int length = m; length > 1;) {
-    const int radix = length >= 4 ? 4 : 2;
-    passes.push_back({length, stride, static_cast<int>(twiddle_re.size())});
-    if (radix == 4) {
+  // The block length shrinks by 4 each pass (by 2 for a last pass of length 2).
+  for (int length = m; length > 1; length /= length >= 4 ? 4 : 2) {
+    passes.push_back({length, static_cast<int>(twiddle_re.size())});
+    if (length >= 4) {
       const int quarter = length / 4;
       for (int power = 1; power <= 3; ++power)
         for (int p = 0; p < quarter; ++p) {
@@ -22,8 +33,6 @@ FftPlan::FftPlan(int n_) : n(n_), m(n_ / 2) {
           twiddle_im.push_back(static_cast<float>(-std::sin(2 * M_PI * power * p / length)));
         }
     }
-    length /= radix;
-    stride *= radix;
   }
   unpack_re.resize(m);
   unpack_im.resize(m);
@@ -31,236 +40,145 @@ FftPlan::FftPlan(int n_) : n(n_), m(n_ / 2) {
     unpack_re[k] = static_cast<float>(std::cos(2 * M_PI * k / n));
     unpack_im[k] = static_cast<float>(-std::sin(2 * M_PI * k / n));
   }
-}
-
-PowerSpectrum::PowerSpectrum(int n) : plan_(n) {
-  for (int b = 0; b < 2; ++b) {
-    re_[b].resize(plan_.m);
-    im_[b].resize(plan_.m);
-  }
+  position.resize(m);
+  for (int pos = 0; pos < m; ++pos) position[output_index(pos, m)] = pos;
 }
 
 namespace {
 
 #define A2B_KERNEL __attribute__((target_clones("arch=x86-64-v3", "default")))
 
-// One radix-4 Stockham pass, decimation in frequency. For sub-transform
-// length L = 4q, stride s, p < q, j < s, with a, b, c, d the elements at
-// j + s(p + {0, q, 2q, 3q}) and w = exp(-2 pi i / L):
-//   y[j + s(4p)]     =        (a + c) + (b + d)
-//   y[j + s(4p + 1)] = w^p  ((a − c) − i(b − d))
-//   y[j + s(4p + 2)] = w^2p ((a + c) − (b + d))
-//   y[j + s(4p + 3)] = w^3p ((a − c) + i(b − d))
-// `in_stride` is 2 when the input is the real frame read as interleaved
-// complex pairs (first pass), 1 for split arrays.
-__attribute__((always_inline)) inline void radix4_body(const float* __restrict xr, const float* __restrict xi,
-                                                       int in_stride, float* __restrict yr, float* __restrict yi,
-                                                       const float* __restrict wr, const float* __restrict wi,
-                                                       int length, int s, int p, int j) {
-  const int q = length / 4;
-  const int ia = in_stride * (j + s * p), step = in_stride * s * q;
-  const float ar = xr[ia], ai = xi[ia], br = xr[ia + step], bi = xi[ia + step];
-  const float cr = xr[ia + 2 * step], ci = xi[ia + 2 * step], dr = xr[ia + 3 * step], di = xi[ia + 3 * step];
-  const float apcr = ar + cr, apci = ai + ci, amcr = ar - cr, amci = ai - ci;
-  const float bpdr = br + dr, bpdi = bi + di, bmdr = br - dr, bmdi = bi - di;
-  // −i(b − d) = (bmdi, −bmdr)
-  const float x1r = amcr + bmdi, x1i = amci - bmdr;
-  const float x2r = apcr - bpdr, x2i = apci - bpdi;
-  const float x3r = amcr - bmdi, x3i = amci + bmdr;
-  const float w1r = wr[p], w1i = wi[p], w2r = wr[q + p], w2i = wi[q + p], w3r = wr[2 * q + p], w3i = wi[2 * q + p];
-  const int o = j + s * 4 * p;
-  yr[o] = apcr + bpdr;
-  yi[o] = apci + bpdi;
-  yr[o + s] = x1r * w1r - x1i * w1i;
-  yi[o + s] = x1r * w1i + x1i * w1r;
-  yr[o + 2 * s] = x2r * w2r - x2i * w2i;
-  yi[o + 2 * s] = x2r * w2i + x2i * w2r;
-  yr[o + 3 * s] = x3r * w3r - x3i * w3i;
-  yi[o + 3 * s] = x3r * w3i + x3i * w3r;
-}
-
-A2B_KERNEL void radix4_pass(const float* __restrict xr, const float* __restrict xi, int in_stride,
-                            float* __restrict yr, float* __restrict yi, const float* __restrict wr,
-                            const float* __restrict wi, int length, int s) {
-  const int q = length / 4;
-  if (s == 1) {  // first pass: vectorise over p
-#pragma omp simd
-    for (int p = 0; p < q; ++p) radix4_body(xr, xi, in_stride, yr, yi, wr, wi, length, 1, p, 0);
-  } else {  // later passes: vectorise over the contiguous j
-    for (int p = 0; p < q; ++p) {
-#pragma omp simd
-      for (int j = 0; j < s; ++j) radix4_body(xr, xi, in_stride, yr, yi, wr, wi, length, s, p, j);
-    }
-  }
-}
-
-// The last pass when log2 m is odd: length 2, stride s = m / 2, twiddle 1.
-A2B_KERNEL void radix2_pass(const float* __restrict xr, const float* __restrict xi, float* __restrict yr,
-                            float* __restrict yi, int s) {
-#pragma omp simd
-  for (int j = 0; j < s; ++j) {
-    yr[j] = xr[j] + xr[j + s];
-    yi[j] = xi[j] + xi[j + s];
-    yr[j + s] = xr[j] - xr[j + s];
-    yi[j + s] = xi[j] - xi[j + s];
-  }
-}
-
-// Unpacks the m-point complex FFT Z of z into the power of the n-point real
-// FFT X, for k = 1 .. m-1:
-//   E = (Z[k] + conj Z[m-k]) / 2,  O = (Z[k] - conj Z[m-k]) / 2i,
-//   X[k] = E + exp(-2 pi i k / n) O.
-A2B_KERNEL void unpack_power(const float* __restrict re, const float* __restrict im, const float* __restrict ur,
-                             const float* __restrict ui, float* __restrict power, int m, int end) {
-#pragma omp simd
-  for (int k = 1; k < end; ++k) {
-    const float zr = re[k], zi = im[k], cr = re[m - k], ci = -im[m - k];
-    const float er = 0.5f * (zr + cr), ei = 0.5f * (zi + ci);
-    const float or_ = 0.5f * (zi - ci), oi = -0.5f * (zr - cr);
-    const float xr = er + ur[k] * or_ - ui[k] * oi;
-    const float xi = ei + ur[k] * oi + ui[k] * or_;
-    power[k] = xr * xr + xi * xi;
-  }
-}
-
-}  // namespace
-
-void PowerSpectrum::compute(const float* frame, float* power, int last_bin) {
-  const int m = plan_.m;
-  // The first pass reads the frame itself: z[j] = frame[2j] + i frame[2j+1].
-  const float* xr = frame;
-  const float* xi = frame + 1;
-  int in_stride = 2, out = 0;
-  for (const FftPlan::Pass& pass : plan_.passes) {
-    float* yr = re_[out].data();
-    float* yi = im_[out].data();
-    if (pass.length >= 4) {
-      radix4_pass(xr, xi, in_stride, yr, yi, plan_.twiddle_re.data() + pass.twiddle, plan_.twiddle_im.data() + pass.twiddle,
-                  pass.length, pass.stride);
-    } else if (in_stride == 1) {
-      radix2_pass(xr, xi, yr, yi, pass.stride);
-    } else {
-      assert(false && "a radix-2 first pass needs m = 2, below the minimum size");
-    }
-    xr = yr;
-    xi = yi;
-    in_stride = 1;
-    out ^= 1;
-  }
-  const float* re = xr;
-  const float* im = xi;
-  power[0] = (re[0] + im[0]) * (re[0] + im[0]);  // X[0] = Re Z[0] + Im Z[0]
-  if (last_bin >= m) power[m] = (re[0] - im[0]) * (re[0] - im[0]);  // X[m] = Re Z[0] - Im Z[0]
-  unpack_power(re, im, plan_.unpack_re.data(), plan_.unpack_im.data(), power, m, std::min(last_bin + 1, m));
-}
-
-// ---------------------------------------------------------------------------
-// Eight frames at once. The passes are PowerSpectrum's, with each scalar
-// replaced by the 8 lanes at [index][lane].
-
-PowerSpectrum8::PowerSpectrum8(int n) : plan_(n) {
-  for (int b = 0; b < 2; ++b) {
-    re_[b].resize(static_cast<size_t>(plan_.m) * kLanes);
-    im_[b].resize(static_cast<size_t>(plan_.m) * kLanes);
-  }
-}
-
-namespace {
-
 constexpr int L = PowerSpectrum8::kLanes;
+constexpr int kElement = 2 * L;  // floats per complex element: [re|im][lane]
 
-// radix4_body for 8 lanes; element e of a split array is at [e * L + lane],
-// of the interleaved first-pass input at [(2e) * L + lane] and [(2e + 1) * L + lane].
-A2B_KERNEL void radix4_pass8(const float* __restrict xr, const float* __restrict xi, int in_stride,
-                             float* __restrict yr, float* __restrict yi, const float* __restrict wr,
-                             const float* __restrict wi, int length, int s) {
+// One radix-4 pass, decimation in frequency, on `blocks` consecutive blocks
+// of length = 4q elements. For p < q, with a, b, c, d the elements
+// p + {0, q, 2q, 3q} of a block and w = exp(-2 pi i / length), in place:
+//   a ←        (a + c) + (b + d)
+//   b ← w^p  ((a − c) − i(b − d))
+//   c ← w^2p ((a + c) − (b + d))
+//   d ← w^3p ((a − c) + i(b − d))
+// after which quarter r of the block is the length-q transform whose outputs
+// are the block's outputs 4k + r.
+A2B_KERNEL void radix4_pass(float* z, int length, int blocks, const float* __restrict wr, const float* __restrict wi) {
   const int q = length / 4;
+  const size_t step = size_t(kElement) * q;
   for (int p = 0; p < q; ++p) {
     const float w1r = wr[p], w1i = wi[p], w2r = wr[q + p], w2i = wi[q + p], w3r = wr[2 * q + p], w3i = wi[2 * q + p];
-    for (int j = 0; j < s; ++j) {
-      const int ia = in_stride * (j + s * p) * L, step = in_stride * s * q * L;
-      const int o = (j + s * 4 * p) * L, os = s * L;
+    for (int block = 0; block < blocks; ++block) {
+      float* y = z + size_t(kElement) * (size_t(block) * length + p);
+      const float* x = y;  // in place: the butterfly reads its four elements, then writes them
 #pragma omp simd
       for (int l = 0; l < L; ++l) {
-        const float ar = xr[ia + l], ai = xi[ia + l], br = xr[ia + step + l], bi = xi[ia + step + l];
-        const float cr = xr[ia + 2 * step + l], ci = xi[ia + 2 * step + l];
-        const float dr = xr[ia + 3 * step + l], di = xi[ia + 3 * step + l];
+        const float ar = x[l], ai = x[L + l], br = x[step + l], bi = x[step + L + l];
+        const float cr = x[2 * step + l], ci = x[2 * step + L + l];
+        const float dr = x[3 * step + l], di = x[3 * step + L + l];
         const float apcr = ar + cr, apci = ai + ci, amcr = ar - cr, amci = ai - ci;
         const float bpdr = br + dr, bpdi = bi + di, bmdr = br - dr, bmdi = bi - di;
+        // −i(b − d) = (bmdi, −bmdr)
         const float x1r = amcr + bmdi, x1i = amci - bmdr;
         const float x2r = apcr - bpdr, x2i = apci - bpdi;
         const float x3r = amcr - bmdi, x3i = amci + bmdr;
-        yr[o + l] = apcr + bpdr;
-        yi[o + l] = apci + bpdi;
-        yr[o + os + l] = x1r * w1r - x1i * w1i;
-        yi[o + os + l] = x1r * w1i + x1i * w1r;
-        yr[o + 2 * os + l] = x2r * w2r - x2i * w2i;
-        yi[o + 2 * os + l] = x2r * w2i + x2i * w2r;
-        yr[o + 3 * os + l] = x3r * w3r - x3i * w3i;
-        yi[o + 3 * os + l] = x3r * w3i + x3i * w3r;
+        y[l] = apcr + bpdr;
+        y[L + l] = apci + bpdi;
+        y[step + l] = x1r * w1r - x1i * w1i;
+        y[step + L + l] = x1r * w1i + x1i * w1r;
+        y[2 * step + l] = x2r * w2r - x2i * w2i;
+        y[2 * step + L + l] = x2r * w2i + x2i * w2r;
+        y[3 * step + l] = x3r * w3r - x3i * w3i;
+        y[3 * step + L + l] = x3r * w3i + x3i * w3r;
       }
     }
   }
 }
 
-A2B_KERNEL void radix2_pass8(const float* __restrict xr, const float* __restrict xi, float* __restrict yr,
-                             float* __restrict yi, int s) {
-  for (int j = 0; j < s; ++j) {
-    const int a = j * L, b = (j + s) * L;
+// The last pass when log2 m is odd, in place: blocks of length 2, twiddle 1.
+A2B_KERNEL void radix2_pass(float* z, int blocks) {
+  for (int block = 0; block < blocks; ++block) {
+    float* a = z + size_t(2 * kElement) * block;
 #pragma omp simd
-    for (int l = 0; l < L; ++l) {
-      yr[a + l] = xr[a + l] + xr[b + l];
-      yi[a + l] = xi[a + l] + xi[b + l];
-      yr[b + l] = xr[a + l] - xr[b + l];
-      yi[b + l] = xi[a + l] - xi[b + l];
+    for (int i = 0; i < kElement; ++i) {  // real and imaginary parts alike
+      const float u = a[i], v = a[kElement + i];
+      a[i] = u + v;
+      a[kElement + i] = u - v;
     }
   }
 }
 
-A2B_KERNEL void unpack_power8(const float* __restrict re, const float* __restrict im, const float* __restrict ur,
-                              const float* __restrict ui, float* __restrict power, int m, int end) {
+// Unpacks the m-point complex FFT Z of z into the power of the n-point real
+// FFT X, for k = 1 .. end-1:
+//   E = (Z[k] + conj Z[m-k]) / 2,  O = (Z[k] - conj Z[m-k]) / 2i,
+//   X[k] = E + exp(-2 pi i k / n) O.
+A2B_KERNEL void unpack_power(const float* __restrict z, const int* __restrict position, const float* __restrict ur,
+                             const float* __restrict ui, float* __restrict power, int m, int end) {
   for (int k = 1; k < end; ++k) {
     const float wr = ur[k], wi = ui[k];
-    const int a = k * L, b = (m - k) * L;
+    const float* a = z + size_t(kElement) * position[k];
+    const float* b = z + size_t(kElement) * position[m - k];
 #pragma omp simd
     for (int l = 0; l < L; ++l) {
-      const float zr = re[a + l], zi = im[a + l], cr = re[b + l], ci = -im[b + l];
+      const float zr = a[l], zi = a[L + l], cr = b[l], ci = -b[L + l];
       const float er = 0.5f * (zr + cr), ei = 0.5f * (zi + ci);
       const float or_ = 0.5f * (zi - ci), oi = -0.5f * (zr - cr);
       const float xr = er + wr * or_ - wi * oi;
       const float xi = ei + wr * oi + wi * or_;
-      power[a + l] = xr * xr + xi * xi;
+      power[size_t(L) * k + l] = xr * xr + xi * xi;
     }
   }
 }
 
+// Pass `i` of the plan on `blocks` consecutive blocks of its length.
+void run_pass(const FftPlan& plan, size_t i, float* z, int blocks) {
+  const FftPlan::Pass& pass = plan.passes[i];
+  if (pass.length >= 4)
+    radix4_pass(z, pass.length, blocks, plan.twiddle_re.data() + pass.twiddle, plan.twiddle_im.data() + pass.twiddle);
+  else
+    radix2_pass(z, blocks);
+}
+
 }  // namespace
 
-void PowerSpectrum8::compute(const float* frames, float* power, int last_bin) {
+PowerSpectrum8::PowerSpectrum8(int n) : plan_(n) {}
+
+// Pass `i` on the block z of passes[i].length elements, then the passes
+// after it, depth first: while the block is larger than the L1 cache,
+// one pass over it and then each quarter on its own; a block that fits takes
+// its remaining passes one after another. Every element sees the same
+// arithmetic in any order, so the schedule changes only the speed.
+void PowerSpectrum8::transform_block(size_t i, float* z) const {
+  constexpr size_t kCacheFloats = 4096;  // 16 KB: under any x86-64 L1 data cache
+  const int length = plan_.passes[i].length;
+  if (size_t(length) * kElement <= kCacheFloats) {
+    for (size_t k = i; k < plan_.passes.size(); ++k) run_pass(plan_, k, z, length / plan_.passes[k].length);
+    return;
+  }
+  run_pass(plan_, i, z, 1);
+  const size_t quarter = size_t(length / 4) * kElement;
+  for (int r = 0; r < 4; ++r) transform_block(i + 1, z + r * quarter);
+}
+
+void PowerSpectrum8::compute(float* frames, float* power, int last_bin) {
   const int m = plan_.m;
-  const float* xr = frames;
-  const float* xi = frames + L;
-  int in_stride = 2, out = 0;
-  for (const FftPlan::Pass& pass : plan_.passes) {
-    float* yr = re_[out].data();
-    float* yi = im_[out].data();
-    if (pass.length >= 4) {
-      radix4_pass8(xr, xi, in_stride, yr, yi, plan_.twiddle_re.data() + pass.twiddle, plan_.twiddle_im.data() + pass.twiddle,
-                   pass.length, pass.stride);
-    } else {
-      assert(in_stride == 1);
-      radix2_pass8(xr, xi, yr, yi, pass.stride);
-    }
-    xr = yr;
-    xi = yi;
-    in_stride = 1;
-    out ^= 1;
+  float* z = frames;  // read as [m][re|im][8]: z[j] = x[2j] + i x[2j+1]
+  transform_block(0, z);
+  for (int l = 0; l < L; ++l) {  // Z[0] stays at position 0
+    power[l] = (z[l] + z[L + l]) * (z[l] + z[L + l]);                                    // X[0] = Re Z[0] + Im Z[0]
+    if (last_bin >= m) power[size_t(L) * m + l] = (z[l] - z[L + l]) * (z[l] - z[L + l]);  // X[m] = Re Z[0] − Im Z[0]
   }
-  for (int l = 0; l < L; ++l) {
-    power[l] = (xr[l] + xi[l]) * (xr[l] + xi[l]);
-    if (last_bin >= m) power[m * L + l] = (xr[l] - xi[l]) * (xr[l] - xi[l]);
-  }
-  unpack_power8(xr, xi, plan_.unpack_re.data(), plan_.unpack_im.data(), power, m, std::min(last_bin + 1, m));
+  unpack_power(z, plan_.position.data(), plan_.unpack_re.data(), plan_.unpack_im.data(), power, m,
+               std::min(last_bin + 1, m));
+}
+
+PowerSpectrum::PowerSpectrum(int n)
+    : lanes_(n), frames_(size_t(n) * PowerSpectrum8::kLanes), power_(size_t(n / 2 + 1) * PowerSpectrum8::kLanes) {}
+
+void PowerSpectrum::compute(const float* frame, float* power, int last_bin) {
+  constexpr int kLanes = PowerSpectrum8::kLanes;
+  const int n = size(), bins = std::min(last_bin, n / 2) + 1;
+  std::fill(frames_.begin(), frames_.end(), 0.f);  // the last call's FFT is in it
+  for (int i = 0; i < n; ++i) frames_[size_t(kLanes) * i] = frame[i];  // lane 0
+  lanes_.compute(frames_.data(), power_.data(), last_bin);
+  for (int k = 0; k < bins; ++k) power[k] = power_[size_t(kLanes) * k];
 }
 
 }  // namespace a2b

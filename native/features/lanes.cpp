@@ -136,4 +136,20 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void weighted_sum8(
   for (int l = 0; l < kLanes; ++l) out[l] = acc[l];
 }
 
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void remove_mean_and_window8(
+    float* __restrict frames, const float* __restrict mean, const float* __restrict window, int n) {
+  for (int i = 0; i < n; ++i) {
+    const float w = window[i];
+#pragma omp simd
+    for (int l = 0; l < kLanes; ++l) frames[i * kLanes + l] = (frames[i * kLanes + l] - mean[l]) * w;
+  }
+}
+
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void positive_rise(const float* __restrict before,
+                                                                               const float* __restrict now, int n,
+                                                                               float* __restrict rise) {
+#pragma omp simd
+  for (int i = 0; i < n; ++i) rise[i] = std::max(0.0f, now[i] - before[i]);
+}
+
 }  // namespace a2b

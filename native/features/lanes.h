@@ -25,4 +25,12 @@ void load_frames8(const float* samples, const int64_t* start, const float* noise
 // out[l] = Σ_k weights[k] · power[k][l]
 void weighted_sum8(const float* weights, int count, const float* power, float* out);
 
+// frames[i][l] = (frames[i][l] − mean[l]) · window[i], i < n, in place (a
+// frame set is 128 KB for the semitone set: one buffer halves what goes
+// through the cache)
+void remove_mean_and_window8(float* frames, const float* mean, const float* window, int n);
+
+// rise[i] = max(0, now[i] − before[i]), i < n
+void positive_rise(const float* before, const float* now, int n, float* rise);
+
 }  // namespace a2b

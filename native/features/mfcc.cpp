@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "common/error.h"
+#include "common/huge_pages.h"
 #include "common/splitmix64.h"
 #include "features/lanes.h"
 
@@ -198,8 +199,7 @@ struct Mfcc::Work {
     power.resize(spectrum.num_bins());
     mel.resize(nb);
     log_mel.resize(nb);
-    raw8.resize(static_cast<size_t>(n) * 8);
-    frame8.assign(static_cast<size_t>(fft) * 8, 0.f);
+    frame8.resize(static_cast<size_t>(fft) * 8);  // rows n..fft: the padding, zeroed for each FFT
     power8.resize(static_cast<size_t>(mfcc.last_bin_ + 1) * 8);
     mel8.resize(static_cast<size_t>(nb) * 8);
     log_mel8.resize(static_cast<size_t>(nb) * 8);
@@ -207,25 +207,26 @@ struct Mfcc::Work {
   PowerSpectrum spectrum;
   PowerSpectrum8 spectrum8;
   std::vector<float> raw, mirrored, frame, power, mel, log_mel;
-  std::vector<float> raw8, frame8, power8, mel8, log_mel8;  // [index][lane]
+  std::vector<float> frame8, power8, mel8, log_mel8;  // [index][lane]
 };
 
 namespace {
 
-// The 8-lane forms of load_frame and emphasise_and_window: x[i][l] =
-// src_l[i] · scale + noise_l[i], with per-lane Σ x and Σ x² in double; then
-// y[i][l] = ((x[i][l] − m_l) − p (x[i−1][l] − m_l)) · w[i].
+// The 8-lane form of emphasise_and_window, in place on the frames x loaded
+// by load_frames8: y[i][l] = ((x[i][l] − m_l) − p (x[i−1][l] − m_l)) · w[i].
+// It runs from the last sample down, so x[i−1] is still the loaded sample
+// when y[i] is computed; one buffer instead of two keeps the frame set (64 KB)
+// in cache for the FFT.
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void emphasise_and_window8(
-    const float* __restrict raw, const float* __restrict mean, const float* __restrict window, int n, float p,
-    float* __restrict frame) {
-#pragma omp simd
-  for (int l = 0; l < kLanes; ++l) frame[l] = (1 - p) * (raw[l] - mean[l]) * window[0];
-  for (int i = 1; i < n; ++i) {
+    float* __restrict frame, const float* __restrict mean, const float* __restrict window, int n, float p) {
+  for (int i = n - 1; i >= 1; --i) {
     const float w = window[i];
 #pragma omp simd
     for (int l = 0; l < kLanes; ++l)
-      frame[i * kLanes + l] = ((raw[i * kLanes + l] - mean[l]) - p * (raw[(i - 1) * kLanes + l] - mean[l])) * w;
+      frame[i * kLanes + l] = ((frame[i * kLanes + l] - mean[l]) - p * (frame[(i - 1) * kLanes + l] - mean[l])) * w;
   }
+#pragma omp simd
+  for (int l = 0; l < kLanes; ++l) frame[l] = (1 - p) * (frame[l] - mean[l]) * window[0];
 }
 
 }  // namespace
@@ -275,7 +276,7 @@ void Mfcc::compute_block8(const float* samples, int64_t t0, Work& w, float* out)
   }
   double sum[kLanes], sum_squares[kLanes];
   load_frames8(samples, start, dither_.empty() ? nullptr : dither_.data(), noise_start,
-               static_cast<float>(o.input_scale), n, w.raw8.data(), sum, sum_squares);
+               static_cast<float>(o.input_scale), n, w.frame8.data(), sum, sum_squares);
   float mean[kLanes], energy[kLanes], log_energy[kLanes];
   for (int l = 0; l < kLanes; ++l) {
     const double m = o.remove_dc_offset ? sum[l] / n : 0.0;
@@ -283,7 +284,9 @@ void Mfcc::compute_block8(const float* samples, int64_t t0, Work& w, float* out)
     energy[l] = static_cast<float>(std::max(sum_squares[l] - 2 * m * sum[l] + n * m * m, 0.0));
   }
   log_floored(energy, log_energy, kLanes);
-  emphasise_and_window8(w.raw8.data(), mean, window_.data(), n, static_cast<float>(o.preemphasis), w.frame8.data());
+  emphasise_and_window8(w.frame8.data(), mean, window_.data(), n, static_cast<float>(o.preemphasis));
+  // The padding rows: the previous block's FFT worked in place in them.
+  std::fill(w.frame8.begin() + static_cast<size_t>(n) * kLanes, w.frame8.end(), 0.f);
   w.spectrum8.compute(w.frame8.data(), w.power8.data(), last_bin_);
   for (int b = 0; b < nb; ++b) {
     const std::vector<float>& weights = mel_weights_[b];
@@ -361,7 +364,9 @@ std::vector<float> Mfcc::compute(const float* samples, int64_t num_samples, int 
     }
     for (auto& th : pool) th.join();
   }
-  std::vector<float> features(static_cast<size_t>(frames) * dim());
+  std::vector<float> features;
+  reserve_in_huge_pages(features, static_cast<size_t>(frames) * dim());
+  features.resize(static_cast<size_t>(frames) * dim());
   append_deltas(ceps.data(), frames, nc, options_.delta_window, features.data());
   return features;
 }

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "common/error.h"
+#include "common/huge_pages.h"
 #include "features/fft.h"
 #include "features/lanes.h"
 
@@ -92,7 +93,7 @@ void SemitoneSpectrum::compute_bands(const float* samples, int64_t num_samples, 
   const int n = options_.fft_size, nb = options_.num_bands(), dim = options_.dim();
   const float scale = static_cast<float>(options_.input_scale), inv_n = 1.0f / n;
   PowerSpectrum8 spectrum(n);
-  std::vector<float> raw(size_t(n) * kLanes), frames(size_t(n) * kLanes), power(size_t(last_bin_ + 1) * kLanes);
+  std::vector<float> frames(size_t(n) * kLanes), power(size_t(last_bin_ + 1) * kLanes);  // [index][lane]
   std::vector<float> band(size_t(nb + 1) * kLanes), log_band(size_t(nb + 1) * kLanes);  // [band][lane], + loudness
   for (int64_t t0 = begin; t0 < end; t0 += kLanes) {
     int64_t start[kLanes];
@@ -103,7 +104,7 @@ void SemitoneSpectrum::compute_bands(const float* samples, int64_t num_samples, 
     }
     double sum[kLanes], sum_squares[kLanes];
     if (inside) {
-      load_frames8(samples, start, nullptr, nullptr, scale, n, raw.data(), sum, sum_squares);
+      load_frames8(samples, start, nullptr, nullptr, scale, n, frames.data(), sum, sum_squares);
     } else {  // mirror: x[−1−i] = x[i], x[N+i] = x[N−1−i]
       for (int l = 0; l < kLanes; ++l) {
         sum[l] = 0;
@@ -111,18 +112,14 @@ void SemitoneSpectrum::compute_bands(const float* samples, int64_t num_samples, 
           int64_t s = start[l] + i;
           if (s < 0) s = -s - 1;
           if (s >= num_samples) s = 2 * num_samples - 1 - s;
-          raw[size_t(i) * kLanes + l] = samples[s] * scale;
-          sum[l] += raw[size_t(i) * kLanes + l];
+          frames[size_t(i) * kLanes + l] = samples[s] * scale;
+          sum[l] += frames[size_t(i) * kLanes + l];
         }
       }
     }
     float mean[kLanes];
     for (int l = 0; l < kLanes; ++l) mean[l] = static_cast<float>(sum[l] / n);
-    for (int i = 0; i < n; ++i) {
-      const float w = window_[i];
-#pragma omp simd
-      for (int l = 0; l < kLanes; ++l) frames[size_t(i) * kLanes + l] = (raw[size_t(i) * kLanes + l] - mean[l]) * w;
-    }
+    remove_mean_and_window8(frames.data(), mean, window_.data(), n);
     spectrum.compute(frames.data(), power.data(), last_bin_);
     float total[kLanes] = {0};
     for (int b = 0; b < nb; ++b) {
@@ -151,7 +148,9 @@ std::vector<float> SemitoneSpectrum::compute(const float* samples, int64_t num_s
   }
   const int64_t frames = num_frames(num_samples), step = options_.analysis_every;
   const int64_t analysed = (frames + step - 1) / step;  // frames 0, step, 2 step, …
-  std::vector<float> rows(static_cast<size_t>(frames) * dim);
+  std::vector<float> rows;  // 20 MB for 10 minutes of the piano's set
+  reserve_in_huge_pages(rows, static_cast<size_t>(frames) * dim);
+  rows.resize(static_cast<size_t>(frames) * dim);
   threads = static_cast<int>(std::clamp<int64_t>(threads, 1, std::max<int64_t>(1, analysed / 256)));
   std::vector<std::thread> pool;
   for (int w = 1; w < threads; ++w) {
@@ -170,12 +169,16 @@ std::vector<float> SemitoneSpectrum::compute(const float* samples, int64_t num_s
     float* row = rows.data() + t * dim;
     for (int j = 0; j < dim; ++j) row[j] = ra[j] + u * (rb[j] - ra[j]);
   }
-  // Onset strength: the rise of the log band powers since the previous frame.
+  // Onset strength: the rise of the log band powers since the previous frame
+  // (the rises vectorised, their sum in order).
+  std::vector<float> rises(nb);
   for (int64_t t = 0; t < frames; ++t) {
     float* row = rows.data() + t * dim;
     double rise = 0;
-    if (t > 0)
-      for (int b = 0; b < nb; ++b) rise += std::max(0.0f, row[b] - row[b - dim]);
+    if (t > 0) {
+      positive_rise(row - dim, row, nb, rises.data());
+      for (int b = 0; b < nb; ++b) rise += rises[b];
+    }
     row[nb] = static_cast<float>(rise / nb);
   }
   if (options_.relative)  // after the flux, which reads the absolute bands

@@ -45,6 +45,24 @@ Camera align_camera_to_shoulders(const rig::Rig& rig, const float* k, int64_t fr
   return c;
 }
 
+namespace {
+
+// The image height at which the fingertips rest on the keys: the most common
+// fingertip v, the middle of the densest `window` px of them. Not a
+// percentile: the fingertips lifted (before a stroke, at rest off the keys)
+// and the few pressed (one finger of five, below the others) would move it.
+double resting_level(std::vector<float> v, double window) {
+  std::sort(v.begin(), v.end());
+  size_t best = 0, count = 0;
+  for (size_t i = 0, j = 0; i < v.size(); ++i) {
+    while (v[j] < v[i] - window) ++j;
+    if (i - j + 1 > count) count = i - j + 1, best = j;
+  }
+  return v[best + count / 2];
+}
+
+}  // namespace
+
 Camera piano_camera(const rig::Rig& rig, const float* k, int64_t frames) {
   Camera c = align_camera_to_shoulders(rig, k, frames);
   if (!rig.keyboard || rig.keyboard->direction > 0) return c;
@@ -57,7 +75,7 @@ Camera piano_camera(const rig::Rig& rig, const float* k, int64_t frames) {
   for (const rig::Keyboard::Key& key : keys)
     if (key.midi == 60) c.x0 = key.centre.x();
   c.scale_z = c.scale;
-  // Up: the shoulders' mean (c.v0 ↔ c.z0) and the pressed fingertips' level ↔ the key tops.
+  // Up: the shoulders' mean (c.v0 ↔ c.z0) and the resting fingertips' level ↔ the key tops.
   std::vector<float> tips;
   for (int64_t f = 0; f < frames; ++f)
     for (int s = 0; s < 2; ++s)
@@ -67,9 +85,7 @@ Camera piano_camera(const rig::Rig& rig, const float* k, int64_t frames) {
       }
   const double drop_m = c.z0 - kb.origin.z();
   if (tips.size() < 50 || !(drop_m > 0.05)) return c;
-  const size_t at = tips.size() * 9 / 10;
-  std::nth_element(tips.begin(), tips.begin() + at, tips.end());
-  const double scale_z = (tips[at] - c.v0) / drop_m;
+  const double scale_z = (resting_level(tips, 3.0) - c.v0) / drop_m;
   // A clip whose fingertips are not below its shoulders is no pianist's: up as across.
   if (scale_z > 0.5 * c.scale && scale_z < 3 * c.scale) c.scale_z = scale_z;
   return c;

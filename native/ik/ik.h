@@ -80,8 +80,8 @@ constexpr double kPianoMiddleCu = 960, kPianoPxPerSemitone = 10.5;
 
 // The piano's camera: across, the keyboard of the image frame onto the rig's
 // keys (a hand over a note in the image is over its key); up, two levels the
-// clip shows — the shoulders' mean onto the rig's shoulders and the pressed
-// fingertips' (the 90th percentile of the fingertips' v) onto the key tops —
+// clip shows — the shoulders' mean onto the rig's shoulders and the resting
+// fingertips' (the most common fingertip v) onto the key tops —
 // so that the arm's drop from the shoulder to the keys is the rig's own (the
 // head and shoulders, above that level, keep the across scale).
 // Without fingertips, up is scaled as across. Needs a keyboard rising along −X.

@@ -13,6 +13,9 @@ namespace {
 
 // Piano: how far inside the keys' front and back edges the fingertips are kept (m).
 constexpr double kKeyMargin = 0.005;
+// The arm's furthest reach toward the keys' depth, of its length: the elbow
+// stays bent (at most about 157°) rather than locking straight.
+constexpr double kMaxReach = 0.98;
 // How much further onto the keys the four fingers go for a thumb in front of them, at most (m).
 constexpr double kFingerInset = 0.04;
 
@@ -146,7 +149,7 @@ void FrameSolve::shift_hand_in_depth(int s, double lo, double hi) {
     Vec3 W = pose_.head[hb] + Vec3(0, dy, 0);
     // Beyond the arm's reach the depth wins: the wrist keeps its new depth
     // and comes toward the shoulder in the image.
-    const double R = (rig_.bones[ub].length + rig_.bones[fb].length) * (1 - 1e-6);
+    const double R = kMaxReach * (rig_.bones[ub].length + rig_.bones[fb].length);
     const double ys = std::clamp(W.y() - S.y(), -0.999 * R, 0.999 * R);
     stuck = ys != W.y() - S.y() ? (dy > 0 ? 1 : -1) : 0;
     W.y() = S.y() + ys;
@@ -212,28 +215,33 @@ void FrameSolve::pitch_hand_onto_keys(int s, double lo, double hi) {
 // its turn weighs what its tip gains in depth against what it loses in the
 // image, 1 : kThumbImageWeight (2: a turn of about 27°, 4.5 cm deeper for 1 cm
 // of reach, where a bent thumb that keeps its reach turns all the way).
+// Last, a fingertip inside the key under it, deeper than the press its 2D
+// shows (a black key's top is 12 mm above the white keys', which the 2D's
+// key-top level does not see), takes the smallest knuckle turn, up to 30°,
+// that lifts it onto that key without leaving the keys' depth.
 void FrameSolve::bend_knuckles_onto_keys(int s, double lo, double hi) {
   constexpr double kThumbImageWeight = 2;
+  constexpr double kTol = 2e-4;  // 0.2 mm: what the margin absorbs
+  const rig::Keyboard& kb = *rig_.keyboard;
   const int base = s == 0 ? 8 : 29;
-  for (int f = 0; f < 5; ++f) {
-    const int b = sv_.finger_[s][f][0], tip = base + 4 + 4 * f;
+  // Finger f's knuckle turned (turns of i·1.875°, smallest first, up to
+  // max_steps) to the least cost of its tip's offset from the knuckle; the
+  // search stops at the first turn that costs nothing unless to_the_end.
+  auto bend = [&](int f, auto cost, bool to_the_end, int max_steps) {
+    const int b = sv_.finger_[s][f][0];
     const rig::Bone& bone = rig_.bones[b];
-    const Vec3 H = pose_.head[b], t = keypoint(rig_, pose_, tip) - H;
-    auto off = [&](const Vec3& v) { return std::max({0.0, lo - (H.y() + v.y()), (H.y() + v.y()) - hi}); };
-    if (off(t) <= 2e-4) continue;
+    const Vec3 t = keypoint(rig_, pose_, base + 4 + 4 * f) - pose_.head[b];
     const bool hinge = f > 0 && bone.hinge;
-    const bool weigh_image = f == 0 && has_[tip];
-    auto cost = [&](const Vec3& v) { return off(v) + (weigh_image ? kThumbImageWeight * dist2d(H + v, T_[tip]) : 0.0); };
     Vec3 h = hinge ? Vec3(pose_.rot[b] * sv_.hinge_local_[b]) : t.cross(Vec3::UnitY());
-    if (h.norm() < 1e-9) continue;
+    if (h.norm() < 1e-9) return;
     h.normalize();
     const Vec3 pd = dir_of(bone.parent), d = dir_of(b);
     const double flex = std::atan2(pd.cross(d).dot(h), pd.dot(d));
     double best_o = cost(t), best_a = 0;
     const Eigen::Matrix3d step = Eigen::AngleAxisd(M_PI / 96, h).toRotationMatrix();
     Vec3 tp = t, tn = t;
-    const int steps = hinge ? 48 : 24;  // the thumb turns at most 45°
-    for (int i = 1; i <= steps && (weigh_image || best_o > 0); ++i) {  // turns of i·1.875°, smallest first
+    const int steps = std::min(max_steps, hinge ? 48 : 24);  // the thumb turns at most 45°
+    for (int i = 1; i <= steps && (to_the_end || best_o > 0); ++i) {
       tp = step * tp;
       tn = step.transpose() * tn;
       for (int sg = 1; sg >= -1; sg -= 2) {
@@ -246,6 +254,31 @@ void FrameSolve::bend_knuckles_onto_keys(int s, double lo, double hi) {
     if (best_a != 0) {
       set_global(b, Quat(Eigen::AngleAxisd(best_a, h)) * pose_.rot[b]);
       fk_subtree(b);
+    }
+  };
+  for (int f = 0; f < 5; ++f) {
+    const int b = sv_.finger_[s][f][0], tip = base + 4 + 4 * f;
+    auto off_keys = [&](const Vec3& v) {
+      const double y = pose_.head[b].y() + v.y();
+      return std::max({0.0, lo - y, y - hi});
+    };
+    const Vec3 t = keypoint(rig_, pose_, tip) - pose_.head[b];
+    if (off_keys(t) > kTol) {
+      const bool weigh_image = f == 0 && has_[tip];
+      const Vec3 H = pose_.head[b];
+      auto cost = [&](const Vec3& v) { return off_keys(v) + (weigh_image ? kThumbImageWeight * dist2d(H + v, T_[tip]) : 0.0); };
+      bend(f, cost, weigh_image, 48);
+    }
+    // The press the 2D shows: how far its tip is below the white keys' top, up to the key's travel.
+    const double press = has_[tip] ? std::clamp(kb.origin.z() - T_[tip].z(), 0.0, kb.key_travel) : 0.0;
+    auto inside = [&](const Vec3& v) {
+      const Vec3 p = pose_.head[b] + v;
+      return std::max(0.0, kb.surface_height(p.x(), p.y()) - press - p.z());
+    };
+    const Vec3 t2 = keypoint(rig_, pose_, tip) - pose_.head[b];
+    if (inside(t2) > kTol) {
+      const double was_off = off_keys(t2);
+      bend(f, [&](const Vec3& v) { return std::max(0.0, inside(v) - kTol) + 10 * std::max(0.0, off_keys(v) - was_off); }, false, 16);
     }
   }
 }

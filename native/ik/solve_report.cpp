@@ -55,7 +55,8 @@ double largest_move(const rig::Rig& rig, const Pose& a, const Pose& b, std::stri
 void measure_piano(const ReportInput& in, SolveReport& r) {
   const rig::Rig& rig = *in.rig;
   const rig::Keyboard& kb = *rig.keyboard;
-  const double top = kb.origin.z(), travel = r.key_travel_cm / 100;
+  r.key_travel_cm = 100 * kb.key_travel;
+  const double travel = kb.key_travel;
   Acc pen;
   int deep = 0;
   for (const Pose& p : in.poses)
@@ -63,7 +64,7 @@ void measure_piano(const ReportInput& in, SolveReport& r) {
       for (int f = 0; f < 5; ++f) {
         const Vec3 t = keypoint(rig, p, fingertip(s, f));
         if (t.x() < kb.x_min() || t.x() > kb.x_max() || t.y() < kb.y_back() || t.y() > kb.y_front()) continue;
-        const double below = std::max(0.0, top - t.z());
+        const double below = std::max(0.0, kb.surface_height(t.x(), t.y()) - t.z());  // a black key's top where one is
         pen.add(100 * below);
         if (below > travel) ++deep;
       }
@@ -81,7 +82,7 @@ void measure_piano(const ReportInput& in, SolveReport& r) {
     for (int j = 0; j < 5; ++j) {
       const Vec3 t = keypoint(rig, in.poses[f], fingertip(n.hand, j));
       const double dx = std::fabs(t.x() - key_x[n.pitch]);
-      if (dx < best) best = dx, depth = std::max(0.0, top - t.z());
+      if (dx < best) best = dx, depth = std::max(0.0, kb.top_of(n.pitch) - t.z());
     }
     dist.add(100 * best);
     if (best <= kb.white_width) ++within;
@@ -331,7 +332,7 @@ std::string report_markdown(const SolveReport& r, const std::string& title) {
   std::snprintf(b, sizeof b, "| elbows over 160° | %.1f %% of arm frames | — |\n", 100 * r.locked_elbow_share);
   m += b;
   if (r.instrument == "piano") {
-    m += "| fingertip depth below the key tops | " + stat_text(r.penetration_cm, " cm") + " | ≤ key travel |\n";
+    m += "| fingertip depth below the top of the key under it | " + stat_text(r.penetration_cm, " cm") + " | ≤ key travel |\n";
     std::snprintf(b, sizeof b, "| fingertips deeper than the key travel (%.1f cm) | %.1f %% | 0 %% |\n", r.key_travel_cm,
                   100 * r.penetration_share);
     m += b;

@@ -40,14 +40,14 @@ struct SolveReport {
   Stat elbow_deg[2];               // interior elbow angle per side (180 = straight), 0 R, 1 L
   double locked_elbow_share = 0;   // share of arm frames with the elbow over 160°
   // Piano.
-  Stat penetration_cm;             // fingertips over the keys: depth below the white key tops (0 when above)
+  Stat penetration_cm;             // fingertips over the keys: depth below the top of the key under them (0 when above)
   double penetration_share = 0;    // share of those fingertip samples below the tops by more than the travel
-  double key_travel_cm = 1.0;
+  double key_travel_cm = 1.0;     // the rig keyboard's key_travel
   int onsets = 0;
   double hand_within_white_key = 0;  // share of onsets with a fingertip of the playing hand within one white key (x)
   Stat hand_to_note_cm;              // that fingertip's x distance to the key's centre
   double image_within_white_key = -1;  // the same in the keypoints themselves (image frame; −1: not measured)
-  Stat played_depth_cm;              // at each onset, that fingertip's depth below the key top (the press)
+  Stat played_depth_cm;              // at each onset, that fingertip's depth below its key's top, white or black (the press)
   double played_pressed_share = 0;   // share of onsets where it is pressed at least kPressedCm into its key
   // Violin.
   Stat violin_pitch_deg;           // the violin's long axis above the horizontal (negative: drooping)

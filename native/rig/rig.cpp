@@ -129,17 +129,24 @@ Vec3 Rig::rest_point(const BonePoint& p) const {
   return b.head + b.rest * p.local;
 }
 
-std::vector<Keyboard::Key> Keyboard::layout() const {
+namespace {
+bool is_black(int midi) {
   static const bool black_pc[12] = {false, true, false, true, false, false, true, false, true, false, true, false};
+  return black_pc[((midi % 12) + 12) % 12];
+}
+}  // namespace
+
+std::vector<Keyboard::Key> Keyboard::layout() const {
   std::vector<Key> out;
   int whites = 0;
   const double step = direction * white_width;
   for (int m = lowest_midi; m < lowest_midi + keys; ++m) {
     Key k;
     k.midi = m;
-    k.black = black_pc[m % 12];
+    k.black = is_black(m);
     if (k.black) {
-      k.centre = origin + Vec3(whites * step, -black_length / 2, black_height / 2);
+      // At the back, as on a piano: the white keys' front 55 mm are free of them.
+      k.centre = origin + Vec3(whites * step, -(white_length - black_length / 2), black_height / 2);
       k.size = Vec3(black_width, black_length, black_height);
     } else {
       k.centre = origin + Vec3((whites + 0.5) * step, -white_length / 2, -white_height / 2);
@@ -151,10 +158,29 @@ std::vector<Keyboard::Key> Keyboard::layout() const {
   return out;
 }
 
+double Keyboard::surface_height(double x, double y) const {
+  if (y > y_front() - (white_length - black_length) || y < y_back()) return origin.z();
+  // Black keys sit on the boundaries between white keys: boundary b follows
+  // white key b − 1 (from the lowest), and has one unless that white is an E or a B.
+  const double along = (x - origin.x()) / (direction * white_width);
+  const int b = static_cast<int>(std::lround(along));
+  if (b < 1 || std::fabs(along - b) * white_width > black_width / 2) return origin.z();
+  static const int white_pc[7] = {0, 2, 4, 5, 7, 9, 11};
+  int first = 0;  // the lowest key's place among an octave's whites (the loader refuses a black lowest key)
+  while (first < 6 && white_pc[first] < ((lowest_midi % 12) + 12) % 12) ++first;
+  const int w = first + b - 1;  // white key b − 1, counted from the C below the lowest key
+  const int midi = lowest_midi - white_pc[first] + 12 * (w / 7) + white_pc[w % 7];
+  if (is_black(midi + 1) && midi + 1 < lowest_midi + keys) return origin.z() + black_height;
+  return origin.z();
+}
+
+double Keyboard::top_of(int midi) const {
+  return origin.z() + (is_black(midi) ? black_height : 0.0);
+}
+
 double Keyboard::width() const {
   int whites = 0;
-  static const bool black_pc[12] = {false, true, false, true, false, false, true, false, true, false, true, false};
-  for (int m = lowest_midi; m < lowest_midi + keys; ++m) whites += !black_pc[m % 12];
+  for (int m = lowest_midi; m < lowest_midi + keys; ++m) whites += !is_black(m);
   return whites * white_width;
 }
 double Keyboard::x_min() const { return direction > 0 ? origin.x() : origin.x() - width(); }
@@ -334,6 +360,8 @@ Rig parse_rig_json(const nlohmann::json& j, const std::string& path) {
       kb.lowest_midi = whole_number(k, "lowest_midi", 21, 0, 127, path, "keyboard.lowest_midi");
       if (kb.lowest_midi + kb.keys > 128)
         throw RigError(path + ": keyboard.lowest_midi + keyboard.keys must be at most 128 (MIDI notes end at 127)");
+      if (is_black(kb.lowest_midi))  // as on every keyboard; Keyboard::surface_height counts from that white key
+        throw RigError(path + ": keyboard.lowest_midi " + std::to_string(kb.lowest_midi) + " is a black key; a keyboard starts on a white one");
       kb.white_width = k.value("white_width", kb.white_width);
       kb.white_length = k.value("white_length", kb.white_length);
       kb.white_height = k.value("white_height", kb.white_height);
@@ -341,6 +369,9 @@ Rig parse_rig_json(const nlohmann::json& j, const std::string& path) {
       kb.black_length = k.value("black_length", kb.black_length);
       kb.black_height = k.value("black_height", kb.black_height);
       kb.wrist_height = k.value("wrist_height", kb.wrist_height);
+      kb.key_travel = k.value("key_travel", kb.key_travel);
+      if (!(kb.key_travel > 0 && kb.key_travel <= kb.white_height))
+        throw RigError(path + ": keyboard.key_travel must be above 0 and at most keyboard.white_height (metres)");
       kb.origin = vec3(need(k, "origin", path, "keyboard"), path, "keyboard.origin");
       kb.direction = whole_number(k, "direction", 1, -1, 1, path, "keyboard.direction");
       if (kb.direction == 0) throw RigError(path + ": keyboard.direction must be 1 (+X) or -1 (-X), not 0");

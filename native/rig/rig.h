@@ -61,6 +61,7 @@ struct Keyboard {
   int keys = 88, lowest_midi = 21;
   double white_width = 0.0235, white_length = 0.150, white_height = 0.022;
   double black_width = 0.0137, black_length = 0.095, black_height = 0.012;
+  double key_travel = 0.010;     // how far a key goes down when pressed
   Vec3 origin = Vec3::Zero();   // front-top corner of the lowest key, on its outer side
   // The keys rise in pitch along +X (1) or −X (−1). A performer facing −Y has
   // their left at +X, where a piano's bass is: −1.
@@ -72,6 +73,10 @@ struct Keyboard {
     Vec3 centre, size;  // of the key's box (top at origin.z for white keys)
   };
   std::vector<Key> layout() const;  // 88 keys, standard widths
+  // The top of the key under (x, y): a black key's (black_height above the
+  // white tops) where one is, else the white keys' (origin.z).
+  double surface_height(double x, double y) const;
+  double top_of(int midi) const;  // the top of key `midi` (white or black)
   double x_min() const;             // the keyboard's extent along X
   double x_max() const;
   double width() const;             // along X, white keys only

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 
+#include "common/splitmix64.h"
 #include "synth/score.h"
 
 namespace a2b::synth {
@@ -28,7 +29,10 @@ Score generate_score(const GeneratorOptions& options);
 // platforms, unlike std::uniform_*_distribution).
 class Rng {
  public:
-  explicit Rng(uint64_t seed) : state_(seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull) {}
+  // The seed is mixed into the start of the sequence: with a linear start
+  // (seed × the increment) seed n + 1's numbers were seed n's shifted by one,
+  // so takes of consecutive seeds shared their cameras, phases and scores' draws.
+  explicit Rng(uint64_t seed) : state_(splitmix64_mix(seed + 0x632BE59BD9B4E019ull)) {}
   uint64_t next();
   double uniform();                       // [0, 1)
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }

@@ -22,21 +22,9 @@ V unit(V a) {
 }
 V rot(V a, double r) { return {a.x * std::cos(r) - a.y * std::sin(r), a.x * std::sin(r) + a.y * std::cos(r)}; }
 V perp(V a) { return {-a.y, a.x}; }
-double dot(V a, V b) { return a.x * b.x + a.y * b.y; }
 double smoothstep(double x) {
   x = std::clamp(x, 0.0, 1.0);
   return x * x * (3 - 2 * x);
-}
-
-// Elbow of a two-link arm from shoulder S to wrist W, bending toward `side`.
-V elbow(V S, V W, double l1, double l2, V side) {
-  const V d = W - S;
-  const double dist = std::clamp(norm(d), std::abs(l1 - l2) + 1, l1 + l2 - 1);
-  const V u = unit(d);
-  const double a = (l1 * l1 - l2 * l2 + dist * dist) / (2 * dist), h = std::sqrt(std::max(0.0, l1 * l1 - a * a));
-  V n = perp(u);
-  if (dot(n, side) < 0) n = -1 * n;
-  return S + a * u + h * n;
 }
 
 void set(float* p, int i, V v, double c) {
@@ -205,7 +193,7 @@ double norm3(V3 a) { return std::sqrt(dot3(a, a)); }
 
 // The elbow of a two-bone arm from shoulder S to wrist W in 3D: on the circle
 // of the elbows that reach W, the one furthest along `hang` (down and out).
-V3 seated_elbow(V3 S, V3 W, double l1, double l2, V3 hang) {
+V3 arm_elbow(V3 S, V3 W, double l1, double l2, V3 hang) {
   const V3 a = W - S;
   const double dist = std::clamp(norm3(a), std::abs(l1 - l2) + 1, l1 + l2 - 1e-3);
   const V3 n = (1 / std::max(norm3(a), 1e-9)) * a;
@@ -213,6 +201,18 @@ V3 seated_elbow(V3 S, V3 W, double l1, double l2, V3 hang) {
   const double r = std::sqrt(std::max(0.0, l1 * l1 - along * along));
   V3 h = hang - dot3(hang, n) * n;
   return S + along * n + (r / std::max(norm3(h), 1e-9)) * h;
+}
+
+// The image of the elbow of an arm (bones l1, l2) from shoulder S to the
+// wrist's image W, the wrist `depth` in front of the shoulder or less, as far
+// as 97 % of the arm reaches. Solved in 3D, so the elbow moves continuously
+// however the wrist passes the shoulder in the image (a 2D two-link elbow
+// flips side when the wrist crosses in front of the shoulder).
+V elbow_image(V S, V W, double depth, double l1, double l2, V3 hang) {
+  const double lateral = W.x - S.x, drop = W.y - S.y, most = 0.97 * (l1 + l2);
+  const double d = std::min(depth, std::sqrt(std::max(0.0, most * most - lateral * lateral - drop * drop)));
+  const V3 E = arm_elbow({S.x, 0, S.y}, {W.x, d, W.y}, l1, l2, hang);
+  return {E.u, E.v};
 }
 
 // A playing hand seen from the front (rig proportions, px): per finger
@@ -227,20 +227,21 @@ constexpr double kBone[5][3][2] = {{{18, 13}, {11, 13}, {6, 15}},
                                    {{-2, 15}, {0, 14}, {0, 14}}};
 
 // The hand's 21 points: wrist W, `inward` (±1) the image direction of the
-// thumb; press[f] > 0 pushes finger f's tip down by up to 5 px (into the key's
+// thumb; the fingertips `tip_drop` below the wrist (on the key tops);
+// press[f] > 0 pushes finger f's tip down by up to 5 px (into the key's
 // 1 cm travel, 0.65 cm), < 0 lifts it; a finger with a target tip u (finite) bends
 // sideways so that its tip is over that key, by `reach` (0 … 1).
-void build_piano_hand(std::array<float, 63>& out, V wrist, double inward, const double press[5],
+void build_piano_hand(std::array<float, 63>& out, V wrist, double inward, double tip_drop, const double press[5],
                       const double tip_u[5], const double reach[5], Rng& rng, double conf) {
   auto c = [&] { return std::clamp(conf + 0.06 * rng.normal(), 0.2, 0.99); };
   set(out.data(), 0, wrist, c());
   for (int f = 0; f < 5; ++f) {
     const V base = wrist + V{inward * kKnuckle[f][0], kKnuckle[f][1]};
-    // Resting, every fingertip is on the key tops, kTipDropPx below the wrist
-    // (the longer fingers curl more): each bone's drop scaled to that.
+    // Every fingertip is on the key tops, tip_drop below the wrist (the
+    // longer fingers curl more): each bone's drop scaled to that.
     double bone_drop = 0;
     for (int j = 0; j < 3; ++j) bone_drop += kBone[f][j][1];
-    const double curl = (kTipDropPx - kKnuckle[f][1]) / bone_drop;
+    const double curl = (tip_drop - kKnuckle[f][1]) / bone_drop;
     V tip = base;
     for (int j = 0; j < 3; ++j) tip = tip + V{inward * kBone[f][j][0], curl * kBone[f][j][1]};
     const double drop = press[f] > 0 ? 5 * press[f] : 10 * press[f];
@@ -335,26 +336,33 @@ Person pianist_frame(const Score& score, const HandTrack hands[2], double t, dou
   for (int h = 0; h < 2; ++h) {
     // The thumb toward the middle of the keyboard: image right for the right hand.
     const double inward = h == kRightHand ? 1 : -1;
-    const double lift = 28 * L[h] + 16 * strike[h] + 45 * idle[h];
+    // The wrist rises with loudness while the fingertips stay on the keys
+    // (the fingers reach further down); before a loud stroke and at rest the
+    // whole hand rises.
+    const double loud_lift = 28 * L[h], lift = loud_lift + 16 * strike[h] + 45 * idle[h];
     // The wrist over the hand's keys: its fingertips' span (thumb … pinky) centred on the hand's pitch.
     const V wrist{keyx(pitch[h]) - inward * 16, 442 + kWristDropPx - lift};
     double press[5], tip_u[5], reach[5];
     assign_fingers(score, h, t, wrist.x, inward, press, tip_u, reach);
     const V S = h == kRightHand ? rsh : lsh;
     // The hands play at the keys' depth, nearer the fronts when the key is far to the side.
-    const double lateral = wrist.x - S.x, drop = wrist.y - S.y;
-    const double most = 0.97 * (kUpperArmPx + kForearmPx);
-    const double depth = std::min(kWristDepthPx, std::sqrt(std::max(0.0, most * most - lateral * lateral - drop * drop)));
-    const V3 E3 = seated_elbow({S.x, 0, S.y}, {wrist.x, depth, wrist.y}, kUpperArmPx, kForearmPx,
-                               {-inward * 0.35, -0.15, 1});
-    set(pose, h == kRightHand ? 3 : 6, V{E3.u, E3.v}, 0);
+    const V E = elbow_image(S, wrist, kWristDepthPx, kUpperArmPx, kForearmPx, {-inward * 0.35, -0.15, 1});
+    set(pose, h == kRightHand ? 3 : 6, E, 0);
     set(pose, h == kRightHand ? 4 : 7, wrist, 0);
-    build_piano_hand(h == kRightHand ? p.right : p.left, wrist, inward, press, tip_u, reach, rng, 0.75);
+    build_piano_hand(h == kRightHand ? p.right : p.left, wrist, inward, kTipDropPx + loud_lift, press, tip_u, reach,
+                     rng, 0.75);
   }
   static const bool visible[kBody25] = {1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0};
   fill_confidence_body(pose, rng, visible);
   return p;
 }
+
+// The violinist stands as rigs/violinist.json does, seen from the front: the
+// shoulders' 34 cm drawn 280 px apart, so the arms are the rig's 29 and 26 cm;
+// the chin rest about 10 cm in front of the shoulders.
+constexpr double kViolinPxPerMetre = 280 / 0.34;
+constexpr double kViolinUpperArmPx = 0.29 * kViolinPxPerMetre, kViolinForearmPx = 0.26 * kViolinPxPerMetre;
+constexpr double kViolinTailDepthPx = 0.10 * kViolinPxPerMetre;
 
 // Violin strings G3, D4, A4, E5.
 constexpr int kOpen[4] = {55, 62, 69, 76};
@@ -378,9 +386,13 @@ struct Stroke {
 // Bow distribution: a bow (one note, or the notes of a slur) ends where a
 // bow of its length centred on the middle of the bow would, so the bow stays
 // near its middle; the notes of a slur share it by their durations, without
-// a change of direction between them.
+// a change of direction between them. After a silence of kRetakeGap or more
+// the player lifts the bow and starts again down-bow (a retake), as
+// violinists begin phrases; the first note is down-bow too.
+constexpr double kRetakeGap = 0.25;
+
 void distribute_bow(std::vector<Stroke>& st) {
-  double pos = 0.3;
+  double pos = 0;  // set by the first bow, a retake
   int dir = 1;
   auto duration = [](const Stroke& s) { return std::max(0.03, std::min(s.end, s.next) - s.start); };
   for (size_t first = 0, last; first < st.size(); first = last) {
@@ -388,7 +400,9 @@ void distribute_bow(std::vector<Stroke>& st) {
     while (last < st.size() && st[last].slurred) ++last;
     double total = 0, travel = 0;
     for (size_t i = first; i < last; ++i) total += duration(st[i]), travel += (0.3 + 0.9 * st[i].velocity / 127) * duration(st[i]);
-    const double end = std::clamp(0.5 + dir * 0.5 * std::clamp(travel, 0.04, 0.85), 0.05, 0.95);
+    const double half = 0.5 * std::clamp(travel, 0.04, 0.85);
+    if (first == 0 || st[first].start - st[first - 1].end >= kRetakeGap) dir = 1, pos = 0.5 - half;
+    const double end = std::clamp(0.5 + dir * half, 0.05, 0.95);
     double done = 0;
     for (size_t i = first; i < last; ++i) {
       st[i].s0 = pos + (end - pos) * done / total;
@@ -483,7 +497,9 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
   vib *= 1 - rest;
   const V stop = nut - frac * 0.51 * len * axis;
   const V lwrist = stop + rot(V{18, 44}, theta) + 5 * vib * axis;
-  const V lelbow = elbow(lsh, lwrist, 160, 165, V{0.3, 1});
+  // The neck points 45° forward (ik/violin.h): along it the depth grows as the image's width does.
+  const double ldepth = kViolinTailDepthPx + (lwrist.x - tail.x);
+  const V lelbow = elbow_image(lsh, lwrist, ldepth, kViolinUpperArmPx, kViolinForearmPx, {-0.5, 0, 1});
   set(pose, 6, lelbow, 0), set(pose, 7, lwrist, 0);
   double lpress[5] = {0, 0, 0, 0, 0};
   if (cur >= 0 && n_semis > 0) {
@@ -502,6 +518,10 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
     const double dur = std::max(0.03, std::min(a.end, a.next) - a.start);
     const double x = std::clamp((t - a.start) / dur, 0.0, 1.0);
     s = a.s0 + (a.s1 - a.s0) * (0.7 * x + 0.3 * smoothstep(x));
+    // Between the note's end and the next onset the bow, lifted for a
+    // retake, travels back to where the next bow starts.
+    if (t > a.end && next < static_cast<int>(st.size()) && st[next].s0 != a.s1)
+      s += (st[next].s0 - a.s1) * smoothstep((t - a.end) / std::max(0.05, st[next].start - a.end));
     string = a.string;
     if (t > a.end && a.next - a.end > 0.2) lift = smoothstep((t - a.end) / 0.15) * smoothstep((a.next - t) / 0.1);
     if (next < static_cast<int>(st.size())) {  // string crossing before the next onset
@@ -521,9 +541,13 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
   // the rig's bow grip puts it from the frog (up and toward the player's right).
   const V frog = contact + s * kViolinBowPx * w + V{0, -10 * lift - 30 * rest};
   const V rwrist = frog + rot(V{-64, -61}, theta);
-  // The elbow rises for the lower strings (the arm's plane follows the bow):
-  // 70 px above the two-link solution on the G string, none on the E string.
-  const V relbow = elbow(rsh, rwrist, 165, 170, V{-0.3, 1}) + V{0, -70 * (1 - string / 3)};
+  // The bow, square to the strings, points 45° forward to the player's right:
+  // the frog is as far in front of the bridge as it is to its side. The elbow
+  // hangs down and out, further out (higher) for the lower strings, the arm's
+  // plane following the bow.
+  const double rdepth = kViolinTailDepthPx + (bridge.x - tail.x) + (contact.x - frog.x);
+  const V relbow = elbow_image(rsh, rwrist, rdepth, kViolinUpperArmPx, kViolinForearmPx,
+                               {-(1.0 + 0.8 * (1 - string / 3)), -0.3, 1});
   set(pose, 3, relbow, 0), set(pose, 4, rwrist, 0);
   double rpress[5] = {0, 0, 0, 0, 0};
   const V rdir = unit(rot(unit(contact - rwrist), 1.0));

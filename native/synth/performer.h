@@ -10,21 +10,25 @@
 // notes it plays, arriving at the onset (a smoothstep over the last ≤ 150 ms
 // before it) and resting away from the keys after a second of silence; the
 // finger that plays a note lifts before and presses on the onset; the wrists
-// and forearms lift with loudness (a 0.4 s velocity envelope) and before
-// loud strokes; the torso leans toward the register being played and sways
+// and forearms lift with loudness (a 0.4 s velocity envelope; the fingertips
+// stay on the keys) and, the whole hand, before loud strokes; the torso leans toward the register being played and sways
 // with a phrase-length period, the head nods with loudness.
 //
 // Violinist: standing, violin on the left shoulder under the jaw, level,
 // pointing to the image's right. The left hand sits on the neck at the position of the note
 // (string fraction 1 − 2^(−n/12) for n semitones above the open string,
 // the highest string whose open note is at or below the pitch) and vibrates
-// at 5.5 Hz with the note's vibrato; the bow reverses on every onset, travels
+// at 5.5 Hz with the note's vibrato; the bow reverses on every onset (after a
+// silence of 0.25 s or more the bow is lifted and a phrase starts down-bow), travels
 // a length that grows with loudness and duration (bow speed (0.3 + 0.9 v/127)
 // bows per second; each stroke ends half its length past the middle of the
 // bow, as players distribute the bow), its contact point moves toward the
 // bridge when loud, and
 // its angle, so the right arm's height, follows the string (G highest, E
-// lowest); head and violin sway together with the phrase. In a silence of
+// lowest); head and violin sway together with the phrase. Its arms are the
+// rig's (29 and 26 cm), their elbows solved in 3D (the bow hand up to 50 cm
+// in front of the shoulder at the tip, the left elbow under the violin), so
+// no elbow flips side in the image. In a silence of
 // more than about a second either performer comes to rest: the pianist's
 // hands leave the keys, the violinist lifts the bow off the string at its
 // middle and the left hand goes back to first position.

@@ -183,7 +183,10 @@ Errors round_trip(const std::string& name, int random_count, uint32_t seed, bool
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path(name));
   const a2b::ik::Camera truth = a2b::ik::rest_camera(rig, 750);
   std::vector<Pose> poses = known_poses(rig, random_count, seed, only_on_keys ? 0.25 : 1.0);
-  if (only_on_keys) {  // the poses whose fingertips lie over the keys (with the solver's margin)
+  // The poses whose fingertips lie over the keys (with the solver's margin)
+  // and not inside one: the solve lifts a tip out of a key (a black key's
+  // top is 12 mm above the white tops), so a pose with one cannot reproject.
+  if (only_on_keys) {
     std::vector<Pose> kept;
     const auto& kb = *rig.keyboard;
     for (const Pose& p : poses) {
@@ -191,8 +194,9 @@ Errors round_trip(const std::string& name, int random_count, uint32_t seed, bool
       for (int h = 0; h < 2; ++h)
         for (int t = 0; t < 5; ++t) {
           const Vec3 tip = a2b::ik::keypoint(rig, p, (h == 0 ? 8 : 29) + 4 + 4 * t);
+          const double top = kb.surface_height(tip.x(), tip.y());
           on = on && tip.y() > kb.y_back() + 0.006 && tip.y() < kb.y_front() - 0.006 && tip.x() > kb.x_min() &&
-               tip.x() < kb.x_max();
+               tip.x() < kb.x_max() && tip.z() > (top > kb.origin.z() ? top : top - kb.key_travel);
         }
       if (on) kept.push_back(p);
     }
@@ -253,7 +257,7 @@ TEST(IkRoundTrip, ViolinistArmsWithin2pxFingertipsWithin4px) {
 // With the keyboard constraints on, the known poses whose hands are over the
 // keys keep the same tolerances.
 TEST(IkRoundTrip, PianistOnTheKeysWithKeyboardConstraints) {
-  const Errors e = round_trip("pianist", 40, 1, true, a2b::ik::SolverOptions{}, true);
+  const Errors e = round_trip("pianist", 400, 1, true, a2b::ik::SolverOptions{}, true);  // 24 of them qualify
   EXPECT_LE(e.arms, 2.0);
   EXPECT_LE(e.tips, 4.0);
 }

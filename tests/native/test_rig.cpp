@@ -55,6 +55,38 @@ TEST(RigLoader, ShippedRigsLoadWithFingerLimits) {
   }
 }
 
+// The keyboard as a piano's: the black keys at the back (the white keys'
+// front 55 mm free of them), and surface_height the top of the key box under
+// a point, on a grid over the whole keyboard, both directions of rise.
+TEST(Keyboard, BlackKeysAtTheBackAndTheSurfaceIsTheKeyUnderIt) {
+  for (int direction : {1, -1}) {
+    a2b::rig::Keyboard kb;
+    kb.direction = direction;
+    kb.origin = a2b::rig::Vec3(0.3, -0.4, 0.64);
+    const auto keys = kb.layout();
+    int black = 0;
+    for (const auto& k : keys) {
+      if (!k.black) continue;
+      ++black;
+      EXPECT_NEAR(k.centre.y() - k.size.y() / 2, kb.y_back(), 1e-12);
+      EXPECT_NEAR(kb.y_front() - (k.centre.y() + k.size.y() / 2), kb.white_length - kb.black_length, 1e-12);
+      EXPECT_NEAR(kb.top_of(k.midi), k.centre.z() + k.size.z() / 2, 1e-12);
+    }
+    EXPECT_EQ(black, 36);
+    int on_black = 0;
+    for (double x = kb.x_min(); x <= kb.x_max(); x += 0.0007)
+      for (double y = kb.y_back() + 0.001; y < kb.y_front(); y += 0.01) {
+        double expected = kb.origin.z();
+        for (const auto& k : keys)
+          if (k.black && std::fabs(x - k.centre.x()) < k.size.x() / 2 - 1e-9 && std::fabs(y - k.centre.y()) < k.size.y() / 2 - 1e-9)
+            expected = k.centre.z() + k.size.z() / 2;
+        on_black += expected > kb.origin.z();
+        ASSERT_NEAR(kb.surface_height(x, y), expected, 1e-12) << "direction " << direction << " x " << x << " y " << y;
+      }
+    EXPECT_GT(on_black, 1000);
+  }
+}
+
 TEST(RigLoader, MissingBoneTheBakeNeedsNamesFileAndBone) {
   json j = rig_json("pianist");
   json kept = json::array();
@@ -103,6 +135,12 @@ TEST(RigLoader, BadJsonAndBadFieldsAreRefused) {
   j = rig_json("pianist");
   j["keypoints"].erase(j["keypoints"].begin());
   EXPECT_NE(rig_error(j).find("50 keypoints"), std::string::npos);
+  j = rig_json("pianist");
+  j["keyboard"]["key_travel"] = 0.05;  // deeper than a white key is tall
+  EXPECT_NE(rig_error(j).find("keyboard.key_travel"), std::string::npos) << rig_error(j);
+  j = rig_json("pianist");
+  j["keyboard"]["lowest_midi"] = 22;  // A#0
+  EXPECT_NE(rig_error(j).find("keyboard.lowest_midi 22 is a black key"), std::string::npos) << rig_error(j);
 }
 
 TEST(BoneMaps, CompleteForEveryAnimatedBone) {

@@ -105,7 +105,9 @@ void expect_pianist_plays(const a2b::ik::SolveReport& r) {
   // its key (100 % / 96.9 %: the chorale's left hand plays chords up to a 13th,
   // wider than a hand); held at 95 %.
   EXPECT_GE(r.image_within_white_key, 0.95);
-  // No fingertip below a key top by more than the key's travel (max 0.27 / 0.71 cm).
+  // No fingertip below the top of the key under it (a black key's where one
+  // is) by more than the key's travel (chorale: max 0.65 cm; measured so, 27 %
+  // of its fingertips were inside black keys before the solve lifted them).
   EXPECT_EQ(r.penetration_share, 0.0);
   EXPECT_LE(r.penetration_cm.max, r.key_travel_cm);
   EXPECT_GT(r.penetration_cm.count, 1000);
@@ -133,12 +135,12 @@ TEST(SolveOnTruth, PianistPlaysTheChorale) {
   const a2b::synth::Score score = docs_score("bach_bwv66.6_chorale", a2b::synth::Instrument::piano);
   const a2b::ik::SolveReport r = solve_truth(rig, score);
   expect_pianist_plays(r);
-  // The played finger presses its key: not reached. At 23.9 % of the onsets
-  // the playing fingertip is ≥ 0.3 cm into its key (0 % on the louder scales
-  // above): the truth lifts the whole hand with loudness, the pressing
-  // fingertip included (synth/performer.cpp). Held: 20 %.
+  // The played finger presses its key: not reached. At 35.0 % of the onsets
+  // the playing fingertip is ≥ 0.3 cm into its key (23.9 % while the truth
+  // lifted its fingertips off the keys with loudness); its mean depth is
+  // 0.22 cm where the truth's 2D shows 0.65. Held: 30 %.
   EXPECT_EQ(r.played_depth_cm.count, r.onsets);
-  EXPECT_GE(r.played_pressed_share, 0.2);
+  EXPECT_GE(r.played_pressed_share, 0.3);
 }
 
 // The Blender add-on carries the props by constraints (the violin on the jaw
@@ -189,11 +191,11 @@ TEST(SolveOnTruth, ViolinistPlays) {
   // perpendicular by construction).
   EXPECT_LE(r.bow_string_offset_deg.max, 10.0);
   // The bow's travel per stroke ≥ 0.8 × the truth's: reached on the Haydn of
-  // docs/solve/ (0.97); on this short score 0.74 (its 0.4 s notes cross
+  // docs/solve/ (1.01); on this short score 0.74 (its 0.4 s notes cross
   // strings inside the stroke, the crossing limited to 5° a frame); held at 0.7.
   EXPECT_GT(r.strokes, 5);
   EXPECT_GE(r.bow_travel_ratio_median, 0.7);
-  // The bow on the note's string: not all frames (86 % on the Haydn; the
+  // The bow on the note's string: not all frames (90 % on the Haydn; the
   // crossing takes two frames, the truth's 60 ms); held at 50 % here.
   EXPECT_GE(r.bow_on_note_string, 0.5);
   // The right hand holds the frog: within 1 cm on average, 3 cm at worst
@@ -201,7 +203,7 @@ TEST(SolveOnTruth, ViolinistPlays) {
   EXPECT_LE(r.bow_grip_cm.mean, 1.0);
   EXPECT_LE(r.bow_grip_cm.max, 3.0);
   // Left fingertips on the notes' stops: the target is all within a
-  // fingertip's width (1.5 cm); reached here (100 % of 5), 72 % on the Haydn
+  // fingertip's width (1.5 cm); reached here (100 % of 5), 96 % on the Haydn
   // (the 2D's vibrato and string offsets); held at 1.5 cm on average.
   EXPECT_GT(r.left_stop_cm.count, 3);
   EXPECT_LE(r.left_stop_cm.mean, 1.5);
@@ -233,9 +235,11 @@ TEST(SolveOnTruth, ViolinistPlaysTheHaydn) {
   EXPECT_GT(r.strokes, 200);
   EXPECT_LE(r.bow_string_offset_deg.max, 10.0);    // target within 10° of perpendicular. Reached (0°)
   EXPECT_GE(r.bow_on_note_string, 0.85);           // all frames: not reached (88.5 %); held at 85 %
-  EXPECT_LE(r.bow_grip_cm.mean, 0.5);              // the frog in the hand: 0.05 cm on average
-  EXPECT_GE(r.left_stop_within, 0.65);             // all stops within 1.5 cm: not reached (70 %); held at 65 %
-  EXPECT_GE(r.first_position_within, 0.6);         // first position: 68 %; held at 60 %
+  EXPECT_LE(r.bow_grip_cm.max, 0.5);               // the frog in the hand: 0.00 cm at worst
+  // All stops within 1.5 cm: not reached (93 %; 70 % while the truth's left
+  // elbow hung outward, turning the forearm the hand is placed from); held at 90 %.
+  EXPECT_GE(r.left_stop_within, 0.9);
+  EXPECT_GE(r.first_position_within, 0.9);         // first position: 94 %; held at 90 %
   EXPECT_GE(r.left_hand_around_neck, 0.95);        // thumb and crook around the neck. Reached (100 %)
   EXPECT_EQ(r.locked_elbow_share, 0.0);
 }

@@ -49,7 +49,7 @@ set(A2B_USES_rig common)
 set(A2B_USES_ik common motion rig)
 set(A2B_USES_export common motion rig ik)
 set(A2B_USES_pipeline common audio features model motion rig ik export)  # the main job: the stages in order
-set(A2B_USES_synth common)
+set(A2B_USES_synth common motion)
 set(A2B_USES_draw common)  # one canvas for plots and video frames, if the folder exists: a leaf
 set(A2B_USES_train common features model draw)
 set(A2B_USES_dataset common audio features model train pipeline)  # ingest decodes through pipeline/

@@ -88,7 +88,7 @@ std::vector<std::string> output_paths(const Args& args, const std::vector<std::s
 int run_bake(const std::vector<std::string>& argv) {
   Args args(argv, {"--keep-constant", "--quiet"},
             {"--instrument", "-o", "--output", "--output-folder", "--fps", "--model", "--smoothing", "--keypoints-out",
-             "--keypoints", "--rig", "--threads", "--jobs", "--reduce-keys", "--interpolation", "--keys-on"});
+             "--keypoints", "--rig", "--threads", "--jobs", "--reduce-keys", "--interpolation", "--keys-on", "--bow"});
   const std::vector<std::string>& inputs = args.positional();
   if (inputs.empty()) throw InvalidInput("a2b bake takes one or more audio files, got none");
   BakeOptions o;
@@ -107,6 +107,11 @@ int run_bake(const std::vector<std::string>& argv) {
   o.keys = key_options(args);
   o.keypoints_out = args.get("--keypoints-out");
   o.keypoints_in = args.get("--keypoints");
+  // The violin's bow: planned from the sound for a model's keypoints, where
+  // given keypoints (a tracked performance) put it.
+  const std::string bow = args.get("--bow", o.keypoints_in.empty() ? "sound" : "keypoints");
+  if (bow != "sound" && bow != "keypoints") throw InvalidInput("option --bow: '" + bow + "' is not one of sound, keypoints");
+  o.bow_from_sound = bow == "sound";
   if (inputs.size() > 1 && (!o.keypoints_out.empty() || !o.keypoints_in.empty()))
     throw InvalidInput(std::string(o.keypoints_in.empty() ? "--keypoints-out" : "--keypoints") +
                        " names one stream; it takes one input, got " + std::to_string(inputs.size()));
@@ -151,7 +156,7 @@ int run_bake(const std::vector<std::string>& argv) {
 const Command bake_command{
     "bake",
     "AUDIO... --instrument piano|violin [-o OUT.glb|.gltf | --output-folder DIR] [--jobs N] [--quiet] [--fps 24] "
-    "[--model FILE] [--smoothing HZ|none] [--reduce-keys DEGREES [--interpolation bezier|linear] [--keys-on "
+    "[--model FILE] [--smoothing HZ|none] [--bow sound|keypoints] [--reduce-keys DEGREES [--interpolation bezier|linear] [--keys-on "
     "ones|twos] [--keep-constant]] [--keypoints-out K.npy] [--keypoints K.npy] [--rig FILE] [--threads N]",
     "the main job: recordings in, animated performers with their instruments out (glTF 2.0)", &run_bake};
 

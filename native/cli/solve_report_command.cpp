@@ -17,6 +17,7 @@
 #include "ik/ik.h"
 #include "ik/solve_report.h"
 #include "motion/motion.h"
+#include "pipeline/pipeline.h"
 #include "rig/rig.h"
 #include "synth/performer.h"
 #include "synth/score.h"
@@ -31,14 +32,15 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 int run_solve_report(const std::vector<std::string>& argv) {
-  Args args(argv, {}, {"--score", "--instrument", "--rig", "--seconds", "--keypoints", "-o", "--markdown", "--glb", "--title"});
+  Args args(argv, {}, {"--score", "--instrument", "--rig", "--seconds", "--keypoints", "--audio", "-o", "--markdown", "--glb", "--title"});
   if (!args.has("--score") || !args.has("--instrument") || !args.has("-o"))
     throw InvalidInput("solve-report needs --score PIECE.mid, --instrument piano|violin and -o REPORT.json");
   const synth::Instrument instrument = synth::parse_instrument(args.get("--instrument"));
   const std::string rig_path = args.get("--rig", instrument == synth::Instrument::piano ? "rigs/pianist.json"
                                                                                         : "rigs/violinist.json");
   if (args.has("--glb")) check_extension("--glb", args.get("--glb"), {".glb", ".gltf"});
-  check_outputs({args.get("--score"), rig_path, args.get("--keypoints")},
+  if (args.has("--audio") && !args.has("--keypoints")) throw InvalidInput("--audio goes with --keypoints: the recording the stream was predicted from");
+  check_outputs({args.get("--score"), rig_path, args.get("--keypoints"), args.get("--audio")},
                 {{"-o", args.get("-o")}, {"--markdown", args.get("--markdown")}, {"--glb", args.get("--glb")}});
   OutputFiles outputs({args.get("-o"), args.get("--markdown"), args.get("--glb")});  // all or none
   const bool piano = instrument == synth::Instrument::piano;
@@ -58,15 +60,26 @@ int run_solve_report(const std::vector<std::string>& argv) {
   std::vector<float> truth_k(frames * 100), conf(50);
   for (int64_t f = 0; f < frames; ++f) synth::person_to_keypoints(truth.frames[f][0], truth_k.data() + f * 100, conf.data());
   std::vector<float> k = truth_k;
+  std::vector<double> bow;  // the violin's bow planned from --audio's sound, as a bake plans it
   int64_t solved = frames;
   if (args.has("--keypoints")) {  // a predicted 96 Hz stream of the same performance
-    const NpyArray a = read_npy(args.get("--keypoints"));
+    NpyArray a = read_npy(args.get("--keypoints"));
     if (a.shape.size() != 3 || a.shape[1] != 50 || a.shape[2] != 2)
       throw InvalidInput("--keypoints " + args.get("--keypoints") + ": expected shape [T, 50, 2]");
     const int64_t T = static_cast<int64_t>(a.shape[0]);
     // The stream's frames at 24 fps while it lasts (T steps at 96 Hz = T / 4 frames), as many as the truth has.
     solved = std::min(frames, (T + 3) / 4);
-    k = motion::resample(a.data, T, 100, motion::frame_times(solved, motion::frame_rate(24)));
+    const std::vector<double> times = motion::frame_times(solved, motion::frame_rate(24));
+    k = motion::resample(a.data, T, 100, times);
+    if (args.has("--audio") && !piano) {
+      pipeline::StreamOptions so;
+      so.audio = args.get("--audio");
+      so.keypoints = std::move(a.data);
+      so.keypoints_name = "--keypoints " + args.get("--keypoints");
+      so.smoothing_hz = 0;  // the stream is solved as given
+      so.plan_bow = true;
+      bow = pipeline::frames_at_times(rig, pipeline::keypoint_stream(so), times).bow;
+    }
   }
   const ik::Camera camera = ik::align_camera(rig, k.data(), solved);
   const ik::Solver solver(rig, camera);
@@ -76,7 +89,7 @@ int run_solve_report(const std::vector<std::string>& argv) {
   for (const synth::Note& n : score.notes) in.notes.push_back({n.start, n.end, n.pitch, n.hand});
   ik::SolveLog log;
   for (int64_t f = 0; f < solved; ++f)
-    in.poses.push_back(solver.solve(k.data() + f * 100, f ? &in.poses.back() : nullptr, &log));
+    in.poses.push_back(solver.solve(k.data() + f * 100, f ? &in.poses.back() : nullptr, &log, bow.empty() ? NAN : bow[f]));
   if (!piano) in.truth_bow_travel = ik::truth_bow_travel(truth_k, in.fps, in.notes, synth::kViolinBowPx);
   ik::SolveReport report = ik::measure_solve(in);
   report.held_hands = log.held_hands;
@@ -99,10 +112,10 @@ int run_solve_report(const std::vector<std::string>& argv) {
 
 const Command solve_report_command{
     "solve-report",
-    "--score PIECE.mid --instrument piano|violin -o REPORT.json [--seconds S] [--keypoints K.npy] [--rig FILE] "
+    "--score PIECE.mid --instrument piano|violin -o REPORT.json [--seconds S] [--keypoints K.npy [--audio A]] [--rig FILE] "
     "[--markdown REPORT.md] [--glb SOLVED.glb] [--title T]",
     "the IK measured in 3D on a score: the synthetic performer's true keypoints (or a predicted 96 Hz stream of the "
-    "same performance) solved onto the rig; fingertip depth, pops, hand to note, elbows, violin and bow",
+    "same performance; with --audio a violin's bow planned from its sound, as a2b bake does) solved onto the rig; fingertip depth, pops, hand to note, elbows, violin and bow",
     &run_solve_report};
 
 }  // namespace

@@ -21,7 +21,8 @@ class FrameSolve {
   void arms();                      // arm.cpp
   void hands();                     // hand.cpp, then fingers.cpp per hand
   void fingertips_on_keys();        // piano.cpp
-  void play_violin();               // violin.cpp: the violin, the bow and both hands on them (instead of hands())
+  void play_violin(double planned_bow);  // violin.cpp: the violin, the bow and both hands on them (instead of hands());
+                                        // planned_bow: the bow's position (0 frog … 1 tip), NaN: from the 2D
   int hold_hands_that_jump();       // frame_solve.cpp: continuity with the previous frame; the hands held
   Pose finish();                    // the props placed (props.cpp), the pose checked finite
 

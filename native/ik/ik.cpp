@@ -207,7 +207,7 @@ Solver::Solver(const rig::Rig& rig, const Camera& camera, const SolverOptions& o
   }
 }
 
-Pose Solver::solve(const float* keypoints, const Pose* previous, SolveLog* log) const {
+Pose Solver::solve(const float* keypoints, const Pose* previous, SolveLog* log, double planned_bow) const {
   FrameSolve frame(*this, keypoints, previous);
   if (frame.piano() && options_.keyboard_clamp) frame.keep_hands_over_keyboard();
   frame.torso();
@@ -215,7 +215,7 @@ Pose Solver::solve(const float* keypoints, const Pose* previous, SolveLog* log) 
   frame.head();
   int held = 0;
   if (frame.violin_ready()) {
-    frame.play_violin();  // the instrument holds the hands (violin.cpp): no continuity hold needed
+    frame.play_violin(planned_bow);  // the instrument holds the hands (violin.cpp): no continuity hold needed
   } else {
     frame.arms();
     frame.hands();  // each hand's orientation, then its fingers

@@ -38,6 +38,7 @@
 // when its key is beyond its bent reach, aims straight at it).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -148,8 +149,12 @@ class Solver {
   // wins unless the other reprojects clearly better, so a joint does not pop.
   // A hand whose solve jumps more than 8 cm from the previous frame where its
   // 2D points moved less than 4 cm from the previous pose's keeps the previous
-  // frame's hand and finger rotations (counted in `log`).
-  Pose solve(const float* keypoints, const Pose* previous = nullptr, SolveLog* log = nullptr) const;
+  // frame's hand and finger rotations (counted in `log`). A violin rig's bow
+  // is at `planned_bow` (0 frog … 1 tip of the part the arm reaches) when it
+  // is finite (pipeline.h: planned from the sound), else where the 2D right
+  // hand puts it.
+  Pose solve(const float* keypoints, const Pose* previous = nullptr, SolveLog* log = nullptr,
+             double planned_bow = NAN) const;
   const Camera& camera() const { return camera_; }
 
  private:

@@ -230,7 +230,7 @@ void FrameSolve::finger_to(int s, int f, const Vec3& target) {
   fk_subtree(b[0]);
 }
 
-void FrameSolve::play_violin() {
+void FrameSolve::play_violin(double planned_bow) {
   const int vi = rig_.prop("violin"), bi = rig_.prop("bow");
   const ViolinStrings strings = violin_strings(rig_);
   const int chest = sv_.spine_[2];
@@ -287,14 +287,20 @@ void FrameSolve::play_violin() {
                        (sv_.rest_.head[hr] - sv_.rest_.head[sv_.fore_[0]]).norm();
     const Vec3 grip_offset = Rb * grip_turn * grip_local;
     auto wrist_at = [&](double x) { return Vec3(contact - Rb * Vec3(0, x, kHairBelowStick) - grip_offset); };
-    if ((wrist_at(s) - S).norm() > kMaxReach * arm) {
-      double lo = 0.02, hi = s;
+    const double nearest = 0.02;
+    double reach = bow_length - 0.03;
+    if ((wrist_at(reach) - S).norm() > kMaxReach * arm) {
+      double lo = nearest, hi = reach;
       for (int i = 0; i < 20; ++i) {
         const double mid = 0.5 * (lo + hi);
         ((wrist_at(mid) - S).norm() > kMaxReach * arm ? hi : lo) = mid;
       }
-      s = lo;
+      reach = lo;
     }
+    // The planned strokes keep their length, centred on the part of the bow
+    // the arm reaches; one longer than that part stops at its ends.
+    if (std::isfinite(planned_bow)) s = 0.5 * (nearest + reach) + (planned_bow - 0.5) * bow_length;
+    s = std::clamp(s, nearest, reach);
   }
   pose_.props.assign(rig_.props.size(), PropPose{});
   pose_.props[vi] = {V0, Rv};

@@ -208,4 +208,16 @@ std::vector<float> resample(const std::vector<float>& points, int64_t T, int dim
   return out;
 }
 
+std::vector<double> resample_series(const std::vector<float>& values, const std::vector<double>& times, double rate) {
+  const int64_t T = static_cast<int64_t>(values.size());
+  if (T < 1) throw InvalidInput("resample: the series has no step");
+  std::vector<double> out(times.size());
+  for (size_t f = 0; f < times.size(); ++f) {
+    const double s = std::clamp(times[f] * rate, 0.0, double(T - 1));
+    const int64_t i = static_cast<int64_t>(std::floor(s)), j = std::min<int64_t>(i + 1, T - 1);
+    out[f] = values[i] + (s - double(i)) * (values[j] - values[i]);
+  }
+  return out;
+}
+
 }  // namespace a2b::motion

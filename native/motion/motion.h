@@ -60,5 +60,8 @@ std::vector<double> frame_times(int64_t count, const FrameRate& fps);
 // point missing at either neighbour stays missing (NaN).
 std::vector<float> resample(const std::vector<float>& points, int64_t T, int dim, const std::vector<double>& times,
                             double rate = kStreamRate);
+// The same for one value per step (no value is missing).
+std::vector<double> resample_series(const std::vector<float>& values, const std::vector<double>& times,
+                                    double rate = kStreamRate);
 
 }  // namespace a2b::motion

@@ -40,6 +40,7 @@ BakeResult bake(const BakeOptions& o, const std::function<void(double, const cha
   so.model = o.model;
   so.smoothing_hz = o.smoothing_hz;
   so.threads = o.threads;
+  so.plan_bow = o.bow_from_sound && rig.instrument == "violin";
   if (!o.keypoints_in.empty()) {
     NpyArray a = read_npy(o.keypoints_in);
     if (a.shape.size() != 3 || a.shape[1] != 50 || a.shape[2] != 2)

@@ -23,6 +23,9 @@ struct BakeOptions {
   double fps = 24;            // 23.976 … 120
   double smoothing_hz = 6;    // cut-off of the zero-phase low-pass; 0 = none (motion.h)
   int threads = 1;            // model inference threads
+  // A violin's bow planned from the recording's onsets (motion/bowing.h), else
+  // where the keypoints' right hand puts it.
+  bool bow_from_sound = true;
   exporter::ClipKeys keys;    // how the glTF's channels are keyed (default: every frame)
 };
 

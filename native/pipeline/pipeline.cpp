@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "features/mfcc.h"
+#include "motion/bowing.h"
 #include "motion/motion.h"
 
 namespace a2b::pipeline {
@@ -41,10 +42,30 @@ Audio decode(const std::string& path, KeypointStream& stream, const Progress& pr
 // The 96 Hz steps a recording of `samples` (mono, 44.1 kHz) gives.
 int64_t steps_of(const std::vector<float>& samples) { return Mfcc().num_frames(static_cast<int64_t>(samples.size())); }
 
+// The bow planned from the recording's onset strength and loudness: the
+// semitone set's last two columns, of the model's own features when it hears
+// that set, else of the violin's.
+std::vector<float> planned_bow(const Features* semitone, const std::vector<float>& samples, int threads,
+                               const std::string& source) {
+  Features own;
+  if (!semitone) {
+    own = compute_features(features::named("semitone", "violin"), samples, threads, source);
+    semitone = &own;
+  }
+  const float* rows = semitone->values.data();
+  const int d = semitone->dim;
+  const double rate = SemitoneOptions().frame_rate;
+  const auto strokes = motion::strokes_from_sound(rows + d - 2, rows + d - 1, semitone->steps, d, rate);
+  return motion::bow_positions(strokes, semitone->steps, rate);
+}
+
 KeypointStream predict_decoded(const Model& model, Audio&& audio, KeypointStream stream, const std::string& source,
-                               int threads, const Progress& progress) {
+                               int threads, bool plan_bow, const Progress& progress) {
   report(progress, 0.05, "features");
   Features features = compute_features(model.features, audio.samples, threads, source);
+  if (plan_bow)
+    stream.bow = planned_bow(model.features.kind == features::Kind::semitone ? &features : nullptr, audio.samples,
+                             threads, source);
   // The samples (600 MB for an hour) are released as soon as the features are
   // known, so that the stages after reuse their memory.
   std::vector<float>().swap(audio.samples);
@@ -61,7 +82,7 @@ KeypointStream predict_decoded(const Model& model, Audio&& audio, KeypointStream
 KeypointStream predict(const Model& model, const std::string& audio, int threads, const Progress& progress) {
   KeypointStream stream;
   Audio decoded = decode(audio, stream, progress);
-  return predict_decoded(model, std::move(decoded), std::move(stream), audio, threads, progress);
+  return predict_decoded(model, std::move(decoded), std::move(stream), audio, threads, /*plan_bow=*/false, progress);
 }
 
 KeypointStream keypoint_stream(const StreamOptions& o, const Progress& progress) {
@@ -73,7 +94,7 @@ KeypointStream keypoint_stream(const StreamOptions& o, const Progress& progress)
     // operands belong to it); refused before the audio is decoded.
     const Model model = load_model(o.model);
     Audio audio = decode(o.audio, stream, progress);
-    stream = predict_decoded(model, std::move(audio), std::move(stream), o.audio, o.threads, progress);
+    stream = predict_decoded(model, std::move(audio), std::move(stream), o.audio, o.threads, o.plan_bow, progress);
   } else {
     stream.keypoints = o.keypoints;
     stream.steps = static_cast<int64_t>(o.keypoints.size() / 100);
@@ -84,6 +105,7 @@ KeypointStream keypoint_stream(const StreamOptions& o, const Progress& progress)
       if (std::llabs(stream.steps - expected) > 1)
         throw InvalidInput(o.keypoints_name + ": " + std::to_string(stream.steps) + " steps, but " + o.audio +
                            " lasts " + std::to_string(expected) + " steps at 96 Hz");
+      if (o.plan_bow) stream.bow = planned_bow(nullptr, audio.samples, o.threads, o.audio);
     }
     report(progress, 0.15, "keypoints");
   }
@@ -107,6 +129,7 @@ Frames frames_at_times(const rig::Rig& rig, const KeypointStream& stream, const 
   Frames f;
   f.camera = ik::align_camera(rig, stream.keypoints.data(), stream.steps);
   f.keypoints = motion::resample(stream.keypoints, stream.steps, 100, times);
+  if (!stream.bow.empty()) f.bow = motion::resample_series(stream.bow, times);
   f.count = static_cast<int64_t>(times.size());
   return f;
 }
@@ -129,7 +152,8 @@ std::vector<ik::Pose> solve(const rig::Rig& rig, const Frames& frames, bool loca
   poses.reserve(static_cast<size_t>(frames.count));
   ik::Pose previous;  // the last frame whole, for the solver's continuity
   for (int64_t f = 0; f < frames.count; ++f) {
-    ik::Pose pose = solver.solve(frames.keypoints.data() + f * 100, f ? &previous : nullptr);
+    const double bow = frames.bow.empty() ? NAN : frames.bow[f];
+    ik::Pose pose = solver.solve(frames.keypoints.data() + f * 100, f ? &previous : nullptr, nullptr, bow);
     if (f) keep_hemisphere(poses.back(), pose);
     if (local_only) {
       previous.local = pose.local, previous.rot.swap(pose.rot), previous.head.swap(pose.head);

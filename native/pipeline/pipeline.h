@@ -41,6 +41,9 @@ struct KeypointStream {
   int64_t samples = 0;
   int64_t sample_rate = 0;
   std::vector<std::string> warnings;  // from the audio: silence, channels in phase opposition
+  // With StreamOptions::plan_bow and a recording: the bow position planned
+  // from its sound (motion/bowing.h; 0 frog … 1 tip) per step, else empty.
+  std::vector<float> bow;
   double seconds() const { return sample_rate > 0 ? double(samples) / double(sample_rate) : 0.0; }
 };
 
@@ -54,6 +57,9 @@ struct StreamOptions {
   std::string keypoints_name = "keypoint stream";  // names `keypoints` in errors ("--keypoints K.npy")
   double smoothing_hz = 6;         // zero-phase low-pass cut-off (motion.h); 0 = none
   int threads = 1;
+  // A violin's bow planned from the recording's onsets (motion/bowing.h)
+  // rather than read from the keypoints' right hand: the stream's `bow`.
+  bool plan_bow = false;
 };
 
 // The smoothed stream: from audio + model, or from `keypoints` (checked
@@ -75,6 +81,7 @@ KeypointStream keypoint_stream(const StreamOptions& options, const Progress& pro
 struct Frames {
   ik::Camera camera;
   std::vector<float> keypoints;  // [count × 100]
+  std::vector<double> bow;       // the stream's planned bow at the frames' times, or empty
   int64_t count = 0;
 };
 Frames frames_at_times(const rig::Rig& rig, const KeypointStream& stream, const std::vector<double>& times);

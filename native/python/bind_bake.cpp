@@ -111,7 +111,7 @@ py::dict rig_meshes(const std::string& path) {
 
 py::dict bake_poses(const std::string& rig_path, std::vector<double> times, const std::string& audio,
                     const std::string& model, py::object keypoints, double smoothing_hz, int threads,
-                    py::object progress) {
+                    py::object progress, py::object bow) {
   pipeline::StreamOptions o;
   o.audio = audio;
   o.model = model;
@@ -124,12 +124,19 @@ py::dict bake_poses(const std::string& rig_path, std::vector<double> times, cons
     o.keypoints.assign(k.data(), k.data() + k.size());
     if (o.keypoints.empty()) throw InvalidInput("bake_poses: the keypoint stream has no step");
   }
+  // The violin's bow: planned from the sound for a model's keypoints, where
+  // given keypoints put it (as a2b bake --bow).
+  const std::string bow_from = bow.is_none() ? (keypoints.is_none() ? "sound" : "keypoints") : bow.cast<std::string>();
+  if (bow_from != "sound" && bow_from != "keypoints")
+    throw InvalidInput("bake_poses: bow must be 'sound' or 'keypoints', got '" + bow_from + "'");
+  const bool bow_from_sound = bow_from == "sound";
   rig::Rig r;
   pipeline::KeypointStream stream;
   std::vector<ik::Pose> poses;
   {
     py::gil_scoped_release release;
     r = rig::load_rig(rig_path);
+    o.plan_bow = bow_from_sound && r.instrument == "violin";
     // Stream 0 … 0.5, poses 0.55 … 1.
     auto report = [&progress](double f) {
       if (progress.is_none()) return;
@@ -233,9 +240,11 @@ void bind_bake(py::module_& m) {
         "The mannequin and prop meshes of a rig: {object: {material: {positions, normals, joints, indices}}}.");
   m.def("bake_poses", &bake_poses, py::arg("rig"), py::arg("times"), py::arg("audio") = "", py::arg("model") = "",
         py::arg("keypoints") = py::none(), py::arg("smoothing_hz") = 6.0, py::arg("threads") = 1,
-        py::arg("progress") = py::none(),
+        py::arg("progress") = py::none(), py::arg("bow") = py::none(),
         "Poses of the rig at `times` (seconds of the recording): audio + model (or a [T, 50, 2] keypoint stream "
-        "at 96 Hz) → features → model → smoothing → IK. Returns bones, rotations [F, B, 4] (w, x, y, z: each "
+        "at 96 Hz) → features → model → smoothing → IK. A violin's bow: 'sound' plans it from the recording's "
+        "onsets, 'keypoints' reads it from the right hand; by default 'sound' with a model, 'keypoints' with a "
+        "keypoint stream (as a2b bake --bow). Returns bones, rotations [F, B, 4] (w, x, y, z: each "
         "bone's pose rotation, Blender's rotation_quaternion), props, prop_locations [F, P, 3], prop_rotations "
         "[F, P, 4] (armature space), keypoints, audio_seconds, warnings (also issued as Python warnings: a silent "
         "recording, channels that cancel in the mono mix). Raises InvalidInput.");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "motion/bowing.h"
 #include "synth/generator.h"
 
 namespace a2b::synth {
@@ -218,7 +219,7 @@ V elbow_image(V S, V W, double depth, double l1, double l2, V3 hang) {
 // A playing hand seen from the front (rig proportions, px): per finger
 // (thumb … pinky) the knuckle's offset from the wrist (toward the thumb,
 // down) and each bone's image offset (toward the thumb, down).
-constexpr double kTipDropPx = 0.08 * kPxPerMetre;
+constexpr double kTipDropPx = 0.06 * kPxPerMetre;
 constexpr double kKnuckle[5][2] = {{20, 5}, {26, 8}, {11, 9}, {-5, 9}, {-20, 8}};
 constexpr double kBone[5][3][2] = {{{18, 13}, {11, 13}, {6, 15}},
                                    {{5, 18}, {2, 17}, {0, 17}},
@@ -235,13 +236,17 @@ void build_piano_hand(std::array<float, 63>& out, V wrist, double inward, double
                       const double tip_u[5], const double reach[5], Rng& rng, double conf) {
   auto c = [&] { return std::clamp(conf + 0.06 * rng.normal(), 0.2, 0.99); };
   set(out.data(), 0, wrist, c());
+  // A wrist raised above its resting height pitches the hand down: the
+  // knuckles take the rise, and the fingers keep their resting curl, which the
+  // rig's fingers reach (curled further, the fingers' image outgrew the rig's).
+  const double pitch_down = std::max(0.0, tip_drop - kTipDropPx);
   for (int f = 0; f < 5; ++f) {
-    const V base = wrist + V{inward * kKnuckle[f][0], kKnuckle[f][1]};
+    const V base = wrist + V{inward * kKnuckle[f][0], kKnuckle[f][1] + pitch_down};
     // Every fingertip is on the key tops, tip_drop below the wrist (the
     // longer fingers curl more): each bone's drop scaled to that.
     double bone_drop = 0;
     for (int j = 0; j < 3; ++j) bone_drop += kBone[f][j][1];
-    const double curl = (tip_drop - kKnuckle[f][1]) / bone_drop;
+    const double curl = (tip_drop - pitch_down - kKnuckle[f][1]) / bone_drop;
     V tip = base;
     for (int j = 0; j < 3; ++j) tip = tip + V{inward * kBone[f][j][0], curl * kBone[f][j][1]};
     const double drop = press[f] > 0 ? 5 * press[f] : 10 * press[f];
@@ -373,46 +378,13 @@ int string_of(int pitch) {
   return s;
 }
 
-struct Stroke {
-  double start = 0, end = 0, next = 0;  // onset, note end, next onset
-  double s0 = 0.5, s1 = 0.5;            // bow position (0 frog … 1 tip) at start and end
+// A note's stroke: its bow (motion/bowing.h) and what the left hand and the
+// bow's string need.
+struct Stroke : motion::BowStroke {
   double string = 0;                    // string index (fractional for double stops)
-  double velocity = 64;
   int pitch = 60, low_pitch = 60;       // top note (the left hand's) and the lowest
   double vibrato = 0;
-  bool slurred = false;                 // in the previous stroke's bow
 };
-
-// Bow distribution: a bow (one note, or the notes of a slur) ends where a
-// bow of its length centred on the middle of the bow would, so the bow stays
-// near its middle; the notes of a slur share it by their durations, without
-// a change of direction between them. After a silence of kRetakeGap or more
-// the player lifts the bow and starts again down-bow (a retake), as
-// violinists begin phrases; the first note is down-bow too.
-constexpr double kRetakeGap = 0.25;
-
-void distribute_bow(std::vector<Stroke>& st) {
-  double pos = 0;  // set by the first bow, a retake
-  int dir = 1;
-  auto duration = [](const Stroke& s) { return std::max(0.03, std::min(s.end, s.next) - s.start); };
-  for (size_t first = 0, last; first < st.size(); first = last) {
-    last = first + 1;
-    while (last < st.size() && st[last].slurred) ++last;
-    double total = 0, travel = 0;
-    for (size_t i = first; i < last; ++i) total += duration(st[i]), travel += (0.3 + 0.9 * st[i].velocity / 127) * duration(st[i]);
-    const double half = 0.5 * std::clamp(travel, 0.04, 0.85);
-    if (first == 0 || st[first].start - st[first - 1].end >= kRetakeGap) dir = 1, pos = 0.5 - half;
-    const double end = std::clamp(0.5 + dir * half, 0.05, 0.95);
-    double done = 0;
-    for (size_t i = first; i < last; ++i) {
-      st[i].s0 = pos + (end - pos) * done / total;
-      done += duration(st[i]);
-      st[i].s1 = i + 1 == last ? end : pos + (end - pos) * done / total;
-    }
-    pos = end;
-    dir = -dir;
-  }
-}
 
 std::vector<Stroke> plan_bow(const Score& score) {
   std::vector<Stroke> st;
@@ -433,18 +405,8 @@ std::vector<Stroke> plan_bow(const Score& score) {
     st.push_back(s);
   }
   for (size_t i = 0; i < st.size(); ++i) st[i].next = i + 1 < st.size() ? st[i + 1].start : st[i].end + 1;
-  distribute_bow(st);
+  motion::distribute_bow(st);
   return st;
-}
-
-// How far the violinist is from playing, 0..1: fully at rest from 1.2 s after
-// a note's end (easing in from 0.6 s) until 0.6 s before the next onset
-// (easing out by 0.1 s before it), as the pianist's hands rest.
-double violin_rest(const std::vector<Stroke>& st, int cur, int next, double t) {
-  double r = 1;
-  if (cur >= 0) r = std::min(r, smoothstep((t - st[cur].end - 0.6) / 0.6));
-  if (next < static_cast<int>(st.size())) r = std::min(r, smoothstep((st[next].start - t - 0.1) / 0.5));
-  return r;
 }
 
 Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, double period, Rng& rng) {
@@ -452,7 +414,7 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
   float* pose = p.pose.data();
   const int next = static_cast<int>(std::upper_bound(st.begin(), st.end(), t, [](double v, const Stroke& s) { return v < s.start; }) - st.begin());
   const int cur = next - 1;
-  const double rest = violin_rest(st, cur, next, t);
+  const double rest = motion::bow_rest(st, cur, t);
   // Loudness envelope of the bowed sound: sustained while the note sounds.
   double loud = 0;
   if (cur >= 0) {
@@ -515,13 +477,7 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
   double s = 0.3, string = 2, lift = 0;
   if (cur >= 0) {
     const Stroke& a = st[cur];
-    const double dur = std::max(0.03, std::min(a.end, a.next) - a.start);
-    const double x = std::clamp((t - a.start) / dur, 0.0, 1.0);
-    s = a.s0 + (a.s1 - a.s0) * (0.7 * x + 0.3 * smoothstep(x));
-    // Between the note's end and the next onset the bow, lifted for a
-    // retake, travels back to where the next bow starts.
-    if (t > a.end && next < static_cast<int>(st.size()) && st[next].s0 != a.s1)
-      s += (st[next].s0 - a.s1) * smoothstep((t - a.end) / std::max(0.05, st[next].start - a.end));
+    s = motion::bow_position(st, cur, t);
     string = a.string;
     if (t > a.end && a.next - a.end > 0.2) lift = smoothstep((t - a.end) / 0.15) * smoothstep((a.next - t) / 0.1);
     if (next < static_cast<int>(st.size())) {  // string crossing before the next onset

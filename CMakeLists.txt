@@ -53,7 +53,7 @@ set(A2B_USES_synth common motion)
 set(A2B_USES_draw common)  # one canvas for plots and video frames, if the folder exists: a leaf
 set(A2B_USES_train common features model draw)
 set(A2B_USES_dataset common audio features model train pipeline)  # ingest decodes through pipeline/
-set(A2B_USES_eval common audio features model synth train draw)
+set(A2B_USES_eval common audio features model motion synth train draw)
 set(A2B_STAGES common audio features model motion rig ik export pipeline synth draw train dataset eval)
 
 # The folders a stage sees: itself and the closure of what it uses.

@@ -4,8 +4,9 @@
 # from the music21 corpus: a Bach chorale for the piano, the first violin of
 # a Haydn quartet), `a2b solve-report` on the synthetic performer's TRUE
 # keypoints and on the keypoints the shipped model PREDICTS from the same
-# performance's audio; contact sheets of the true-keypoint solve (Workbench:
-# piano side and back, violin front and chin). Run from anywhere:
+# performance's audio (the violin's bow planned from that audio, as a bake
+# does); contact sheets of both solves (Workbench: piano side and back, violin
+# front, chin, side and above). Run from anywhere:
 #     bash scripts/solve_report.sh        (A2B_BUILD=DIR picks the build, default build/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,10 +31,14 @@ for entry in "piano bach_bwv66.6_chorale" "violin haydn_quartet_violin1"; do
     --markdown "$WORK/$inst-true.md" --glb "$WORK/$inst-true.glb" --title "$inst, $name, true keypoints" > /dev/null
   "$A2B" synth --instrument "$inst" --score "$score" --out "$WORK/$inst-take" --quiet
   "$A2B" predict "$WORK/$inst-take/audio.wav" --model "models/$inst.safetensors" -o "$WORK/$inst-predicted.npy"
+  # --audio: the violin's bow planned from the take's sound, as a2b bake plans it.
   "$A2B" solve-report --score "$score" --instrument "$inst" --keypoints "$WORK/$inst-predicted.npy" \
-    -o "$OUT/$inst-predicted.json" --markdown "$WORK/$inst-predicted.md" --title "$inst, $name, predicted keypoints" > /dev/null
+    --audio "$WORK/$inst-take/audio.wav" -o "$OUT/$inst-predicted.json" --markdown "$WORK/$inst-predicted.md" \
+    --glb "$WORK/$inst-predicted.glb" --title "$inst, $name, predicted keypoints (as baked)" > /dev/null
   cat "$WORK/$inst-true.md" "$WORK/$inst-predicted.md" >> "$WORK/report.md"
-  "$BPY" scripts/solve_contact_sheet.py "$WORK/$inst-true.glb" "$inst" "$OUT/$inst-true" 2>&1 | grep solve_contact_sheet
+  for kind in true predicted; do
+    "$BPY" scripts/solve_contact_sheet.py "$WORK/$inst-$kind.glb" "$inst" "$OUT/$inst-$kind" 2>&1 | grep solve_contact_sheet
+  done
 done
 mv "$WORK/report.md" "$OUT/report.md"
 echo "wrote $OUT/report.md"

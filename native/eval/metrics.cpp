@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "synth/performer.h"
+
 namespace a2b::eval {
 
 namespace {
@@ -157,6 +159,14 @@ F1 bow_change_f1(const float* p, const float* g, int64_t T) {
   const Axis bow = principal_axis(g, T, kRightWrist);
   return match_events(direction_changes(along(g, T, kRightWrist, bow), kBowDeadband),
                       direction_changes(along(p, T, kRightWrist, bow), kBowDeadband), kBowTolerance);
+}
+
+F1 planned_bow_change_f1(const std::vector<float>& planned, const float* g, int64_t T) {
+  const Axis bow = principal_axis(g, T, kRightWrist);
+  std::vector<double> pos(planned.begin(), planned.begin() + std::min<int64_t>(T, planned.size()));
+  for (double& v : pos) v *= synth::kViolinBowPx;
+  return match_events(direction_changes(along(g, T, kRightWrist, bow), kBowDeadband), direction_changes(pos, kBowDeadband),
+                      kBowTolerance);
 }
 
 std::vector<double> bow_angle(const float* k, int64_t T) {

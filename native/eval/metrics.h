@@ -70,6 +70,10 @@ constexpr int kBowTolerance = 3;      // frames at 24 fps (TGM2B's ±3)
 // wrist along the bow (the truth's principal axis) in prediction and truth,
 // matched within ±3 frames.
 F1 bow_change_f1(const float* pred, const float* truth, int64_t T);
+// The same for a bow planned from the sound (motion/bowing.h; 0 frog … 1 tip
+// per step): its direction changes against the truth's right wrist's, the
+// deadband scaled from pixels to the synthetic violinist's bow (475 px).
+F1 planned_bow_change_f1(const std::vector<float>& planned, const float* truth, int64_t T);
 
 // The bow's angle in the image, read from the right hand's direction (wrist
 // → middle-finger knuckle), which the performer holds at a fixed angle to the

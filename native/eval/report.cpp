@@ -18,6 +18,7 @@
 #include "eval/video.h"
 #include "features/feature_set.h"
 #include "model/model.h"
+#include "motion/bowing.h"
 #include "synth/score.h"
 #include "train/dataset.h"
 
@@ -28,6 +29,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kMaxLag = 48;  // ±500 ms at 96 Hz
+constexpr double kStepRate = 96;  // the sequences' steps per second
 
 std::string f2(double v) {
   if (!std::isfinite(v)) return "n/a";
@@ -123,6 +125,7 @@ struct Piece {
   KeyDistance keys;
   double key_sum = 0, key_truth_sum = 0, key_within = 0, key_truth_within = 0;  // onset-weighted sums
   F1 bow;
+  F1 planned_bow;  // the bake's bow, planned from the sound (motion/bowing.h); semitone features only
   StringShare strings;
   double strings_still = 0;  // the own mean pose's share (a bow held at one angle)
   double fingerboard = 0;
@@ -156,9 +159,11 @@ void finish(Piece& p) {
     p.keys.within_one = p.key_within / p.keys.onsets;
     p.keys.truth_within_one = p.key_truth_within / p.keys.onsets;
   }
-  p.bow.precision = p.bow.predicted ? double(p.bow.matched) / p.bow.predicted : 0;
-  p.bow.recall = p.bow.truth ? double(p.bow.matched) / p.bow.truth : 0;
-  p.bow.f1 = p.bow.matched ? 2 * p.bow.precision * p.bow.recall / (p.bow.precision + p.bow.recall) : 0;
+  for (F1* f : {&p.bow, &p.planned_bow}) {
+    f->precision = f->predicted ? double(f->matched) / f->predicted : 0;
+    f->recall = f->truth ? double(f->matched) / f->truth : 0;
+    f->f1 = f->matched ? 2 * f->precision * f->recall / (f->precision + f->recall) : 0;
+  }
   if (p.strings.steps) p.strings.prediction /= p.strings.steps, p.strings.truth /= p.strings.steps, p.strings_still /= p.strings.steps;
 }
 
@@ -195,6 +200,13 @@ void accumulate(Piece& p, const train::Sequence& q, const std::vector<float>& pr
   } else {
     const F1 b = bow_change_f1(pred.data(), g, T);
     p.bow.truth += b.truth, p.bow.predicted += b.predicted, p.bow.matched += b.matched;
+    if (m.features.kind == features::Kind::semitone) {  // its last two columns: onset strength, loudness
+      const int d = m.features.dim();
+      const float* f = q.features.data();
+      const auto strokes = motion::strokes_from_sound(f + d - 2, f + d - 1, T, d, kStepRate);
+      const F1 pb = planned_bow_change_f1(motion::bow_positions(strokes, T, kStepRate), g, T);
+      p.planned_bow.truth += pb.truth, p.planned_bow.predicted += pb.predicted, p.planned_bow.matched += pb.matched;
+    }
     const std::vector<int> strings = string_per_step(notes, T);
     const StringShare s = string_share(pred.data(), g, T, strings), still = string_share(own.data(), g, T, strings);
     if (s.steps) {
@@ -218,6 +230,8 @@ void pool(Piece& total, const Piece& p) {
   for (int i = 0; i < 5; ++i) total.part_model[i] += p.part_model[i], total.part_own[i] += p.part_own[i];
   total.keys.onsets += p.keys.onsets, total.strings.steps += p.strings.steps;
   total.bow.truth += p.bow.truth, total.bow.predicted += p.bow.predicted, total.bow.matched += p.bow.matched;
+  total.planned_bow.truth += p.planned_bow.truth, total.planned_bow.predicted += p.planned_bow.predicted;
+  total.planned_bow.matched += p.planned_bow.matched;
   total.has_score = total.has_score || p.has_score;
 }
 
@@ -424,8 +438,13 @@ ReportSummary write_report(const ReportOptions& o) {
       {"left wrist correlation", f2(all.left.mean), ">= 0.70", all.left.mean >= 0.7},
   };
   if (instrument == "violin")
-    checks.push_back({"bow-change F1", all.has_score ? f2(all.bow.f1) : "n/a", ">= 0.60", all.has_score && all.bow.f1 >= 0.6});
-  else
+  {
+    checks.push_back({"bow-change F1 (the model's right wrist)", all.has_score ? f2(all.bow.f1) : "n/a", ">= 0.60",
+                      all.has_score && all.bow.f1 >= 0.6});
+    if (all.has_score && all.planned_bow.truth)
+      checks.push_back({"bow-change F1 (the bake's bow, planned from the sound)", f2(all.planned_bow.f1), ">= 0.60",
+                        all.planned_bow.f1 >= 0.6});
+  } else
     checks.push_back({"onsets within one key width", all.has_score ? pct(all.keys.within_one) : "n/a", ">= 50 %",
                       all.has_score && all.keys.within_one >= 0.5});
   checks.push_back({"jerk ratio", f2(all.jerk), "0.5 - 2", all.jerk >= 0.5 && all.jerk <= 2});
@@ -513,6 +532,12 @@ ReportSummary write_report(const ReportOptions& o) {
                     pct(all.strings.truth) + "; the piece's own mean pose, a bow held at one angle: " + pct(all.strings_still) + "). "
               : std::string("No score was given (--takes): bow-change F1 and the string share are not computed. ");
     md += "Left wrist along the fingerboard: " + f2(all.fingerboard) + " px mean error.\n\n";
+    if (all.has_score && all.planned_bow.truth)
+      md += "The bake's bow is planned from the sound (motion/bowing.h: a stroke per onset, alternating; the model's "
+            "right hand, which cannot tell a down-bow from an up-bow, sets only the string): its bow changes against "
+            "the same truth, " + std::to_string(all.planned_bow.predicted) + " planned, " +
+            std::to_string(all.planned_bow.matched) + " matched: precision " + f2(all.planned_bow.precision) +
+            ", recall " + f2(all.planned_bow.recall) + ", F1 " + f2(all.planned_bow.f1) + ".\n\n";
   } else {
     md += "## Piano: fingertips at the onsets\n\n";
     md += all.has_score

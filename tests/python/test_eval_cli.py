@@ -220,7 +220,7 @@ def test_eval_with_takes_reports_the_score_metrics(tmp_path, cli, instrument):
         floor = float(re.search(r"the truth itself against the same keys: ([0-9.]+) key widths", md).group(1))
         assert floor < 0.5, "the truth's fingertips sit on the fitted keys"
     else:
-        row = table_row(md, "bow-change F1")
+        row = table_row(md, "bow-change F1 (the model's right wrist)")
         assert 0 <= float(row[1]) <= 1, row
         truth_share = float(re.search(r"the truth itself by the same rule: ([0-9.]+) %", md).group(1))
         assert truth_share > 60, "the bow angle of the truth says its string"

@@ -29,6 +29,7 @@ constexpr double kSoundingPoint = 0.08;   // where the bow plays: this fraction 
 constexpr double kHairBelowStick = -0.016;  // the hair in the bow's frame (z), below the stick
 constexpr double kMaxTiltPerFrame = 5 * kDeg;  // the bow's tilt change per frame (see play_violin)
 constexpr double kMaxReach = 0.98;  // the bow arm's furthest reach, of its length (the elbow at most ≈ 157°)
+constexpr double kMaxProtraction = 20 * kDeg;  // the right clavicle's forward turn toward the tip, at most
 constexpr double kFingerLift = 0.008;     // fingers not stopping hover this far over their stop
 // The left hand's knuckles (their mean) from the stopped string in the
 // violin's frame, x and z: toward the E-string side and 2 cm above the string,
@@ -279,28 +280,45 @@ void FrameSolve::play_violin(double planned_bow) {
   s = std::clamp(s, 0.02, bow_length - 0.03);
   // Toward the tip the frog goes no further than the arm reaches with the
   // elbow still bent a little (kMaxReach of the arm's length): the hand keeps
-  // the bow, and the elbow does not swing about a locked arm.
+  // the bow, and the elbow does not swing about a locked arm. Before that the
+  // right shoulder comes forward, as a violinist's does toward the tip: the
+  // clavicle turns forward about the vertical, the least turn (up to
+  // kMaxProtraction) that reaches the contact.
   {
-    const int ub = sv_.upper_[0];
-    const Vec3 S = pose_.head[ub];
+    const int ub = sv_.upper_[0], cb = sv_.shoulder_[0];
+    const Quat clavicle = pose_.rot[cb];
     const double arm = (sv_.rest_.head[sv_.fore_[0]] - sv_.rest_.head[ub]).norm() +
                        (sv_.rest_.head[hr] - sv_.rest_.head[sv_.fore_[0]]).norm();
     const Vec3 grip_offset = Rb * grip_turn * grip_local;
     auto wrist_at = [&](double x) { return Vec3(contact - Rb * Vec3(0, x, kHairBelowStick) - grip_offset); };
     const double nearest = 0.02;
-    double reach = bow_length - 0.03;
-    if ((wrist_at(reach) - S).norm() > kMaxReach * arm) {
-      double lo = nearest, hi = reach;
+    // The furthest contact from the frog the arm reaches, the clavicle turned forward by `turn`.
+    auto reach_with = [&](double turn) {
+      set_global(cb, Quat(Eigen::AngleAxisd(turn, Vec3::UnitZ())) * clavicle);
+      fk_subtree(cb);
+      const Vec3 S = pose_.head[ub];
+      double lo = nearest, hi = bow_length - 0.03;
+      if ((wrist_at(hi) - S).norm() <= kMaxReach * arm) return hi;
       for (int i = 0; i < 20; ++i) {
         const double mid = 0.5 * (lo + hi);
         ((wrist_at(mid) - S).norm() > kMaxReach * arm ? hi : lo) = mid;
       }
-      reach = lo;
-    }
+      return lo;
+    };
+    const double reach = reach_with(kMaxProtraction);
     // The planned strokes keep their length, centred on the part of the bow
     // the arm reaches; one longer than that part stops at its ends.
     if (std::isfinite(planned_bow)) s = 0.5 * (nearest + reach) + (planned_bow - 0.5) * bow_length;
     s = std::clamp(s, nearest, reach);
+    double lo = 0, hi = kMaxProtraction;  // the least turn that reaches s
+    if (reach_with(0) < s)
+      for (int i = 0; i < 12; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (reach_with(mid) >= s ? hi : lo) = mid;
+      }
+    else
+      hi = 0;
+    s = std::min(s, reach_with(hi));
   }
   pose_.props.assign(rig_.props.size(), PropPose{});
   pose_.props[vi] = {V0, Rv};

@@ -145,7 +145,8 @@ double contact_along_bow(const a2b::rig::Rig& rig, const a2b::ik::Pose& p) {
 
 // The violinist rig draws a planned bow in metres: two planned positions a
 // tenth of the bow apart put the contact a tenth of the bow's length apart,
-// and the ends of the plan stay within the part of the bow the arm reaches.
+// and the ends of the plan stay within the part of the bow the arm reaches,
+// the right shoulder coming forward toward the tip.
 TEST(Bowing, TheRigDrawsAPlannedBowInMetres) {
   const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
   const a2b::ik::Camera cam = a2b::ik::rest_camera(rig);
@@ -161,13 +162,22 @@ TEST(Bowing, TheRigDrawsAPlannedBowInMetres) {
   const double bow_length = rig.props[bi].points.at("tip").norm();
   const double a = contact_along_bow(rig, solver.solve(k.data(), nullptr, nullptr, 0.45));
   const double b = contact_along_bow(rig, solver.solve(k.data(), nullptr, nullptr, 0.55));
-  const double frog = contact_along_bow(rig, solver.solve(k.data(), nullptr, nullptr, 0.0));
-  const double tip = contact_along_bow(rig, solver.solve(k.data(), nullptr, nullptr, 1.0));
-  std::printf("planned 0.45 → %.3f m, 0.55 → %.3f m; the ends %.3f … %.3f m of a %.2f m bow\n", a, b, frog, tip, bow_length);
+  const a2b::ik::Pose at_frog = solver.solve(k.data(), nullptr, nullptr, 0.0);
+  const a2b::ik::Pose at_tip = solver.solve(k.data(), nullptr, nullptr, 1.0);
+  const double frog = contact_along_bow(rig, at_frog), tip = contact_along_bow(rig, at_tip);
+  // Toward the tip the right shoulder comes forward (−Y), at the frog it does not.
+  const int shoulder = rig.bone("upper_arm.R");
+  const double forward = at_frog.head[shoulder].y() - at_tip.head[shoulder].y();
+  const double at_frog_moved = (at_frog.head[shoulder] - rest.head[shoulder]).norm();
+  std::printf("planned 0.45 → %.3f m, 0.55 → %.3f m; the ends %.3f … %.3f m of a %.2f m bow; the shoulder %.3f m "
+              "further forward at the tip\n", a, b, frog, tip, bow_length, forward);
   EXPECT_NEAR(b - a, 0.1 * bow_length, 1e-6);
   EXPECT_NEAR(frog, 0.02, 1e-6);
-  EXPECT_GT(tip, 0.4);
+  EXPECT_GT(tip, 0.55);
   EXPECT_LT(tip, bow_length);
+  EXPECT_GT(forward, 0.03);
+  EXPECT_LT(forward, 0.07);
+  EXPECT_LT(at_frog_moved, 1e-6);
 }
 
 }  // namespace

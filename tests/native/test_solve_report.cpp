@@ -135,12 +135,13 @@ TEST(SolveOnTruth, PianistPlaysTheChorale) {
   const a2b::synth::Score score = docs_score("bach_bwv66.6_chorale", a2b::synth::Instrument::piano);
   const a2b::ik::SolveReport r = solve_truth(rig, score);
   expect_pianist_plays(r);
-  // The played finger presses its key: not reached. At 35.0 % of the onsets
-  // the playing fingertip is ≥ 0.3 cm into its key (23.9 % while the truth
-  // lifted its fingertips off the keys with loudness); its mean depth is
-  // 0.22 cm where the truth's 2D shows 0.65. Held: 30 %.
+  // The played finger presses its key: not reached. At 73.6 % of the onsets
+  // the playing fingertip is ≥ 0.3 cm into its key (35.0 % while the truth
+  // drew the fingers longer than the rig's reach them, 23.9 % while it lifted
+  // its fingertips off the keys with loudness); the misses are mostly the left
+  // thumb, which turns onto the keys' depth. Held: 65 %.
   EXPECT_EQ(r.played_depth_cm.count, r.onsets);
-  EXPECT_GE(r.played_pressed_share, 0.3);
+  EXPECT_GE(r.played_pressed_share, 0.65);
 }
 
 // The Blender add-on carries the props by constraints (the violin on the jaw

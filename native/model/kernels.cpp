@@ -33,12 +33,55 @@ typedef float v16 __attribute__((vector_size(64)));
 A2B_V16_HELPER void load16(v16& v, const float* p) { std::memcpy(&v, p, sizeof v); }
 A2B_V16_HELPER void store16(float* p, const v16& v) { std::memcpy(p, &v, sizeof v); }
 
+// 8 floats: one ymm register on AVX2 (and AVX-512).
+typedef float v8 __attribute__((vector_size(32)));
+
+A2B_V16_HELPER void load8(v8& v, const float* p) { std::memcpy(&v, p, sizeof v); }
+A2B_V16_HELPER void store8(float* p, const v8& v) { std::memcpy(p, &v, sizeof v); }
+
+// The same tile without AVX-512, in ymm registers: a v16 would take two of the
+// 16 and the 12 accumulators not fit (GCC spilled them and assembled each from
+// pieces: the model ran at a fifteenth of its AVX-512 speed on an AVX2
+// machine). Each 16-column half of the panel in turn: 12 v8 accumulators, two
+// panel loads and one broadcast, 15 registers.
+A2B_V16_HELPER void micro_kernel_ymm(int K, const float* const (&a)[kRows], const float* __restrict panel,
+                                     float* __restrict out, float* __restrict C, int64_t ldc, bool add) {
+  for (int h = 0; h < 2; ++h) {
+    v8 acc[kRows][2] = {};
+    const float* p = panel + 16 * h;
+    for (int k = 0; k < K; ++k) {
+      v8 b0, b1;
+      load8(b0, p + k * kPanel), load8(b1, p + k * kPanel + 8);
+      for (int r = 0; r < kRows; ++r) {
+        const float x = a[r][k];
+        acc[r][0] += x * b0, acc[r][1] += x * b1;
+      }
+    }
+    for (int r = 0; r < kRows; ++r)
+      for (int q = 0; q < 2; ++q) {
+        float* c = C ? C + r * ldc + 16 * h + 8 * q : out + r * kPanel + 16 * h + 8 * q;
+        v8 sum = acc[r][q];
+        if (C && add) {
+          v8 old;
+          load8(old, c);
+          sum += old;
+        }
+        store8(c, sum);
+      }
+  }
+}
+
 // out[r][0..32) = Σ_k a[r][k] · panel[k][0..32) for kRows rows: 12
 // accumulators stay in registers, each k costs two loads of the panel and six
-// broadcasts.
+// broadcasts (AVX-512; without it micro_kernel_ymm).
 A2B_KERNEL void micro_kernel(int K, const float* a0, const float* a1, const float* a2, const float* a3,
                              const float* a4, const float* a5, const float* __restrict panel,
                              float* __restrict out, float* __restrict C, int64_t ldc, bool add) {
+  if (!__builtin_cpu_supports("avx512f")) {
+    const float* const a[kRows] = {a0, a1, a2, a3, a4, a5};
+    micro_kernel_ymm(K, a, panel, out, C, ldc, add);
+    return;
+  }
   v16 c00 = {}, c01 = {}, c10 = {}, c11 = {}, c20 = {}, c21 = {}, c30 = {}, c31 = {}, c40 = {}, c41 = {},
       c50 = {}, c51 = {};
   for (int k = 0; k < K; ++k) {

@@ -19,7 +19,9 @@ CHECKS = {  # summary row of a2b eval -> column of the table
     "right wrist correlation": "wrist r right",
     "left wrist correlation": "wrist r left",
     "onsets within one key width": "onsets within 1 key",
-    "bow-change F1": "bow-change F1",
+    "bow-change F1": "bow-change F1",  # reports before session 7
+    "bow-change F1 (the model's right wrist)": "bow-change F1",
+    "bow-change F1 (the bake's bow, planned from the sound)": "planned bow F1",
     "jerk ratio": "jerk ratio",
     "Fig. 7: worst noise / music spread": "Fig. 7 noise / music",
 }
@@ -52,8 +54,8 @@ def main():
     ap.add_argument("--intro", default="")
     ap.add_argument("rows", nargs="+", metavar="NAME=REPORT_DIR")
     a = ap.parse_args()
-    score_column = "onsets within 1 key" if a.instrument == "piano" else "bow-change F1"
-    columns = ["error, px", "x stronger baseline", "wrist r right", "wrist r left", score_column, "jerk ratio",
+    score_columns = ["onsets within 1 key"] if a.instrument == "piano" else ["bow-change F1", "planned bow F1"]
+    columns = ["error, px", "x stronger baseline", "wrist r right", "wrist r left", *score_columns, "jerk ratio",
                "Fig. 7 noise / music", "sync peak", "trained with"]
     lines = [f"# a2b {a.instrument}: the ablation rows on real music", "", a.intro, "",
              "| row | " + " | ".join(columns) + " |", "|---|" + "---:|" * (len(columns) - 1) + "---|"]

@@ -45,9 +45,10 @@ def rig_meshes(path: str) -> dict:
 
 def bake_poses(rig: str, times: list[float], audio: str = "", model: str = "",
                keypoints: Optional[npt.ArrayLike] = None, smoothing_hz: float = 6.0, threads: int = 1,
-               progress: Optional[Callable[[float], None]] = None) -> dict:
+               progress: Optional[Callable[[float], None]] = None, bow: Optional[str] = None) -> dict:
     """bones, rotations [F, B, 4], props, prop_locations [F, P, 3], prop_rotations [F, P, 4], keypoints
-    [T, 50, 2], audio_seconds, warnings."""
+    [T, 50, 2], audio_seconds, warnings. bow: 'sound' (a violin's bow planned from the recording's onsets;
+    the default with a model) or 'keypoints' (the default with a keypoint stream)."""
 
 
 def frame_count(samples: int, sample_rate: int, fps: float) -> int:

@@ -178,7 +178,7 @@ void head(float* pose, V nose, double tilt, Rng& rng) {
 // shoulders and 38 cm in front of them at the keys, so the elbows bend (about
 // 110°) and hang below and outside the shoulder–wrist line; the hands on the
 // keys seen from the front: the knuckles just below the wrist, the curled
-// fingers dropping to the key tops 8 cm below it.
+// fingers dropping to the key tops 6 cm below it (kTipDropPx).
 constexpr double kPxPerMetre = 10.5 / (0.0235 * 7 / 12);
 constexpr double kUpperArmPx = 0.29 * kPxPerMetre, kForearmPx = 0.26 * kPxPerMetre;
 constexpr double kWristDropPx = 0.25 * kPxPerMetre, kWristDepthPx = 0.38 * kPxPerMetre;

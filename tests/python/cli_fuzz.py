@@ -148,6 +148,7 @@ def bake(c):
     c.option("--jobs", c.number(["1", "2"]), p=0.2)
     if c.coin(0.1):
         c.args.append("--quiet")
+    c.option("--bow", c.rng.choice(["sound", "keypoints", "tip", ""]), p=0.2)
 
 
 def features(c):

@@ -58,15 +58,28 @@ std::vector<BowStroke> strokes_from_sound(const float* flux, const float* loudne
     onsets.push_back(i);
     last_starts = starts;
   }
+  // Each onset's note: where it begins to sound (the onset strength leads
+  // the loudness a little) until it stops, before the next onset. An onset
+  // whose note sounds for less than the gap is not a note (a release's click).
+  struct Heard {
+    int64_t onset, end;
+  };
+  std::vector<Heard> notes;
   for (size_t k = 0; k < onsets.size(); ++k) {
     const int64_t a = onsets[k], b = k + 1 < onsets.size() ? onsets[k + 1] : steps;
-    int64_t end = a + 1;
-    double loudest = l[a];
-    while (end < b && sounding(end)) loudest = std::max(loudest, l[end]), ++end;
+    int64_t begin = a;
+    while (begin < std::min(b, a + gap) && !sounding(begin)) ++begin;
+    int64_t end = begin;
+    while (end < b && sounding(end)) ++end;
+    if (end - begin >= gap) notes.push_back({a, end});
+  }
+  for (size_t k = 0; k < notes.size(); ++k) {
+    double loudest = l[notes[k].onset];
+    for (int64_t i = notes[k].onset; i < notes[k].end; ++i) loudest = std::max(loudest, l[i]);
     BowStroke s;
-    s.start = a / frame_rate;
-    s.end = end / frame_rate;
-    s.next = k + 1 < onsets.size() ? b / frame_rate : s.end + 1;
+    s.start = notes[k].onset / frame_rate;
+    s.end = notes[k].end / frame_rate;
+    s.next = k + 1 < notes.size() ? notes[k + 1].onset / frame_rate : s.end + 1;
     s.velocity = 127 * std::clamp((loudest - lo) / (hi - lo), 0.0, 1.0);
     st.push_back(s);
   }

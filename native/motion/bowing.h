@@ -104,8 +104,10 @@ double bow_rest(const std::vector<S>& st, int cur, double t) {
 // percentile (the strong onsets' level), the stronger of two closer than 62 ms,
 // while the recording sounds (loudness above 30 % of the way from its 5th to
 // its 95th percentile); a sounding stretch that begins without one begins with
-// one. A stroke's sound ends where the recording stops sounding, its velocity
-// is its loudest step on that scale. A recording whose loudness hardly varies
+// one. A stroke's sound ends where the recording stops sounding (after the
+// onset's note begins to sound: the onset strength leads it); an onset whose
+// note sounds for less than 62 ms is dropped; a stroke's velocity is its
+// loudest step on that scale. A recording whose loudness hardly varies
 // (under 2 natural-log units between those percentiles: noise, silence) gives
 // no stroke. The strokes' bow is distributed (distribute_bow).
 std::vector<BowStroke> strokes_from_sound(const float* flux, const float* loudness, int64_t steps, int stride,

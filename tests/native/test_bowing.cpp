@@ -3,6 +3,7 @@
 // the violinist rig (ik: in metres, over the part of the bow the arm reaches).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -71,7 +72,7 @@ TEST(Bowing, PositionsAreContinuousAndRestAtTheMiddle) {
 }
 
 // A recording of bowed-like tones (five harmonics, 15 ms attacks, 40 ms
-// releases), legato, over the violin's range, with a silence: every onset is
+// releases; after the silence a 120 ms swell, heard before it sounds), legato, over the violin's range, with a silence: every onset is
 // found within 60 ms (the 93 ms window hears an attack up to half of it early),
 // nothing else is, and the phrase after the silence starts down-bow. Noise
 // alone gives no stroke.
@@ -94,7 +95,8 @@ TEST(Bowing, TheSoundsOnsetsAreTheStrokes) {
     const size_t count = static_cast<size_t>(dur * kRate);
     for (size_t i = 0; i < count; ++i) {
       const double tau = i / kRate;
-      const double env = std::min(1.0, tau / 0.015) * std::min(1.0, (dur - tau) / 0.04);
+      const double attack = n == 12 ? 0.12 : 0.015;  // the phrase after the silence swells in
+      const double env = std::min(1.0, tau / attack) * std::min(1.0, (dur - tau) / 0.04);
       phase += 2 * M_PI * f0 / kRate;
       double v = 0;
       for (int h = 1; h <= 5; ++h) v += std::sin(h * phase) / h;
@@ -120,8 +122,13 @@ TEST(Bowing, TheSoundsOnsetsAreTheStrokes) {
   std::printf("%d of %zu onsets found, %zu strokes\n", found, onsets.size(), st.size());
   EXPECT_EQ(found, static_cast<int>(onsets.size()));
   EXPECT_LE(st.size(), onsets.size() + 1);
-  for (const BowStroke& s : st)
+  for (const BowStroke& s : st) {
+    const bool a_note = std::any_of(onsets.begin(), onsets.end(), [&](double on) { return std::fabs(s.start - on) <= 0.06; });
     if (std::fabs(s.start - onsets[12]) <= 0.06) EXPECT_GT(s.s1, s.s0) << "after the silence: down-bow";
+    // A note's stroke sounds its note (0.15 s at least), also where the onset
+    // is heard before the note sounds (a phrase's first).
+    if (a_note) EXPECT_GE(std::min(s.end, s.next) - s.start, 0.1) << "the stroke at " << s.start << " s";
+  }
 
   std::vector<float> noise(static_cast<size_t>(3 * kRate));
   for (float& v : noise) v = static_cast<float>(0.05 * hiss(g) / 1e-3);

@@ -437,8 +437,7 @@ ReportSummary write_report(const ReportOptions& o) {
       {"right wrist correlation", f2(all.right.mean), ">= 0.70", all.right.mean >= 0.7},
       {"left wrist correlation", f2(all.left.mean), ">= 0.70", all.left.mean >= 0.7},
   };
-  if (instrument == "violin")
-  {
+  if (instrument == "violin") {
     checks.push_back({"bow-change F1 (the model's right wrist)", all.has_score ? f2(all.bow.f1) : "n/a", ">= 0.60",
                       all.has_score && all.bow.f1 >= 0.6});
     if (all.has_score && all.planned_bow.truth)

@@ -124,10 +124,14 @@ TEST(Bowing, TheSoundsOnsetsAreTheStrokes) {
   EXPECT_LE(st.size(), onsets.size() + 1);
   for (const BowStroke& s : st) {
     const bool a_note = std::any_of(onsets.begin(), onsets.end(), [&](double on) { return std::fabs(s.start - on) <= 0.06; });
-    if (std::fabs(s.start - onsets[12]) <= 0.06) EXPECT_GT(s.s1, s.s0) << "after the silence: down-bow";
+    if (std::fabs(s.start - onsets[12]) <= 0.06) {
+      EXPECT_GT(s.s1, s.s0) << "after the silence: down-bow";
+    }
     // A note's stroke sounds its note (0.15 s at least), also where the onset
     // is heard before the note sounds (a phrase's first).
-    if (a_note) EXPECT_GE(std::min(s.end, s.next) - s.start, 0.1) << "the stroke at " << s.start << " s";
+    if (a_note) {
+      EXPECT_GE(std::min(s.end, s.next) - s.start, 0.1) << "the stroke at " << s.start << " s";
+    }
   }
 
   std::vector<float> noise(static_cast<size_t>(3 * kRate));

@@ -161,6 +161,23 @@ TEST(EvalMetrics, UntrainedInputsHaveTheirColours) {
   EXPECT_EQ(untrained_inputs(1, 7)[0].samples, untrained_inputs(1, 7)[0].samples);  // deterministic
 }
 
+// The bake's planned bow (0 frog … 1 tip per step) is matched against the
+// truth's bow changes: a plan that turns where the truth's wrist turns scores
+// 1, one that turns a quarter of the bowing period later (6 frames) scores 0.
+TEST(EvalMetrics, PlannedBowChangesAgainstTheTruth) {
+  Violin v;
+  const Axis bow = principal_axis(v.k.data(), v.T, kRightWrist);
+  const std::vector<double> s = along(v.k.data(), v.T, kRightWrist, bow);
+  const auto [lo, hi] = std::minmax_element(s.begin(), s.end());
+  auto plan = [&](int64_t lag) {
+    std::vector<float> p(static_cast<size_t>(v.T));
+    for (int64_t t = 0; t < v.T; ++t) p[t] = static_cast<float>((s[std::max<int64_t>(0, t - lag)] - *lo) / (*hi - *lo));
+    return p;
+  };
+  EXPECT_NEAR(planned_bow_change_f1(plan(0), v.k.data(), v.T).f1, 1, 1e-9);
+  EXPECT_EQ(planned_bow_change_f1(plan(24), v.k.data(), v.T).matched, 0);
+}
+
 TEST(EvalMetrics, MatchEventsOneToOne) {
   const F1 r = match_events({10, 20, 30, 40}, {11, 12, 29, 50}, 3);
   EXPECT_EQ(r.matched, 2);  // 11 → 10 (12 may not take 10 too), 29 → 30

@@ -95,6 +95,12 @@ foreach(stage ${A2B_STAGES})
   endforeach()
   list(APPEND A2B_CORE_LIBRARIES a2b_${stage})
 endforeach()
+# The LSTM's pointwise loops compare floats (the exponential's clamp, the
+# overflow choice of the gate products). Without AVX-512's masks GCC turns
+# those into blends, and so vectorises the loops, only where a comparison may
+# not trap: without this flag the AVX2 and baseline clones ran scalar, slower
+# than the GEMM beside them. No value changes (a2b never unmasks an FP trap).
+set_source_files_properties(native/model/kernels.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 target_link_libraries(a2b_audio PRIVATE PkgConfig::SNDFILE PkgConfig::SAMPLERATE)
 target_link_libraries(a2b_synth PRIVATE PkgConfig::FLUIDSYNTH)
 target_link_libraries(a2b_export PRIVATE TinyGLTF::TinyGLTF)

@@ -40,6 +40,8 @@ int run_solve_report(const std::vector<std::string>& argv) {
                                                                                         : "rigs/violinist.json");
   if (args.has("--glb")) check_extension("--glb", args.get("--glb"), {".glb", ".gltf"});
   if (args.has("--audio") && !args.has("--keypoints")) throw InvalidInput("--audio goes with --keypoints: the recording the stream was predicted from");
+  if (args.has("--audio") && instrument == synth::Instrument::piano)  // (it was silently ignored)
+    throw InvalidInput("--audio plans a violin's bow from the recording; a piano's solve has no bow, so drop it");
   check_outputs({args.get("--score"), rig_path, args.get("--keypoints"), args.get("--audio")},
                 {{"-o", args.get("-o")}, {"--markdown", args.get("--markdown")}, {"--glb", args.get("--glb")}});
   OutputFiles outputs({args.get("-o"), args.get("--markdown"), args.get("--glb")});  // all or none
@@ -71,7 +73,7 @@ int run_solve_report(const std::vector<std::string>& argv) {
     solved = std::min(frames, (T + 3) / 4);
     const std::vector<double> times = motion::frame_times(solved, motion::frame_rate(24));
     k = motion::resample(a.data, T, 100, times);
-    if (args.has("--audio") && !piano) {
+    if (args.has("--audio")) {
       pipeline::StreamOptions so;
       so.audio = args.get("--audio");
       so.keypoints = std::move(a.data);

@@ -292,11 +292,13 @@ void FrameSolve::play_violin(double planned_bow) {
     const Vec3 grip_offset = Rb * grip_turn * grip_local;
     auto wrist_at = [&](double x) { return Vec3(contact - Rb * Vec3(0, x, kHairBelowStick) - grip_offset); };
     const double nearest = 0.02;
-    // The furthest contact from the frog the arm reaches, the clavicle turned forward by `turn`.
+    // The furthest contact from the frog the arm reaches, the clavicle turned
+    // forward by `turn` (about the vertical through its head, so the shoulder
+    // joint swings about that axis: no forward kinematics until one is chosen).
+    const Vec3 C = pose_.head[cb], shoulder = pose_.head[ub] - C;
+    auto turned = [](double turn) { return Quat(Eigen::AngleAxisd(turn, Vec3::UnitZ())); };
     auto reach_with = [&](double turn) {
-      set_global(cb, Quat(Eigen::AngleAxisd(turn, Vec3::UnitZ())) * clavicle);
-      fk_subtree(cb);
-      const Vec3 S = pose_.head[ub];
+      const Vec3 S = C + turned(turn) * shoulder;
       double lo = nearest, hi = bow_length - 0.03;
       if ((wrist_at(hi) - S).norm() <= kMaxReach * arm) return hi;
       for (int i = 0; i < 20; ++i) {
@@ -319,6 +321,8 @@ void FrameSolve::play_violin(double planned_bow) {
     else
       hi = 0;
     s = std::min(s, reach_with(hi));
+    set_global(cb, turned(hi) * clavicle);
+    fk_subtree(cb);
   }
   pose_.props.assign(rig_.props.size(), PropPose{});
   pose_.props[vi] = {V0, Rv};

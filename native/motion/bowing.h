@@ -28,6 +28,8 @@ constexpr double kRetakeGap = 0.25;
 // The fastest a bow is drawn, in bow lengths per second (about 1.1 m/s).
 constexpr double kMaxBowSpeed = 1.5;
 
+// 3x² − 2x³ of x clamped to [0, 1]: the ease of the bow planner and of the
+// synthetic performers (synth/performer.cpp).
 inline double smoothstep01(double x) {
   x = std::clamp(x, 0.0, 1.0);
   return x * x * (3 - 2 * x);

@@ -184,15 +184,29 @@ std::vector<double> frame_times(int64_t count, const FrameRate& fps) {
   return times;
 }
 
+namespace {
+
+// The steps either side of `time` in a stream of T steps at `rate` Hz and the
+// weight of the later one, w in [0, 1); before 0 or after the last step, the
+// end step (w = 0).
+struct Neighbours {
+  int64_t i, j;
+  double w;
+};
+Neighbours neighbours(double time, int64_t T, double rate) {
+  const double s = std::clamp(time * rate, 0.0, double(T - 1));
+  const int64_t i = std::min<int64_t>(static_cast<int64_t>(std::floor(s)), T - 1);
+  return {i, std::min<int64_t>(i + 1, T - 1), s - double(i)};
+}
+
+}  // namespace
+
 std::vector<float> resample(const std::vector<float>& points, int64_t T, int dim, const std::vector<double>& times,
                             double rate) {
   std::vector<float> out(times.size() * static_cast<size_t>(dim));
   if (T < 1) throw InvalidInput("resample: the stream has no step");
   for (size_t f = 0; f < times.size(); ++f) {
-    const double s = std::clamp(times[f] * rate, 0.0, double(T - 1));
-    const int64_t i = std::min<int64_t>(static_cast<int64_t>(std::floor(s)), T - 1);
-    const int64_t j = std::min<int64_t>(i + 1, T - 1);
-    const double w = s - double(i);  // in [0, 1)
+    const auto [i, j, w] = neighbours(times[f], T, rate);
     const float* a = points.data() + i * dim;
     const float* b = points.data() + j * dim;
     float* o = out.data() + f * dim;
@@ -213,9 +227,8 @@ std::vector<double> resample_series(const std::vector<float>& values, const std:
   if (T < 1) throw InvalidInput("resample: the series has no step");
   std::vector<double> out(times.size());
   for (size_t f = 0; f < times.size(); ++f) {
-    const double s = std::clamp(times[f] * rate, 0.0, double(T - 1));
-    const int64_t i = static_cast<int64_t>(std::floor(s)), j = std::min<int64_t>(i + 1, T - 1);
-    out[f] = values[i] + (s - double(i)) * (values[j] - values[i]);
+    const auto [i, j, w] = neighbours(times[f], T, rate);
+    out[f] = values[i] + w * (values[j] - values[i]);
   }
   return out;
 }

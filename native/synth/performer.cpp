@@ -23,10 +23,7 @@ V unit(V a) {
 }
 V rot(V a, double r) { return {a.x * std::cos(r) - a.y * std::sin(r), a.x * std::sin(r) + a.y * std::cos(r)}; }
 V perp(V a) { return {-a.y, a.x}; }
-double smoothstep(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * (3 - 2 * x);
-}
+using motion::smoothstep01;  // one home, shared with the bow's planner
 
 void set(float* p, int i, V v, double c) {
   p[3 * i] = static_cast<float>(v.x), p[3 * i + 1] = static_cast<float>(v.y), p[3 * i + 2] = static_cast<float>(c);
@@ -98,7 +95,7 @@ struct HandTrack {
       pitch = neutral, idle = 1;
       return;
     }
-    const double w = smoothstep((t - active_end[prev] - 0.6) / 0.6);
+    const double w = smoothstep01((t - active_end[prev] - 0.6) / 0.6);
     pitch = g[prev].pitch + (neutral - g[prev].pitch) * w, idle = w;
   }
   void at(double t, double& pitch, double& idle) const {
@@ -112,7 +109,7 @@ struct HandTrack {
       if (t > ts) {
         double p0, i0;
         held(ts, prev, p0, i0);
-        const double s = smoothstep((t - ts) / move);
+        const double s = smoothstep01((t - ts) / move);
         pitch = p0 + (g[next].pitch - p0) * s, idle = i0 * (1 - s);
       }
     }
@@ -146,7 +143,7 @@ double press_of(double t, double onset, double end) {
   if (tau < -0.14 || t > end + 0.08) return 0;
   if (tau < -0.05) return -0.6 * std::sin(M_PI * (tau + 0.14) / 0.09);
   if (tau < 0) return (tau + 0.05) / 0.05;
-  if (t <= end) return 1.0 - 0.25 * smoothstep(tau / 0.2);
+  if (t <= end) return 1.0 - 0.25 * smoothstep01(tau / 0.2);
   return 0.75 * (1 - (t - end) / 0.08);
 }
 
@@ -302,7 +299,7 @@ void assign_fingers(const Score& score, int h, double t, double wrist_u, double 
       const double v = press_of(t, note.start, note.end);
       const double tau = t - note.start;
       // Over the key from 0.14 s before the onset (eased in) until the lift after the note's end.
-      const double w = smoothstep((tau + 0.14) / 0.1) * (1 - smoothstep((t - note.end) / 0.08));
+      const double w = smoothstep01((tau + 0.14) / 0.1) * (1 - smoothstep01((t - note.end) / 0.08));
       if (w > reach[f] || v > press[f]) tip_u[f] = keyx(note.pitch);
       reach[f] = std::max(reach[f], w);
       if (v > 0) press[f] = std::max(press[f], v);
@@ -448,11 +445,11 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
     n_semis = a.pitch - kOpen[string_of(a.pitch)];
     if (next < static_cast<int>(st.size()) && cur >= 0) {
       const double ts = st[next].start - std::min(0.08, 0.5 * (st[next].start - a.start));
-      if (t > ts) frac += (stop_fraction(st[next].pitch) - frac) * smoothstep((t - ts) / (st[next].start - ts));
+      if (t > ts) frac += (stop_fraction(st[next].pitch) - frac) * smoothstep01((t - ts) / (st[next].start - ts));
     }
     if (cur >= 0 && t <= a.end) {
       const double tau = t - a.start;
-      vib = a.vibrato * smoothstep((tau - 0.12) / 0.15) * std::sin(2 * M_PI * 5.5 * tau);
+      vib = a.vibrato * smoothstep01((tau - 0.12) / 0.15) * std::sin(2 * M_PI * 5.5 * tau);
     }
   }
   frac += (0.11 - frac) * rest;  // at rest: back in first position
@@ -479,10 +476,10 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
     const Stroke& a = st[cur];
     s = motion::bow_position(st, cur, t);
     string = a.string;
-    if (t > a.end && a.next - a.end > 0.2) lift = smoothstep((t - a.end) / 0.15) * smoothstep((a.next - t) / 0.1);
+    if (t > a.end && a.next - a.end > 0.2) lift = smoothstep01((t - a.end) / 0.15) * smoothstep01((a.next - t) / 0.1);
     if (next < static_cast<int>(st.size())) {  // string crossing before the next onset
       const double ts = st[next].start - 0.06;
-      if (t > ts) string += (st[next].string - string) * smoothstep((t - ts) / 0.06);
+      if (t > ts) string += (st[next].string - string) * smoothstep01((t - ts) / 0.06);
     }
   } else if (next < static_cast<int>(st.size())) {
     s = st[next].s0, string = st[next].string, lift = 1;

@@ -62,3 +62,21 @@ def test_a_wrong_bow_is_refused(cli, a2b_module, violin_take, tmp_path):
     assert not (tmp_path / "x.glb").exists()
     with pytest.raises(a2b_module.InvalidInput, match="bow must be 'sound' or 'keypoints'"):
         a2b_module.bake_poses(RIG, [0.0], audio=str(audio), model=MODEL, bow="tip")
+
+
+def test_solve_report_refuses_audio_for_the_piano(cli, tmp_path):
+    # --audio plans a violin's bow; for a piano it used to be ignored without a word.
+    piece = ROOT / "examples/piano_phrase.mid"
+    take = tmp_path / "take"
+    assert cli("synth", "--instrument", "piano", "--score", piece, "--out", take, "--quiet").returncode == 0
+    keypoints = tmp_path / "k.npy"
+    r = cli("predict", take / "audio.wav", "--model", ROOT / "models/piano.safetensors", "-o", keypoints)
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "r.json"
+    r = cli("solve-report", "--score", piece, "--instrument", "piano", "--keypoints", keypoints,
+            "--audio", take / "audio.wav", "-o", out)
+    assert r.returncode != 0
+    assert "--audio plans a violin's bow" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    assert not out.exists()
+    r = cli("solve-report", "--score", piece, "--instrument", "piano", "--keypoints", keypoints, "-o", out)
+    assert r.returncode == 0, r.stderr

@@ -30,6 +30,11 @@ RenderOptions RenderOptions::random(Rng& rng, const std::string& soundfont) {
   o.hum_db = rng.chance(0.25) ? rng.uniform(-50, -25) : -1000;
   o.hum_hz = rng.chance(0.5) ? 50 : 60;
   o.applause_db = rng.chance(0.5) ? rng.uniform(-12, 3) : -1000;
+  // Drawn from the take's own seed, so that the draws above, and what the
+  // caller draws after this, are those of the takes before it was added.
+  Rng silence(o.seed ^ 0x51e7ce);
+  o.silence_noise_db = silence.chance(1.0 / 3) ? silence.uniform(-6, 3) : -1000;
+  o.silence_noise_lowpass = silence.uniform(0, 0.97);
   return o;
 }
 
@@ -39,10 +44,11 @@ std::string RenderOptions::to_json() const {
                 "{\"soundfont\": \"%s\", \"program\": %d, \"sample_rate\": %g, \"reverb\": %s, \"reverb_room\": %.4f, "
                 "\"reverb_damp\": %.4f, \"reverb_level\": %.4f, \"reverb_width\": %.4f, \"low_shelf_db\": %.3f, "
                 "\"high_shelf_db\": %.3f, \"snr_db\": %.3f, \"noise_lowpass\": %.4f, \"hum_db\": %.3f, \"hum_hz\": %g, "
-                "\"applause_db\": %.3f, \"gain_db\": %.3f, \"seed\": %llu}",
+                "\"applause_db\": %.3f, \"silence_noise_db\": %.3f, \"silence_noise_lowpass\": %.4f, "
+                "\"gain_db\": %.3f, \"seed\": %llu}",
                 soundfont.c_str(), program, sample_rate, reverb ? "true" : "false", reverb_room, reverb_damp,
                 reverb_level, reverb_width, low_shelf_db, high_shelf_db, snr_db, noise_lowpass, hum_db, hum_hz,
-                applause_db, gain_db, static_cast<unsigned long long>(seed));
+                applause_db, silence_noise_db, silence_noise_lowpass, gain_db, static_cast<unsigned long long>(seed));
   return b;
 }
 
@@ -116,6 +122,18 @@ void add_applause(std::vector<float>& x, int64_t a, int64_t b, double rms, doubl
     x[a + i] += static_cast<float>(scale * y[i] * std::min({1.0, i / fade, (n - i) / fade}));
 }
 
+// A steady one-pole low-passed noise over [a, b), faded in and out over
+// 0.3 s, scaled to `rms`.
+void add_steady_noise(std::vector<float>& x, int64_t a, int64_t b, double rms, double lowpass, double fs, Rng& rng) {
+  std::vector<float> y(b - a);
+  double z = 0;
+  for (float& v : y) v = static_cast<float>(z = lowpass * z + (1 - lowpass) * rng.normal());
+  const int64_t n = static_cast<int64_t>(y.size());
+  const double scale = rms / std::sqrt(std::max(mean_square(y, 0, n), 1e-30)), fade = 0.3 * fs;
+  for (int64_t i = 0; i < n; ++i)
+    x[a + i] += static_cast<float>(scale * y[i] * std::min({1.0, i / fade, (n - i) / fade}));
+}
+
 // The room's sound (RenderOptions: noise, hum, applause), levels relative to
 // the RMS of the music between the first onset and the last note's end.
 void add_room(std::vector<float>& x, const Score& score, const RenderOptions& o) {
@@ -143,11 +161,17 @@ void add_room(std::vector<float>& x, const Score& score, const RenderOptions& o)
       for (int h = 0; h < 4; ++h)
         x[i] += static_cast<float>(g * amp[h] * std::sin(2 * M_PI * (h + 1) * o.hum_hz * i / o.sample_rate + phase[h]));
   }
+  const int64_t before = m0 - static_cast<int64_t>(0.3 * fs), after = m1 + static_cast<int64_t>(0.8 * fs);
   if (o.applause_db > -200) {
     const double rms = music_rms * std::pow(10.0, o.applause_db / 20), rate = rng.uniform(30, 150);
-    const int64_t before = m0 - static_cast<int64_t>(0.3 * fs), after = m1 + static_cast<int64_t>(0.8 * fs);
     if (before >= fs) add_applause(x, 0, before, rms, rate, o.sample_rate, rng);
     if (total - after >= fs) add_applause(x, after, total, rms, rate, o.sample_rate, rng);
+  }
+  if (o.silence_noise_db > -200) {
+    const double rms = music_rms * std::pow(10.0, o.silence_noise_db / 20);
+    const double a = std::clamp(o.silence_noise_lowpass, 0.0, 0.99);
+    if (before >= fs) add_steady_noise(x, 0, before, rms, a, o.sample_rate, rng);
+    if (total - after >= fs) add_steady_noise(x, after, total, rms, a, o.sample_rate, rng);
   }
 }
 

@@ -39,12 +39,20 @@ struct RenderOptions {
   double applause_db = -1000;  // applause (RMS) re the music's RMS in the silences of ≥ 1 s before the
                                // first note (up to 0.3 s before it) and after the last (from 0.8 s after
                                // its end); ≤ −200: none
+  // A steady noise (a fan, traffic, a hiss) re the music's RMS, in the same
+  // silences as the applause, coloured by its own one-pole low-pass: the
+  // performer waits at rest through it, which teaches a model that noise as
+  // loud as music is no music (paper Fig. 7; the noise of `snr_db` is 20 dB
+  // or more below the music); ≤ −200: none.
+  double silence_noise_db = -1000;
+  double silence_noise_lowpass = 0.5;
   double gain_db = 0;          // output gain; the peak is then limited to 0.99
-  uint64_t seed = 1;           // the noise, hum phases and applause
+  uint64_t seed = 1;           // the noise, hum phases, applause and the silences' noise
 
   // A draw of the variation above (reverb, EQ ±6 dB, SNR 20–60 dB or none,
   // noise colour, hum at −50..−25 dB in a quarter of the takes, applause at
-  // −12..+3 dB in half of them, gain −18..0 dB).
+  // −12..+3 dB in half of them, steady noise in the silences at −6..+3 dB in
+  // a third of them, gain −18..0 dB).
   static RenderOptions random(Rng& rng, const std::string& soundfont);
   std::string to_json() const;
 };

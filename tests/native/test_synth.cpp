@@ -441,6 +441,41 @@ TEST(Render, TheRoomIsHeardInTheSilencesAndApplauseOnlyThere) {
   EXPECT_GT(20 * std::log10(rms(room, 5.2, 6.8) / music), -3) << "applause after the music";
 }
 
+TEST(Render, SteadyNoiseAsLoudAsTheMusicFillsOnlyTheSilences) {
+  Score s;
+  s.instrument = Instrument::piano;
+  s.notes.push_back({3.0, 4.0, 60, 100});
+  RenderOptions o;
+  o.reverb = false;
+  o.tail_seconds = 3;
+  auto rms = [](const std::vector<float>& a, double t0, double t1) {
+    double sq = 0;
+    for (size_t i = static_cast<size_t>(t0 * 44100); i < static_cast<size_t>(t1 * 44100); ++i) sq += double(a[i]) * a[i];
+    return std::sqrt(sq / ((t1 - t0) * 44100));
+  };
+  const std::vector<float> plain = render_score(s, o);
+  const double music = rms(plain, 3.0, 4.0);
+  o.silence_noise_db = 0, o.silence_noise_lowpass = 0.9;
+  const std::vector<float> x = render_score(s, o);
+  // Steady, not bursts: every 0.25 s of the lead-in (inside its fades) within 1.5 dB of the music.
+  for (double t = 0.3; t + 0.25 <= 2.4; t += 0.25) EXPECT_NEAR(20 * std::log10(rms(x, t, t + 0.25) / music), 0, 1.5) << t;
+  EXPECT_LT(rms(x, 2.75, 2.95), 1e-6) << "it stops 0.3 s before the first note";
+  EXPECT_NEAR(rms(x, 3.2, 3.9), rms(plain, 3.2, 3.9), 1e-6) << "the music untouched";
+  EXPECT_NEAR(20 * std::log10(rms(x, 5.2, 6.8) / music), 0, 1.5) << "and after the music";
+  // A third of the random draws have it, at -6..+3 dB.
+  Rng rng(7);
+  int with = 0;
+  for (int i = 0; i < 300; ++i) {
+    const RenderOptions r = RenderOptions::random(rng, o.soundfont);
+    if (r.silence_noise_db > -200) {
+      ++with;
+      EXPECT_GE(r.silence_noise_db, -6);
+      EXPECT_LE(r.silence_noise_db, 3);
+    }
+  }
+  EXPECT_NEAR(with, 100, 25);
+}
+
 TEST(Render, FluidSynthRendersAt44100AndRefusesBadSoundfonts) {
   Score s;
   s.instrument = Instrument::piano;

@@ -221,6 +221,31 @@ TEST(SolveOnTruth, ViolinistPlays) {
   EXPECT_LE(bow_deg, 10.0);
 }
 
+// Most of the bow on long loud notes: six 2 s notes at forte over the four
+// strings, for which the truth draws 85 % of the bow a stroke (62 cm of 73).
+// The contact runs 6-58 cm from the frog (71 % of the bow), each stroke 0.76 x
+// the truth's: at the tip the wrist would be further from the shoulder than
+// the rig's arm reaches with its shoulder forward (20° of the clavicle; 30°
+// would gain 3 cm). Held at 60 % of the bow and 0.7 x the stroke.
+TEST(SolveOnTruth, ViolinistDrawsMostOfTheBowOnLongLoudNotes) {
+  const a2b::rig::Rig rig = a2b::rig::load_rig(rig_path("violinist"));
+  a2b::synth::Score s;
+  s.instrument = a2b::synth::Instrument::violin;
+  const int pitch[] = {55, 62, 69, 76, 69, 62};
+  for (int i = 0; i < 6; ++i) s.notes.push_back({0.5 + 2.05 * i, 0.5 + 2.05 * i + 2.0, pitch[i], 112});
+  s.sort();
+  const a2b::ik::SolveReport r = solve_truth(rig, s);
+  double bow_cm = 0;  // the bow's length, as the report takes it: its farthest point from the frog
+  for (const a2b::rig::Prop& p : rig.props)
+    if (p.name == "bow")
+      for (const auto& [name, pt] : p.points) bow_cm = std::max(bow_cm, 100 * pt.norm());
+  ASSERT_GT(bow_cm, 60);
+  EXPECT_GE(r.bow_contact_cm.max - r.bow_contact_cm.min, 0.6 * bow_cm);
+  EXPECT_EQ(r.strokes, 6);
+  EXPECT_GE(r.bow_travel_ratio_median, 0.7);
+  EXPECT_EQ(r.pop_frames, 0);
+}
+
 // The Haydn first violin of docs/solve/ (bars 1–24 of op. 1 no. 1), true
 // keypoints: the reached targets held at the target, the others at today's
 // level, each saying so.

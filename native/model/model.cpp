@@ -215,20 +215,19 @@ std::vector<float> Model::forward(const float* features, int64_t T, const Infere
   return run_network(net, *packed, x.data(), T, options);
 }
 
+// x = μ + c·P, all steps as one matrix product (c [T × k] the de-normalised
+// coefficients, P the components [k × 100]).
 std::vector<float> Model::decode(const std::vector<float>& y, int64_t T) const {
   const int K = k();
-  std::vector<float> out(static_cast<size_t>(T) * kKeypointDim);
-  std::vector<float> coeffs(K);
+  std::vector<float> coeffs(static_cast<size_t>(T) * K);
   for (int64_t s = 0; s < T; ++s) {
     const int64_t src = std::min(s + delay_steps, T - 1);
-    for (int j = 0; j < K; ++j) coeffs[j] = y[src * K + j] * output_std[j] + output_mean[j];
-    float* o = out.data() + s * kKeypointDim;
-    for (int d = 0; d < kKeypointDim; ++d) {
-      double v = pca_mean[d];
-      for (int j = 0; j < K; ++j) v += double(coeffs[j]) * pca_components[size_t(j) * kKeypointDim + d];
-      o[d] = static_cast<float>(v);
-    }
+    for (int j = 0; j < K; ++j) coeffs[s * K + j] = y[src * K + j] * output_std[j] + output_mean[j];
   }
+  std::vector<float> out(static_cast<size_t>(T) * kKeypointDim);
+  for (int64_t s = 0; s < T; ++s) std::copy(pca_mean.begin(), pca_mean.end(), out.begin() + s * kKeypointDim);
+  const kernels::PackedB P = kernels::pack(pca_components.data(), K, kKeypointDim, kKeypointDim, false);
+  kernels::gemm(T, coeffs.data(), K, P, out.data(), kKeypointDim, true);
   return out;
 }
 

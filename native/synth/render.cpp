@@ -33,8 +33,9 @@ RenderOptions RenderOptions::random(Rng& rng, const std::string& soundfont) {
   // Drawn from the take's own seed, so that the draws above, and what the
   // caller draws after this, are those of the takes before it was added.
   Rng silence(o.seed ^ 0x51e7ce);
-  o.silence_noise_db = silence.chance(1.0 / 3) ? silence.uniform(-6, 3) : -1000;
+  o.silence_noise_db = silence.chance(0.5) ? silence.uniform(-6, 3) : -1000;
   o.silence_noise_lowpass = silence.uniform(0, 0.97);
+  o.silence_noise_pink = silence.chance(0.5);
   return o;
 }
 
@@ -44,11 +45,11 @@ std::string RenderOptions::to_json() const {
                 "{\"soundfont\": \"%s\", \"program\": %d, \"sample_rate\": %g, \"reverb\": %s, \"reverb_room\": %.4f, "
                 "\"reverb_damp\": %.4f, \"reverb_level\": %.4f, \"reverb_width\": %.4f, \"low_shelf_db\": %.3f, "
                 "\"high_shelf_db\": %.3f, \"snr_db\": %.3f, \"noise_lowpass\": %.4f, \"hum_db\": %.3f, \"hum_hz\": %g, "
-                "\"applause_db\": %.3f, \"silence_noise_db\": %.3f, \"silence_noise_lowpass\": %.4f, "
+                "\"applause_db\": %.3f, \"silence_noise_db\": %.3f, \"silence_noise_lowpass\": %.4f, \"silence_noise_pink\": %s, "
                 "\"gain_db\": %.3f, \"seed\": %llu}",
                 soundfont.c_str(), program, sample_rate, reverb ? "true" : "false", reverb_room, reverb_damp,
                 reverb_level, reverb_width, low_shelf_db, high_shelf_db, snr_db, noise_lowpass, hum_db, hum_hz,
-                applause_db, silence_noise_db, silence_noise_lowpass, gain_db, static_cast<unsigned long long>(seed));
+                applause_db, silence_noise_db, silence_noise_lowpass, silence_noise_pink ? "true" : "false", gain_db, static_cast<unsigned long long>(seed));
   return b;
 }
 
@@ -122,12 +123,24 @@ void add_applause(std::vector<float>& x, int64_t a, int64_t b, double rms, doubl
     x[a + i] += static_cast<float>(scale * y[i] * std::min({1.0, i / fade, (n - i) / fade}));
 }
 
-// A steady one-pole low-passed noise over [a, b), faded in and out over
-// 0.3 s, scaled to `rms`.
-void add_steady_noise(std::vector<float>& x, int64_t a, int64_t b, double rms, double lowpass, double fs, Rng& rng) {
+// A steady noise over [a, b), one-pole low-passed or pink (Paul Kellet's
+// three-pole approximation of −3 dB an octave, within 0.05 dB above 9 Hz at
+// 44.1 kHz), faded in and out over 0.3 s, scaled to `rms`.
+void add_steady_noise(std::vector<float>& x, int64_t a, int64_t b, double rms, double lowpass, bool pink, double fs,
+                      Rng& rng) {
   std::vector<float> y(b - a);
-  double z = 0;
-  for (float& v : y) v = static_cast<float>(z = lowpass * z + (1 - lowpass) * rng.normal());
+  double z = 0, p0 = 0, p1 = 0, p2 = 0;
+  for (float& v : y) {
+    const double white = rng.normal();
+    if (pink) {
+      p0 = 0.99765 * p0 + 0.0990460 * white;
+      p1 = 0.96300 * p1 + 0.2965164 * white;
+      p2 = 0.57000 * p2 + 1.0526913 * white;
+      v = static_cast<float>(p0 + p1 + p2 + 0.1848 * white);
+    } else {
+      v = static_cast<float>(z = lowpass * z + (1 - lowpass) * white);
+    }
+  }
   const int64_t n = static_cast<int64_t>(y.size());
   const double scale = rms / std::sqrt(std::max(mean_square(y, 0, n), 1e-30)), fade = 0.3 * fs;
   for (int64_t i = 0; i < n; ++i)
@@ -170,8 +183,9 @@ void add_room(std::vector<float>& x, const Score& score, const RenderOptions& o)
   if (o.silence_noise_db > -200) {
     const double rms = music_rms * std::pow(10.0, o.silence_noise_db / 20);
     const double a = std::clamp(o.silence_noise_lowpass, 0.0, 0.99);
-    if (before >= fs) add_steady_noise(x, 0, before, rms, a, o.sample_rate, rng);
-    if (total - after >= fs) add_steady_noise(x, after, total, rms, a, o.sample_rate, rng);
+    const bool pink = o.silence_noise_pink;
+    if (before >= fs) add_steady_noise(x, 0, before, rms, a, pink, o.sample_rate, rng);
+    if (total - after >= fs) add_steady_noise(x, after, total, rms, a, pink, o.sample_rate, rng);
   }
 }
 

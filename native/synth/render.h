@@ -45,14 +45,15 @@ struct RenderOptions {
   // loud as music is no music (paper Fig. 7; the noise of `snr_db` is 20 dB
   // or more below the music); ≤ −200: none.
   double silence_noise_db = -1000;
-  double silence_noise_lowpass = 0.5;
+  double silence_noise_lowpass = 0.5;  // its one-pole colour, as noise_lowpass …
+  bool silence_noise_pink = false;     // … or pink (−3 dB an octave) instead
   double gain_db = 0;          // output gain; the peak is then limited to 0.99
   uint64_t seed = 1;           // the noise, hum phases, applause and the silences' noise
 
   // A draw of the variation above (reverb, EQ ±6 dB, SNR 20–60 dB or none,
   // noise colour, hum at −50..−25 dB in a quarter of the takes, applause at
   // −12..+3 dB in half of them, steady noise in the silences at −6..+3 dB in
-  // a third of them, gain −18..0 dB).
+  // half of them, pink in half of those, gain −18..0 dB).
   static RenderOptions random(Rng& rng, const std::string& soundfont);
   std::string to_json() const;
 };

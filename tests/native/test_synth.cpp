@@ -462,7 +462,17 @@ TEST(Render, SteadyNoiseAsLoudAsTheMusicFillsOnlyTheSilences) {
   EXPECT_LT(rms(x, 2.75, 2.95), 1e-6) << "it stops 0.3 s before the first note";
   EXPECT_NEAR(rms(x, 3.2, 3.9), rms(plain, 3.2, 3.9), 1e-6) << "the music untouched";
   EXPECT_NEAR(20 * std::log10(rms(x, 5.2, 6.8) / music), 0, 1.5) << "and after the music";
-  // A third of the random draws have it, at -6..+3 dB.
+  o.silence_noise_pink = true;
+  const std::vector<float> pink = render_score(s, o);
+  for (double t = 0.3; t + 0.25 <= 2.4; t += 0.25) EXPECT_NEAR(20 * std::log10(rms(pink, t, t + 0.25) / music), 0, 1.5) << t;
+  // Pink: as much power in each octave, so the octave 100-200 Hz holds about
+  // as much as 1.6-3.2 kHz (white: 16 times less). By the first differences'
+  // share of the power: white noise 2, pink far less.
+  double d2 = 0, p2 = 0;
+  for (size_t i = 44100 / 2 + 1; i < 44100 * 2; ++i) d2 += double(pink[i] - pink[i - 1]) * (pink[i] - pink[i - 1]), p2 += double(pink[i]) * pink[i];
+  EXPECT_LT(d2 / p2, 0.5);
+  EXPECT_GT(d2 / p2, 0.01);
+  // Half of the random draws have it, at -6..+3 dB.
   Rng rng(7);
   int with = 0;
   for (int i = 0; i < 300; ++i) {
@@ -473,7 +483,7 @@ TEST(Render, SteadyNoiseAsLoudAsTheMusicFillsOnlyTheSilences) {
       EXPECT_LE(r.silence_noise_db, 3);
     }
   }
-  EXPECT_NEAR(with, 100, 25);
+  EXPECT_NEAR(with, 150, 30);
 }
 
 TEST(Render, FluidSynthRendersAt44100AndRefusesBadSoundfonts) {

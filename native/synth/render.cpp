@@ -34,7 +34,8 @@ RenderOptions RenderOptions::random(Rng& rng, const std::string& soundfont) {
   // caller draws after this, are those of the takes before it was added.
   Rng silence(o.seed ^ 0x51e7ce);
   o.silence_noise_db = silence.chance(0.5) ? silence.uniform(-6, 3) : -1000;
-  o.silence_noise_lowpass = silence.uniform(0, 0.97);
+  // Its one-pole corner log-uniform over 5 Hz - 20 kHz: from a hiss to a rumble as deep as brown noise.
+  o.silence_noise_lowpass = std::exp(-2 * M_PI * 5 * std::pow(4000.0, silence.uniform()) / o.sample_rate);
   o.silence_noise_pink = silence.chance(0.5);
   return o;
 }
@@ -45,7 +46,7 @@ std::string RenderOptions::to_json() const {
                 "{\"soundfont\": \"%s\", \"program\": %d, \"sample_rate\": %g, \"reverb\": %s, \"reverb_room\": %.4f, "
                 "\"reverb_damp\": %.4f, \"reverb_level\": %.4f, \"reverb_width\": %.4f, \"low_shelf_db\": %.3f, "
                 "\"high_shelf_db\": %.3f, \"snr_db\": %.3f, \"noise_lowpass\": %.4f, \"hum_db\": %.3f, \"hum_hz\": %g, "
-                "\"applause_db\": %.3f, \"silence_noise_db\": %.3f, \"silence_noise_lowpass\": %.4f, \"silence_noise_pink\": %s, "
+                "\"applause_db\": %.3f, \"silence_noise_db\": %.3f, \"silence_noise_lowpass\": %.6f, \"silence_noise_pink\": %s, "
                 "\"gain_db\": %.3f, \"seed\": %llu}",
                 soundfont.c_str(), program, sample_rate, reverb ? "true" : "false", reverb_room, reverb_damp,
                 reverb_level, reverb_width, low_shelf_db, high_shelf_db, snr_db, noise_lowpass, hum_db, hum_hz,
@@ -182,7 +183,7 @@ void add_room(std::vector<float>& x, const Score& score, const RenderOptions& o)
   }
   if (o.silence_noise_db > -200) {
     const double rms = music_rms * std::pow(10.0, o.silence_noise_db / 20);
-    const double a = std::clamp(o.silence_noise_lowpass, 0.0, 0.99);
+    const double a = std::clamp(o.silence_noise_lowpass, 0.0, 0.9995);
     const bool pink = o.silence_noise_pink;
     if (before >= fs) add_steady_noise(x, 0, before, rms, a, pink, o.sample_rate, rng);
     if (total - after >= fs) add_steady_noise(x, after, total, rms, a, pink, o.sample_rate, rng);

@@ -45,7 +45,7 @@ struct RenderOptions {
   // loud as music is no music (paper Fig. 7; the noise of `snr_db` is 20 dB
   // or more below the music); ≤ −200: none.
   double silence_noise_db = -1000;
-  double silence_noise_lowpass = 0.5;  // its one-pole colour, as noise_lowpass …
+  double silence_noise_lowpass = 0.5;  // its one-pole colour, as noise_lowpass (up to 0.9995) …
   bool silence_noise_pink = false;     // … or pink (−3 dB an octave) instead
   double gain_db = 0;          // output gain; the peak is then limited to 0.99
   uint64_t seed = 1;           // the noise, hum phases, applause and the silences' noise

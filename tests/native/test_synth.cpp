@@ -474,9 +474,11 @@ TEST(Render, SteadyNoiseAsLoudAsTheMusicFillsOnlyTheSilences) {
   EXPECT_GT(d2 / p2, 0.01);
   // Half of the random draws have it, at -6..+3 dB.
   Rng rng(7);
-  int with = 0;
+  int with = 0, rumble = 0, hiss = 0;
   for (int i = 0; i < 300; ++i) {
     const RenderOptions r = RenderOptions::random(rng, o.soundfont);
+    // Corners log-uniform over 5 Hz - 20 kHz: a quarter at or below 35 Hz (a rumble), a sixth above 4.9 kHz (a hiss).
+    rumble += r.silence_noise_lowpass >= 0.995, hiss += r.silence_noise_lowpass <= 0.5;
     if (r.silence_noise_db > -200) {
       ++with;
       EXPECT_GE(r.silence_noise_db, -6);
@@ -484,6 +486,8 @@ TEST(Render, SteadyNoiseAsLoudAsTheMusicFillsOnlyTheSilences) {
     }
   }
   EXPECT_NEAR(with, 150, 30);
+  EXPECT_NEAR(rumble, 70, 20);
+  EXPECT_NEAR(hiss, 51, 18);
 }
 
 TEST(Render, FluidSynthRendersAt44100AndRefusesBadSoundfonts) {

@@ -2,9 +2,9 @@
 # Rebuilds the shipped models, models/piano.safetensors and models/violin.safetensors,
 # from synthetic performances (DESIGN.md "The synthetic performer"), with fixed seeds.
 # The defaults are the settings that won on real music (models/README.md):
-# generated + 48 real-score pieces, each played twice (RENDERS=2), for both;
-# piano MFCC-28, causal LSTM with a 400 ms delay; violin the semitone set,
-# bidirectional LSTM.
+# generated + real-score pieces (96 for the piano, 48 for the violin), each
+# played twice (RENDERS=2); piano MFCC-28, causal LSTM with a 400 ms delay;
+# violin the semitone set, bidirectional LSTM.
 # PIANO_FEATURES / PIANO_DELAY_MS / PIANO_NETWORK and the VIOLIN_ ones,
 # REAL_PIECES and RENDERS choose others (the rows of scripts/ablations.sh):
 #
@@ -52,7 +52,10 @@ MODELS=${A2B_MODELS:-models}
 INSTRUMENTS=${INSTRUMENTS:-piano violin}
 GEN_PIECES=${GEN_PIECES:-12}
 GEN_SECONDS=${GEN_SECONDS:-90}
-REAL_PIECES=${REAL_PIECES:-48}
+# Real pieces per instrument (REAL_PIECES sets both): the piano learns more
+# from 96 (models/README.md, session 8), the violin did not (session 6).
+PIANO_REAL_PIECES=${REAL_PIECES:-${PIANO_REAL_PIECES:-96}}
+VIOLIN_REAL_PIECES=${REAL_PIECES:-${VIOLIN_REAL_PIECES:-48}}
 RENDERS=${RENDERS:-2}
 # The winning setting per instrument (models/README.md).
 PIANO_FEATURES=${PIANO_FEATURES:-mfcc28}
@@ -137,6 +140,7 @@ start=$(date +%s)
 pids=() logs=()
 for inst in $INSTRUMENTS; do
   base=$([ "$inst" = violin ] && echo 100 || echo 0)
+  REAL_PIECES=$([ "$inst" = violin ] && echo "$VIOLIN_REAL_PIECES" || echo "$PIANO_REAL_PIECES")  # read by make_real, dataset_name
   takes=()
   make_generated "$inst" "$base"
   make_real "$inst" "$base"

@@ -33,7 +33,7 @@ RenderOptions RenderOptions::random(Rng& rng, const std::string& soundfont) {
   // Drawn from the take's own seed, so that the draws above, and what the
   // caller draws after this, are those of the takes before it was added.
   Rng silence(o.seed ^ 0x51e7ce);
-  o.silence_noise_db = silence.chance(0.5) ? silence.uniform(-6, 3) : -1000;
+  o.silence_noise_db = silence.uniform(-6, 3);
   // Its one-pole corner log-uniform over 5 Hz - 20 kHz: from a hiss to a rumble as deep as brown noise.
   o.silence_noise_lowpass = std::exp(-2 * M_PI * 5 * std::pow(4000.0, silence.uniform()) / o.sample_rate);
   o.silence_noise_pink = silence.chance(0.5);

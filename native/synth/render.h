@@ -53,7 +53,7 @@ struct RenderOptions {
   // A draw of the variation above (reverb, EQ ±6 dB, SNR 20–60 dB or none,
   // noise colour, hum at −50..−25 dB in a quarter of the takes, applause at
   // −12..+3 dB in half of them, steady noise in the silences at −6..+3 dB in
-  // half of them, pink in half of those, gain −18..0 dB).
+  // all (pink in half), gain −18..0 dB).
   static RenderOptions random(Rng& rng, const std::string& soundfont);
   std::string to_json() const;
 };

@@ -472,7 +472,7 @@ TEST(Render, SteadyNoiseAsLoudAsTheMusicFillsOnlyTheSilences) {
   for (size_t i = 44100 / 2 + 1; i < 44100 * 2; ++i) d2 += double(pink[i] - pink[i - 1]) * (pink[i] - pink[i - 1]), p2 += double(pink[i]) * pink[i];
   EXPECT_LT(d2 / p2, 0.5);
   EXPECT_GT(d2 / p2, 0.01);
-  // Half of the random draws have it, at -6..+3 dB.
+  // Every random draw has it, at -6..+3 dB: the silences are short (2-6 s a take).
   Rng rng(7);
   int with = 0, rumble = 0, hiss = 0;
   for (int i = 0; i < 300; ++i) {
@@ -485,7 +485,7 @@ TEST(Render, SteadyNoiseAsLoudAsTheMusicFillsOnlyTheSilences) {
       EXPECT_LE(r.silence_noise_db, 3);
     }
   }
-  EXPECT_NEAR(with, 150, 30);
+  EXPECT_EQ(with, 300);
   EXPECT_NEAR(rumble, 70, 20);
   EXPECT_NEAR(hiss, 51, 18);
 }

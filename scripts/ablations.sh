@@ -109,13 +109,17 @@ all_variants() {  # instrument
 # session 6 made RENDERS=2 and the piano's 45 epochs the defaults (the shipped
 # models: piano_real48x2_lstm_400ms with 45 epochs, violin_real48x2_bilstm)
 # and added its rows. EPOCHS (ABLATION_EPOCHS) applies to every row unless the row sets it.
+# Session 8 made 96 real pieces the piano's default (the violin keeps 48), so
+# the piano rows named real48 say REAL_PIECES=48, and added its rows.
 ROUND2=(
-  "piano_real48_lstm_400ms piano RENDERS=1"
-  "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1"
-  "piano_real48_lstm_200ms piano PIANO_DELAY_MS=200 RENDERS=1"
-  "piano_real48x2_lstm_200ms piano PIANO_DELAY_MS=200"
-  "piano_real48x2_lstm_400ms_30epochs piano EPOCHS=30"
-  "piano_real96x2_lstm_400ms piano REAL_PIECES=96"
+  "piano_real48_lstm_400ms piano RENDERS=1 REAL_PIECES=48"
+  "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1 REAL_PIECES=48"
+  "piano_real48_lstm_200ms piano PIANO_DELAY_MS=200 RENDERS=1 REAL_PIECES=48"
+  "piano_real48x2_lstm_200ms piano PIANO_DELAY_MS=200 REAL_PIECES=48"
+  "piano_real48x2_lstm_400ms_30epochs piano EPOCHS=30 REAL_PIECES=48"
+  "piano_real48x2_lstm_400ms piano REAL_PIECES=48"
+  "piano_real48x2_bilstm piano PIANO_NETWORK=bilstm REAL_PIECES=48"
+  "piano_real48x2_semitone_400ms piano PIANO_FEATURES=semitone REAL_PIECES=48"
   "violin_real48_bilstm violin RENDERS=1"
   "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24 RENDERS=1"
   "violin_real96x2_bilstm violin REAL_PIECES=96"

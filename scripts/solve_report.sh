@@ -31,9 +31,11 @@ for entry in "piano bach_bwv66.6_chorale" "violin haydn_quartet_violin1"; do
     --markdown "$WORK/$inst-true.md" --glb "$WORK/$inst-true.glb" --title "$inst, $name, true keypoints" > /dev/null
   "$A2B" synth --instrument "$inst" --score "$score" --out "$WORK/$inst-take" --quiet
   "$A2B" predict "$WORK/$inst-take/audio.wav" --model "models/$inst.safetensors" -o "$WORK/$inst-predicted.npy"
-  # --audio: the violin's bow planned from the take's sound, as a2b bake plans it.
+  # --audio: the violin's bow planned from the take's sound, as a2b bake plans it (the piano has no bow).
+  audio=()
+  [ "$inst" = violin ] && audio=(--audio "$WORK/$inst-take/audio.wav")
   "$A2B" solve-report --score "$score" --instrument "$inst" --keypoints "$WORK/$inst-predicted.npy" \
-    --audio "$WORK/$inst-take/audio.wav" -o "$OUT/$inst-predicted.json" --markdown "$WORK/$inst-predicted.md" \
+    "${audio[@]}" -o "$OUT/$inst-predicted.json" --markdown "$WORK/$inst-predicted.md" \
     --glb "$WORK/$inst-predicted.glb" --title "$inst, $name, predicted keypoints (as baked)" > /dev/null
   cat "$WORK/$inst-true.md" "$WORK/$inst-predicted.md" >> "$WORK/report.md"
   for kind in true predicted; do

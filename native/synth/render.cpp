@@ -7,6 +7,7 @@
 #include <memory>
 
 #include <fluidsynth.h>
+#include <nlohmann/json.hpp>
 
 #include "common/atomic_file.h"
 #include "common/error.h"
@@ -41,17 +42,25 @@ RenderOptions RenderOptions::random(Rng& rng, const std::string& soundfont) {
 }
 
 std::string RenderOptions::to_json() const {
-  char b[1024];
-  std::snprintf(b, sizeof b,
-                "{\"soundfont\": \"%s\", \"program\": %d, \"sample_rate\": %g, \"reverb\": %s, \"reverb_room\": %.4f, "
-                "\"reverb_damp\": %.4f, \"reverb_level\": %.4f, \"reverb_width\": %.4f, \"low_shelf_db\": %.3f, "
-                "\"high_shelf_db\": %.3f, \"snr_db\": %.3f, \"noise_lowpass\": %.4f, \"hum_db\": %.3f, \"hum_hz\": %g, "
-                "\"applause_db\": %.3f, \"silence_noise_db\": %.3f, \"silence_noise_lowpass\": %.6f, \"silence_noise_pink\": %s, "
-                "\"gain_db\": %.3f, \"seed\": %llu}",
-                soundfont.c_str(), program, sample_rate, reverb ? "true" : "false", reverb_room, reverb_damp,
-                reverb_level, reverb_width, low_shelf_db, high_shelf_db, snr_db, noise_lowpass, hum_db, hum_hz,
-                applause_db, silence_noise_db, silence_noise_lowpass, silence_noise_pink ? "true" : "false", gain_db, static_cast<unsigned long long>(seed));
-  return b;
+  // The soundfont as a JSON string (quotes, backslashes and control bytes
+  // escaped), and a buffer as long as the text: a long path was cut off.
+  const std::string sf = nlohmann::json(soundfont).dump();
+  auto print = [&](char* b, size_t n) {
+    return std::snprintf(
+        b, n,
+        "{\"soundfont\": %s, \"program\": %d, \"sample_rate\": %g, \"reverb\": %s, \"reverb_room\": %.4f, "
+        "\"reverb_damp\": %.4f, \"reverb_level\": %.4f, \"reverb_width\": %.4f, \"low_shelf_db\": %.3f, "
+        "\"high_shelf_db\": %.3f, \"snr_db\": %.3f, \"noise_lowpass\": %.4f, \"hum_db\": %.3f, \"hum_hz\": %g, "
+        "\"applause_db\": %.3f, \"silence_noise_db\": %.3f, \"silence_noise_lowpass\": %.6f, "
+        "\"silence_noise_pink\": %s, \"gain_db\": %.3f, \"seed\": %llu}",
+        sf.c_str(), program, sample_rate, reverb ? "true" : "false", reverb_room, reverb_damp, reverb_level,
+        reverb_width, low_shelf_db, high_shelf_db, snr_db, noise_lowpass, hum_db, hum_hz, applause_db,
+        silence_noise_db, silence_noise_lowpass, silence_noise_pink ? "true" : "false", gain_db,
+        static_cast<unsigned long long>(seed));
+  };
+  std::string out(static_cast<size_t>(print(nullptr, 0)), '\0');
+  print(out.data(), out.size() + 1);
+  return out;
 }
 
 namespace {
@@ -125,8 +134,9 @@ void add_applause(std::vector<float>& x, int64_t a, int64_t b, double rms, doubl
 }
 
 // A steady noise over [a, b), one-pole low-passed or pink (Paul Kellet's
-// three-pole approximation of −3 dB an octave, within 0.05 dB above 9 Hz at
-// 44.1 kHz), faded in and out over 0.3 s, scaled to `rms`.
+// economy three-pole approximation of −3 dB an octave: within 0.6 dB per
+// octave over 50 Hz – 12.8 kHz, measured), faded in and out over 0.3 s,
+// scaled to `rms`.
 void add_steady_noise(std::vector<float>& x, int64_t a, int64_t b, double rms, double lowpass, bool pink, double fs,
                       Rng& rng) {
   std::vector<float> y(b - a);

@@ -3,6 +3,7 @@
 // score generator's coverage. Thresholds are stated in each test; the pieces
 // are short so the suite runs in seconds.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -488,6 +489,16 @@ TEST(Render, SteadyNoiseAsLoudAsTheMusicFillsOnlyTheSilences) {
   EXPECT_EQ(with, 300);
   EXPECT_NEAR(rumble, 70, 20);
   EXPECT_NEAR(hiss, 51, 18);
+}
+
+TEST(Render, TheSidecarRecordIsJsonForAnySoundfontPath) {
+  // A long path was cut off by a fixed buffer, and a quote ended the string early.
+  RenderOptions o;
+  o.soundfont = "/tmp/" + std::string(3000, 'a') + "/my \"best\" \\ piano.sf2";
+  const nlohmann::json j = nlohmann::json::parse(o.to_json());
+  EXPECT_EQ(j.at("soundfont").get<std::string>(), o.soundfont);
+  EXPECT_EQ(j.at("seed").get<uint64_t>(), o.seed);
+  EXPECT_FALSE(j.at("silence_noise_pink").get<bool>());
 }
 
 TEST(Render, FluidSynthRendersAt44100AndRefusesBadSoundfonts) {

@@ -114,6 +114,14 @@ double mean_square(const std::vector<float>& x, int64_t a, int64_t b) {
   return b > a ? sq / double(b - a) : 0;
 }
 
+// Adds y to x from sample a on, scaled to `rms` and faded in and out over 0.3 s.
+void add_faded(std::vector<float>& x, int64_t a, const std::vector<float>& y, double rms, double fs) {
+  const int64_t n = static_cast<int64_t>(y.size());
+  const double scale = rms / std::sqrt(std::max(mean_square(y, 0, n), 1e-30)), fade = 0.3 * fs;
+  for (int64_t i = 0; i < n; ++i)
+    x[a + i] += static_cast<float>(scale * y[i] * std::min({1.0, i / fade, (n - i) / fade}));
+}
+
 // Applause over [a, b): Poisson claps (bursts of low-passed noise decaying in
 // 3–9 ms, of random strength) at `rate` per second, faded in and out over
 // 0.3 s, scaled to `rms`.
@@ -128,9 +136,7 @@ void add_applause(std::vector<float>& x, int64_t a, int64_t b, double rms, doubl
       y[i] += static_cast<float>(amp * std::exp(-k / tau) * z);
     }
   }
-  const double scale = rms / std::sqrt(std::max(mean_square(y, 0, n), 1e-30)), fade = 0.3 * fs;
-  for (int64_t i = 0; i < n; ++i)
-    x[a + i] += static_cast<float>(scale * y[i] * std::min({1.0, i / fade, (n - i) / fade}));
+  add_faded(x, a, y, rms, fs);
 }
 
 // A steady noise over [a, b), one-pole low-passed or pink (Paul Kellet's
@@ -152,10 +158,7 @@ void add_steady_noise(std::vector<float>& x, int64_t a, int64_t b, double rms, d
       v = static_cast<float>(z = lowpass * z + (1 - lowpass) * white);
     }
   }
-  const int64_t n = static_cast<int64_t>(y.size());
-  const double scale = rms / std::sqrt(std::max(mean_square(y, 0, n), 1e-30)), fade = 0.3 * fs;
-  for (int64_t i = 0; i < n; ++i)
-    x[a + i] += static_cast<float>(scale * y[i] * std::min({1.0, i / fade, (n - i) / fade}));
+  add_faded(x, a, y, rms, fs);
 }
 
 // The room's sound (RenderOptions: noise, hum, applause), levels relative to

@@ -413,18 +413,33 @@ TEST(Performer, RestsInTheSilenceBeforeAndAfterTheMusic) {
   }
 }
 
-TEST(Render, TheRoomIsHeardInTheSilencesAndApplauseOnlyThere) {
+namespace {
+
+// The room tests' take: one note over 3-4 s, 3 s of tail, no reverb.
+Score one_note_at_3s() {
   Score s;
   s.instrument = Instrument::piano;
   s.notes.push_back({3.0, 4.0, 60, 100});
+  return s;
+}
+RenderOptions dry_with_tail() {
   RenderOptions o;
   o.reverb = false;
   o.tail_seconds = 3;
-  auto rms = [](const std::vector<float>& a, double t0, double t1) {
-    double sq = 0;
-    for (size_t i = static_cast<size_t>(t0 * 44100); i < static_cast<size_t>(t1 * 44100); ++i) sq += double(a[i]) * a[i];
-    return std::sqrt(sq / ((t1 - t0) * 44100));
-  };
+  return o;
+}
+// RMS of 44.1 kHz samples over [t0, t1) s.
+double rms(const std::vector<float>& a, double t0, double t1) {
+  double sq = 0;
+  for (size_t i = static_cast<size_t>(t0 * 44100); i < static_cast<size_t>(t1 * 44100); ++i) sq += double(a[i]) * a[i];
+  return std::sqrt(sq / ((t1 - t0) * 44100));
+}
+
+}  // namespace
+
+TEST(Render, TheRoomIsHeardInTheSilencesAndApplauseOnlyThere) {
+  const Score s = one_note_at_3s();
+  RenderOptions o = dry_with_tail();
   const std::vector<float> quiet = render_score(s, o);
   const double music = rms(quiet, 3.0, 4.0);
   EXPECT_LT(rms(quiet, 0, 2.5), 1e-6) << "no noise, no applause: digital silence";
@@ -443,17 +458,8 @@ TEST(Render, TheRoomIsHeardInTheSilencesAndApplauseOnlyThere) {
 }
 
 TEST(Render, SteadyNoiseAsLoudAsTheMusicFillsOnlyTheSilences) {
-  Score s;
-  s.instrument = Instrument::piano;
-  s.notes.push_back({3.0, 4.0, 60, 100});
-  RenderOptions o;
-  o.reverb = false;
-  o.tail_seconds = 3;
-  auto rms = [](const std::vector<float>& a, double t0, double t1) {
-    double sq = 0;
-    for (size_t i = static_cast<size_t>(t0 * 44100); i < static_cast<size_t>(t1 * 44100); ++i) sq += double(a[i]) * a[i];
-    return std::sqrt(sq / ((t1 - t0) * 44100));
-  };
+  const Score s = one_note_at_3s();
+  RenderOptions o = dry_with_tail();
   const std::vector<float> plain = render_score(s, o);
   const double music = rms(plain, 3.0, 4.0);
   o.silence_noise_db = 0, o.silence_noise_lowpass = 0.9;

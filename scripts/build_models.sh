@@ -5,7 +5,7 @@
 # generated + real-score pieces (96 for the piano, 48 for the violin), each
 # played twice (RENDERS=2); piano MFCC-28, causal LSTM with a 400 ms delay;
 # violin the semitone set, bidirectional LSTM.
-# PIANO_FEATURES / PIANO_DELAY_MS / PIANO_NETWORK and the VIOLIN_ ones,
+# PIANO_FEATURES / PIANO_DELAY_MS / PIANO_NETWORK / PIANO_VELOCITY_WEIGHT and the VIOLIN_ ones,
 # REAL_PIECES and RENDERS choose others (the rows of scripts/ablations.sh):
 #
 #   scripts/build_models.sh            # needs a built a2b in build/ (or A2B_BUILD=DIR)
@@ -66,6 +66,9 @@ VIOLIN_DELAY_MS=${VIOLIN_DELAY_MS:-24}
 # recording, both directions: a bake's look-ahead; DELAY_MS is then ignored).
 PIANO_NETWORK=${PIANO_NETWORK:-lstm}
 VIOLIN_NETWORK=${VIOLIN_NETWORK:-bilstm}
+# λ of the loss's velocity term (a2b train --velocity-weight; 0 = the paper's loss).
+PIANO_VELOCITY_WEIGHT=${PIANO_VELOCITY_WEIGHT:-0}
+VIOLIN_VELOCITY_WEIGHT=${VIOLIN_VELOCITY_WEIGHT:-0}
 # Epochs at most (patience 10): the piano's loss still fell after 30 (best
 # epoch 37 of 45), the violin stops early. EPOCHS sets both (ablations.sh).
 PIANO_EPOCHS=${EPOCHS:-${PIANO_EPOCHS:-45}}
@@ -127,11 +130,12 @@ make_dataset() {  # instrument features
   "$A2B" dataset "${takes[@]}" --reference "$WORK/$inst/reference" -o "$out" --features "$f" --threads 2 --quiet
 }
 
-train_model() {  # instrument features delay_ms network epochs
-  local inst=$1 f=$2 ms=$3 look=(--delay-ms "$3")
+train_model() {  # instrument features delay_ms network epochs velocity_weight
+  local inst=$1 f=$2 ms=$3 look=(--delay-ms "$3") velocity=()
   [ "$4" = bilstm ] && look=(--bidirectional)
+  [ "$6" != 0 ] && velocity=(--velocity-weight "$6")
   nice -n 10 "$A2B" train "$WORK/$inst/$(dataset_name "$f")" -o "$MODELS/$inst.safetensors" --instrument "$inst" \
-    --features "$f" "${look[@]}" --epochs "$5" --patience 10 --seed 1 --pca-k 15 \
+    --features "$f" "${look[@]}" "${velocity[@]}" --epochs "$5" --patience 10 --seed 1 --pca-k 15 \
     --curve "$MODELS/$inst.curve" --quiet
 }
 
@@ -145,15 +149,15 @@ for inst in $INSTRUMENTS; do
   make_generated "$inst" "$base"
   make_real "$inst" "$base"
   if [ "$inst" = violin ]; then
-    f=$VIOLIN_FEATURES ms=$VIOLIN_DELAY_MS net=$VIOLIN_NETWORK epochs=$VIOLIN_EPOCHS
+    f=$VIOLIN_FEATURES ms=$VIOLIN_DELAY_MS net=$VIOLIN_NETWORK epochs=$VIOLIN_EPOCHS vw=$VIOLIN_VELOCITY_WEIGHT
   else
-    f=$PIANO_FEATURES ms=$PIANO_DELAY_MS net=$PIANO_NETWORK epochs=$PIANO_EPOCHS
+    f=$PIANO_FEATURES ms=$PIANO_DELAY_MS net=$PIANO_NETWORK epochs=$PIANO_EPOCHS vw=$PIANO_VELOCITY_WEIGHT
   fi
   make_dataset "$inst" "$f"
   echo "== $inst data ready after $(( $(date +%s) - start )) s"
   [ -n "${DATA_ONLY:-}" ] && continue
   logs+=("$WORK/$inst.train.${MODELS//\//_}.log")  # one per output folder: rows may train side by side
-  train_model "$inst" "$f" "$ms" "$net" "$epochs" > "${logs[-1]}" 2>&1 &
+  train_model "$inst" "$f" "$ms" "$net" "$epochs" "$vw" > "${logs[-1]}" 2>&1 &
   pids+=($!)
 done
 for p in "${pids[@]}"; do wait "$p"; done

@@ -2,6 +2,7 @@
 # Regenerates the evaluation reports (docs/metrics.md defines every number):
 #
 #   docs/eval/<instrument>/report.md             the headline: real music (docs/eval/<instrument>/scores)
+#   docs/eval/<instrument>/as-baked/report.md    the same, the prediction smoothed as a bake smooths it
 #   docs/eval/<instrument>/generator/report.md   the second table: score-generator pieces
 #
 #   scripts/eval_report.sh [piano|violin]…   # both by default; A2B_BUILD, A2B_WORK as in build_models.sh
@@ -99,6 +100,14 @@ for inst in "${insts[@]}"; do
     --title "a2b $inst: real music, held out" --video-audio "$first/audio.wav" --speech "$SPEECH" --note "$note" \
     "final=$model"
 
+  # The same pieces scored as a bake uses the prediction: after its default
+  # 6 Hz smoothing (a2b bake --smoothing), which is what the rig is posed from.
+  "$A2B" eval --test "${WORK#"$ROOT"/}/$inst/real-test-$features" --takes "${R#"$ROOT"/}" --out "$REPORTS/$inst/as-baked" \
+    --title "a2b $inst: real music, held out, the prediction as a bake smooths it" --speech "$SPEECH" --smoothing 6 \
+    --video-audio "$first/audio.wav" --video-seconds 10 \
+    --note "The headline report's pieces and model ([../report.md](../report.md)), the prediction smoothed as a2b bake smooths it before the rig is posed (6 Hz, its default)." \
+    "final=$model"
+
   # The ablation table: the final model, then the rows.
   ablation=("final (models/$inst.safetensors)=$REPORTS/$inst")
   for row in "$WORK"/rows/*/"$inst.safetensors"; do
@@ -144,7 +153,7 @@ for inst in "${insts[@]}"; do
     --note "$note" "${rows[@]}"
 done
 # a2b writes PNGs with stored (uncompressed) zlib blocks; deflate them for git.
-for png in "$REPORTS"/*/*.png "$REPORTS"/*/generator/*.png "$MODELS"/*.curve.png; do
+for png in "$REPORTS"/*/*.png "$REPORTS"/*/generator/*.png "$REPORTS"/*/as-baked/*.png "$MODELS"/*.curve.png; do
   ffmpeg -y -loglevel error -i "$png" -compression_level 9 "$png.tmp.png" && mv "$png.tmp.png" "$png"
 done
 echo "eval_report.sh: both reports in $REPORTS in $(($(date +%s) - start)) s"

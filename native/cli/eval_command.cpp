@@ -14,12 +14,15 @@ namespace a2b::cli {
 namespace {
 
 int run_eval(const std::vector<std::string>& argv) {
-  Args args(argv, {}, {"--test", "--takes", "--out", "--title", "--video-audio", "--video-seconds", "--note", "--speech"});
+  Args args(argv, {}, {"--test", "--takes", "--out", "--title", "--video-audio", "--video-seconds", "--note", "--speech", "--smoothing"});
   eval::ReportOptions o;
   o.test = args.get("--test"), o.takes = args.get("--takes"), o.out = args.get("--out");
   o.title = args.get("--title", o.title), o.note = args.get("--note"), o.video_audio = args.get("--video-audio");
   o.speech = args.get("--speech");
   o.video_seconds = args.number("--video-seconds", 20, 1, 600);  // every option before work
+  // Raw by default; --smoothing 6 scores what a bake's default smoothing gives.
+  const std::string smoothing = args.get("--smoothing", "none");
+  o.smoothing_hz = smoothing == "none" || smoothing == "off" ? 0 : args.number("--smoothing", 0, 0.5, 43.2);
   for (const std::string& a : args.positional()) {
     const size_t eq = a.find('=');
     eval::ModelSpec m{eq == std::string::npos ? a : a.substr(0, eq), eq == std::string::npos ? a : a.substr(eq + 1)};
@@ -46,10 +49,11 @@ int run_eval(const std::vector<std::string>& argv) {
 const Command eval_command{
     "eval",
     "--test DATASET --out DIR [--takes DIR] [--title T] [--video-audio AUDIO] [--video-seconds S] [--note TEXT] "
-    "[--speech AUDIO] NAME=MODEL...",
+    "[--speech AUDIO] [--smoothing HZ|none] NAME=MODEL...",
     "the evaluation on held-out pieces (docs/metrics.md): error per model and body part beside the training-mean, "
     "own-mean and other-piece baselines, wrist tracking, smoothness, the score metrics (--takes), Fig. 6/7/8, plots "
-    "per piece, a skeleton video; report.md",
+    "per piece, a skeleton video; report.md. The model's raw output is scored unless --smoothing HZ low-passes it "
+    "as a2b bake does (its default: 6)",
     &run_eval};
 
 }  // namespace

@@ -81,11 +81,27 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
   return ab / std::sqrt(aa * bb);
 }
 
+double planar_correlation(const std::vector<double>& ax, const std::vector<double>& ay, const std::vector<double>& bx,
+                          const std::vector<double>& by) {
+  const size_t n = ax.size();
+  if (n < 2) return 0;
+  auto mean = [n](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / n; };
+  const double max = mean(ax), may = mean(ay), mbx = mean(bx), mby = mean(by);
+  double ab = 0, aa = 0, bb = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double dax = ax[i] - max, day = ay[i] - may, dbx = bx[i] - mbx, dby = by[i] - mby;
+    ab += dax * dbx + day * dby, aa += dax * dax + day * day, bb += dbx * dbx + dby * dby;
+  }
+  if (aa <= 1e-9 * n || bb <= 1e-9 * n) return 0;
+  return ab / std::sqrt(aa * bb);
+}
+
 Tracking wrist_tracking(const float* p, const float* g, int64_t T, int point) {
   std::vector<double> px(T), py(T), gx(T), gy(T);
   for (int64_t t = 0; t < T; ++t) px[t] = x_of(p, t, point), py[t] = y_of(p, t, point), gx[t] = x_of(g, t, point), gy[t] = y_of(g, t, point);
   Tracking r;
   r.x = correlation(px, gx), r.y = correlation(py, gy), r.mean = (r.x + r.y) / 2;
+  r.planar = planar_correlation(px, py, gx, gy);
   return r;
 }
 

@@ -30,9 +30,16 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b);
 
 // Correlation over time of the predicted and true positions of point `point`:
 // of x, of y, and their mean (the headline).
+// r of x, of y, their mean (the checks' figure), and the planar r: the
+// correlation of the 2D displacements from each series' mean, which weighs each
+// axis by how far the wrist moves along it (a 3 px lift counts less than a
+// 60 px run along the keyboard).
 struct Tracking {
-  double x = 0, y = 0, mean = 0;
+  double x = 0, y = 0, mean = 0, planar = 0;
 };
+// Σ (a − ā)·(b − b̄) / √(Σ |a − ā|² Σ |b − b̄|²) over 2D points; 0 if one does not move.
+double planar_correlation(const std::vector<double>& ax, const std::vector<double>& ay, const std::vector<double>& bx,
+                          const std::vector<double>& by);
 Tracking wrist_tracking(const float* pred, const float* truth, int64_t T, int point);
 
 // Mean |third difference| over steps and coordinates (px per step³).

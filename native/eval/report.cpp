@@ -19,6 +19,7 @@
 #include "features/feature_set.h"
 #include "model/model.h"
 #include "motion/bowing.h"
+#include "motion/motion.h"
 #include "synth/score.h"
 #include "train/dataset.h"
 
@@ -150,7 +151,7 @@ namespace {
 void finish(Piece& p) {
   const double w = double(p.steps);
   for (double* v : {&p.model, &p.mean_pose, &p.own_mean, &p.other, &p.jerk, &p.fingerboard, &p.right.x, &p.right.y,
-                    &p.right.mean, &p.left.x, &p.left.y, &p.left.mean})
+                    &p.right.mean, &p.right.planar, &p.left.x, &p.left.y, &p.left.mean, &p.left.planar})
     *v /= w;
   for (int i = 0; i < 5; ++i) p.part_model[i] /= w, p.part_own[i] /= w;
   if (p.keys.onsets) {
@@ -188,6 +189,7 @@ void accumulate(Piece& p, const train::Sequence& q, const std::vector<float>& pr
   const Tracking r = wrist_tracking(pred.data(), g, T, kRightWrist), l = wrist_tracking(pred.data(), g, T, kLeftWrist);
   add_weighted(p.right.x, r.x, w), add_weighted(p.right.y, r.y, w), add_weighted(p.right.mean, r.mean, w);
   add_weighted(p.left.x, l.x, w), add_weighted(p.left.y, l.y, w), add_weighted(p.left.mean, l.mean, w);
+  add_weighted(p.right.planar, r.planar, w), add_weighted(p.left.planar, l.planar, w);
   add_weighted(p.jerk, jerk_ratio(pred.data(), g, T), w);
   if (instrument == "violin") add_weighted(p.fingerboard, fingerboard_error(pred.data(), g, T), w);
   if (notes.empty()) return;
@@ -223,6 +225,7 @@ void pool(Piece& total, const Piece& p) {
                       {&total.other, p.other}, {&total.jerk, p.jerk}, {&total.fingerboard, p.fingerboard},
                       {&total.right.x, p.right.x}, {&total.right.y, p.right.y}, {&total.right.mean, p.right.mean},
                       {&total.left.x, p.left.x}, {&total.left.y, p.left.y}, {&total.left.mean, p.left.mean},
+                      {&total.right.planar, p.right.planar}, {&total.left.planar, p.left.planar},
                       {&total.key_sum, p.key_sum}, {&total.key_truth_sum, p.key_truth_sum}, {&total.key_within, p.key_within}, {&total.key_truth_within, p.key_truth_within},
                       {&total.strings.prediction, p.strings.prediction}, {&total.strings.truth, p.strings.truth},
                       {&total.strings_still, p.strings_still}})
@@ -282,13 +285,23 @@ ReportSummary write_report(const ReportOptions& o) {
   int64_t total_steps = 0;
   for (const auto& q : data.sequences) total_steps += q.steps;
 
+  // What a bake does with the model's output: the 96 Hz prediction, smoothed
+  // as `a2b bake` smooths it (--smoothing; 0 scores the raw output).
+  auto predict = [&](const Model& model, const float* features, int64_t T) {
+    std::vector<float> p = model.predict(features, T);
+    motion::SmoothingOptions so;
+    so.cutoff_hz = o.smoothing_hz;
+    motion::smooth(p, T, 100, so);
+    return p;
+  };
+
   // Every model on every sequence (the final model's predictions kept).
   std::vector<std::vector<float>> pred(n);
   for (size_t r = 0; r < rows.size(); ++r) {
     double sum = 0;
     for (size_t i = 0; i < n; ++i) {
       const auto& q = data.sequences[i];
-      std::vector<float> p = rows[r].model.predict(q.features.data(), q.steps);
+      std::vector<float> p = predict(rows[r].model, q.features.data(), q.steps);
       sum += pixel_error(p.data(), q.keypoints.data(), q.steps) * q.steps;
       if (r == 0) pred[i] = std::move(p);
     }
@@ -310,7 +323,7 @@ ReportSummary write_report(const ReportOptions& o) {
     while (j != i && piece[j] == piece[i]) j = (j + 1) % n;
     const auto& other = data.sequences[j];
     const std::vector<float> of = fit_rows(other.features, other.steps, q.steps, data.features.dim());
-    const std::vector<float> po = m.predict(of.data(), q.steps);
+    const std::vector<float> po = predict(m, of.data(), q.steps);
     std::string why;
     const std::vector<ScoreNote> notes = score_of(o.takes, piece[i], q, data.features, instrument, why);
     if (notes.empty() && p.no_score_why.empty()) p.no_score_why = why;
@@ -337,7 +350,7 @@ ReportSummary write_report(const ReportOptions& o) {
   for (UntrainedInput& u : untrained_inputs(60, 7)) {
     const std::vector<float> f = features_of(std::move(u.samples), m.features);
     const int64_t T = static_cast<int64_t>(f.size() / m.features.dim());
-    Untrained x{u.name, 0, u.is_noise, m.predict(f.data(), T)};
+    Untrained x{u.name, 0, u.is_noise, predict(m, f.data(), T)};
     x.std = motion_std(x.pred, T);
     untrained.push_back(std::move(x));
   }
@@ -345,7 +358,7 @@ ReportSummary write_report(const ReportOptions& o) {
     const Audio a = load_audio(o.speech);
     const std::vector<float> f = features::compute(m.features, a.samples.data(), static_cast<int64_t>(a.samples.size()));
     const int64_t T = static_cast<int64_t>(f.size() / m.features.dim());
-    Untrained x{"speech (" + fs::path(o.speech).filename().string() + ")", 0, false, m.predict(f.data(), T)};
+    Untrained x{"speech (" + fs::path(o.speech).filename().string() + ")", 0, false, predict(m, f.data(), T)};
     x.std = motion_std(x.pred, T);
     untrained.push_back(std::move(x));
   }
@@ -434,8 +447,8 @@ ReportSummary write_report(const ReportOptions& o) {
   };
   std::vector<Check> checks = {
       {"test error / stronger baseline", f2(headline), "<= 0.70", headline <= 0.7},
-      {"right wrist correlation", f2(all.right.mean), ">= 0.70", all.right.mean >= 0.7},
-      {"left wrist correlation", f2(all.left.mean), ">= 0.70", all.left.mean >= 0.7},
+      {"right wrist correlation", f2(all.right.planar), ">= 0.70", all.right.planar >= 0.7},
+      {"left wrist correlation", f2(all.left.planar), ">= 0.70", all.left.planar >= 0.7},
   };
   if (instrument == "violin") {
     checks.push_back({"bow-change F1 (the model's right wrist)", all.has_score ? f2(all.bow.f1) : "n/a", ">= 0.60",
@@ -457,8 +470,11 @@ ReportSummary write_report(const ReportOptions& o) {
         std::to_string(ev.pieces.size()) + " pieces, " + f2(total_steps / 96.0 / 60) + " min at 96 Hz)" +
         (o.takes.empty() ? "" : " and its takes `" + o.takes + "`") +
         ". Every number is defined in `docs/metrics.md`. Error: the paper's, per frame the RMS over the "
-        "keypoint coordinates in pixels of the 1920 x 1080 frame, averaged over frames. The prediction is the model's raw "
-        "96 Hz output, before the smoothing `a2b bake` applies.\n\n";
+        "keypoint coordinates in pixels of the 1920 x 1080 frame, averaged over frames. " +
+        (o.smoothing_hz > 0 ? "The prediction is the model's 96 Hz output smoothed as `a2b bake` smooths it (zero-phase "
+                              "low-pass at " + f2(o.smoothing_hz) + " Hz, --smoothing).\n\n"
+                            : std::string("The prediction is the model's raw 96 Hz output, before the smoothing `a2b "
+                                          "bake` applies.\n\n"));
   if (!o.note.empty()) md += o.note + "\n\n";
   md += "## Summary\n\nFinal model `" + fs::path(rows[0].spec.path).filename().string() + "`: " + f2(all.model) +
         " px; the stronger baseline (" + (all.own_mean <= all.mean_pose ? "each piece's own mean pose" : "the training mean pose") +
@@ -494,8 +510,8 @@ ReportSummary write_report(const ReportOptions& o) {
                                : "onset distance, keys | onsets within 1 key |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   auto piece_row = [&](const Piece& p) {
     std::string s = "| " + p.name + " | " + f2(p.steps / 96.0 / 60) + " | " + f2(p.model) + " | " + f2(p.mean_pose) + " | " +
-                    f2(p.own_mean) + " | " + f2(p.other) + " | " + f2(p.model / p.stronger()) + " | " + f2(p.right.mean) + " | " +
-                    f2(p.left.mean) + " | " + f2(p.jerk) + " | ";
+                    f2(p.own_mean) + " | " + f2(p.other) + " | " + f2(p.model / p.stronger()) + " | " + f2(p.right.planar) + " | " +
+                    f2(p.left.planar) + " | " + f2(p.jerk) + " | ";
     if (instrument == "violin")
       s += (p.has_score ? f2(p.bow.f1) + " | " + pct(p.strings.prediction) : std::string("n/a | n/a")) + " | " + f2(p.fingerboard) + " |\n";
     else
@@ -516,9 +532,13 @@ ReportSummary write_report(const ReportOptions& o) {
   for (int i = 0; i < 5; ++i)
     md += std::string("| ") + part_name(kParts[i]) + " | " + f2(all.part_model[i]) + " | " + f2(all.part_own[i]) + " | " +
           f2(all.part_model[i] / all.part_own[i]) + " |\n";
-  md += "\n## Wrist tracking and smoothness\n\n| | x | y | mean |\n|---|---:|---:|---:|\n";
-  md += "| right wrist correlation | " + f2(all.right.x) + " | " + f2(all.right.y) + " | " + f2(all.right.mean) + " |\n";
-  md += "| left wrist correlation | " + f2(all.left.x) + " | " + f2(all.left.y) + " | " + f2(all.left.mean) + " |\n\n";
+  md += "\n## Wrist tracking and smoothness\n\n| | x | y | mean of x and y | planar (the check's) |\n|---|---:|---:|---:|---:|\n";
+  md += "| right wrist correlation | " + f2(all.right.x) + " | " + f2(all.right.y) + " | " + f2(all.right.mean) + " | " +
+        f2(all.right.planar) + " |\n";
+  md += "| left wrist correlation | " + f2(all.left.x) + " | " + f2(all.left.y) + " | " + f2(all.left.mean) + " | " +
+        f2(all.left.planar) + " |\n\n";
+  md += "Planar: the correlation of the wrist's 2D displacements from its mean, each axis counted by how far the "
+        "wrists move along it; the mean of x and y was the check until session 9 (docs/metrics.md).\n\n";
   md += "Jerk ratio (mean |third difference| of the prediction over the truth's): " + f2(all.jerk) + ".\n\n";
   if (instrument == "violin") {
     md += "## Violin: bow, string, fingerboard\n\n";

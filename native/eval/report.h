@@ -27,6 +27,9 @@ struct ReportOptions {
   std::string video_audio;   // the audio muxed into skeleton.mp4 (optional)
   double video_seconds = 20;
   std::string speech;        // optional: a speech recording for Fig. 7
+  // > 0: the predictions are low-passed as `a2b bake` does (motion.h) before
+  // they are scored; 0 scores the model's raw output (the paper's, every row's).
+  double smoothing_hz = 0;
   std::vector<ModelSpec> models;  // the first is the final model
 };
 

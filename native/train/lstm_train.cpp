@@ -19,8 +19,13 @@ Network zeros_like(const Network& n) {
 
 }  // namespace
 
-LstmTrainer::LstmTrainer(int input, int hidden, int output, bool bidirectional)
-    : I_(input), H_(hidden), K_(output), bidirectional_(bidirectional), W_(bidirectional ? 2 * hidden : hidden) {}
+LstmTrainer::LstmTrainer(int input, int hidden, int output, bool bidirectional, float velocity_weight)
+    : I_(input),
+      H_(hidden),
+      K_(output),
+      bidirectional_(bidirectional),
+      velocity_weight_(velocity_weight),
+      W_(bidirectional ? 2 * hidden : hidden) {}
 
 void LstmTrainer::run_lstm(const std::vector<float>& w_ih, const std::vector<float>& w_hh,
                            const std::vector<float>& b_ih, const std::vector<float>& b_hh, Direction& d) const {
@@ -103,7 +108,26 @@ float LstmTrainer::forward(const Network& net, const Batch& b, float dropout, ui
     }
     loss += mask_[r] * e;
   }
-  return mask_count_ > 0 ? static_cast<float>(loss / (mask_count_ * K)) : 0.0f;
+  double total = mask_count_ > 0 ? loss / (mask_count_ * K) : 0.0;
+  pair_count_ = 0;
+  if (velocity_weight_ > 0) {
+    // velocity_error_[r] = mask_t mask_{t−1}·(Δy − Δtarget) of row r = t·B + s
+    // and its step before, r − B (zero for t = 0).
+    velocity_error_.assign(TB * K, 0.f);
+    double velocity = 0;
+    for (size_t r = B; r < TB; ++r) {
+      const float w = mask_[r] * mask_[r - B];
+      if (w == 0) continue;
+      pair_count_ += w;
+      for (int j = 0; j < K; ++j) {
+        const float d = (y_[r * K + j] - y_[(r - B) * K + j]) - (target_[r * K + j] - target_[(r - B) * K + j]);
+        velocity_error_[r * K + j] = w * d;
+        velocity += double(w) * d * d;
+      }
+    }
+    if (pair_count_ > 0) total += velocity_weight_ * velocity / (pair_count_ * K);
+  }
+  return static_cast<float>(total);
 }
 
 float LstmTrainer::loss(const Network& net, const Batch& b, std::vector<float>* y) {
@@ -173,14 +197,22 @@ float LstmTrainer::loss_and_gradients(const Network& net, const Batch& b, float 
   const int B = B_, T = T_, H = H_, W = W_, K = K_;
   const size_t TB = size_t(T) * B;
   *grad = zeros_like(net);
-  // dL/dy = 2 (y − target) mask / (N k).
+  // dL/dy = 2 (y − target) mask / (N k), and the velocity term's.
   std::vector<float> dy(TB * K);
   const float norm = mask_count_ > 0 ? static_cast<float>(2.0 / (mask_count_ * K)) : 0.0f;
   for (size_t r = 0; r < TB; ++r)
-    for (int j = 0; j < K; ++j) {
-      dy[r * K + j] = norm * mask_[r] * (y_[r * K + j] - target_[r * K + j]);
-      grad->fc_b[j] += dy[r * K + j];
-    }
+    for (int j = 0; j < K; ++j) dy[r * K + j] = norm * mask_[r] * (y_[r * K + j] - target_[r * K + j]);
+  // The velocity term: each pair's error pulls on both of its steps.
+  if (pair_count_ > 0) {
+    const float vnorm = static_cast<float>(2.0 * velocity_weight_ / (pair_count_ * K));
+    for (size_t r = B; r < TB; ++r)
+      for (int j = 0; j < K; ++j) {
+        const float e = vnorm * velocity_error_[r * K + j];
+        dy[r * K + j] += e, dy[(r - B) * K + j] -= e;
+      }
+  }
+  for (size_t r = 0; r < TB; ++r)
+    for (int j = 0; j < K; ++j) grad->fc_b[j] += dy[r * K + j];
   // fc.weight: dyᵀ [k × TB] · hd [TB × W].
   std::vector<float> dyt(TB * K);
   kernels::transpose(dy.data(), TB, K, dyt.data());

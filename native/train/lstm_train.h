@@ -26,10 +26,14 @@ struct Batch {
 
 class LstmTrainer {
  public:
-  LstmTrainer(int input, int hidden, int output, bool bidirectional = false);
+  // velocity_weight λ adds the error of the step-to-step change to the loss:
+  //   loss = Σ mask·(y − target)² / (Σ mask · k)
+  //        + λ Σ mask_t mask_{t−1}·(Δy − Δtarget)² / (Σ mask_t mask_{t−1} · k),
+  // Δy = y_t − y_{t−1}. It penalises the jitter a position loss hardly sees
+  // (a 96 Hz wobble of a pixel moves the error little and the jerk much).
+  LstmTrainer(int input, int hidden, int output, bool bidirectional = false, float velocity_weight = 0);
 
-  // loss = Σ mask·(y − target)² / (Σ mask · k); fills `grad` (same shapes as
-  // `net`) with d loss / d weights. Dropout p on the LSTM output (inverted:
+  // The loss above; fills `grad` (same shapes as `net`) with d loss / d weights. Dropout p on the LSTM output (inverted:
   // kept values scaled by 1/(1 − p)), drawn from `seed`; p = 0 turns it off.
   float loss_and_gradients(const Network& net, const Batch& batch, float dropout, uint64_t seed, Network* grad);
 
@@ -58,6 +62,7 @@ class LstmTrainer {
                      std::vector<float>& g_b_hh) const;
   int I_, H_, K_;
   bool bidirectional_;
+  float velocity_weight_;
   int W_;  // what the output layer reads: H, or 2H when bidirectional
   int B_ = 0, T_ = 0;
   Direction dir_[2];          // forward; backward (bidirectional only)
@@ -65,7 +70,8 @@ class LstmTrainer {
   std::vector<float> hd_;     // [T × B × W] [h_fwd ; h_bwd] after dropout
   std::vector<float> y_;      // [T × B × k]
   std::vector<float> target_, mask_;  // time-major
-  double mask_count_ = 0;
+  std::vector<float> velocity_error_;  // [T × B × k] the velocity term's weighted residuals (forward)
+  double mask_count_ = 0, pair_count_ = 0;  // steps in the loss; consecutive pairs in the velocity term
 };
 
 // Adam (Kingma & Ba) with PyTorch's defaults β = (0.9, 0.999), ε = 1e-8.

@@ -45,7 +45,7 @@ TrainOptions checked_options(TrainOptions o) {
 struct Run {
   Run(const Dataset& data_, const TrainOptions& o_, ChunkSplit chunks_, Prepared p_, Model m_, double explained_)
       : data(data_), o(o_), L(o_.seq_len), d(m_.delay_steps), K(p_.k), chunks(std::move(chunks_)), p(std::move(p_)),
-        m(std::move(m_)), explained(explained_), trainer(p.input, o.hidden, K, o_.bidirectional), adam(m.net, o.lr), best(m.net) {}
+        m(std::move(m_)), explained(explained_), trainer(p.input, o.hidden, K, o_.bidirectional, static_cast<float>(o_.velocity_weight)), adam(m.net, o.lr), best(m.net) {}
   const Dataset& data;
   const TrainOptions& o;
   int L, d, K;
@@ -158,7 +158,8 @@ void set_metadata(const Run& r, const EpochReport& e, Model& mm) {
                                    " batch=" + std::to_string(o.batch) + " lr=" + fmt("%g", o.lr) + " dropout=" +
                                    fmt("%g", o.dropout) + " clip=" + fmt("%g", o.clip) + " seed=" +
                                    std::to_string(o.seed) + " delay_ms=" + fmt("%g", o.delay_ms) +
-                                   (o.bidirectional ? " bidirectional" : "");
+                                   (o.bidirectional ? " bidirectional" : "") +
+                                   (o.velocity_weight > 0 ? " velocity_weight=" + fmt("%g", o.velocity_weight) : "");
   mm.metadata["epoch"] = std::to_string(e.epoch);
   mm.metadata["validation_loss"] = fmt("%.6g", e.val_loss);
   mm.metadata["validation_error_px"] = fmt("%.4f", e.val_px);
@@ -304,15 +305,17 @@ TrainResult train(const Dataset& data, TrainOptions options) {
                 {"val_fraction", fmt("%.17g", o.val_fraction)}, {"seed", std::to_string(o.seed)},
                 {"clip", fmt("%.17g", o.clip)}};
   if (o.bidirectional) r.identity["bidirectional"] = "true";  // absent: the causal runs' checkpoints stay valid
+  if (o.velocity_weight > 0) r.identity["velocity_weight"] = fmt("%.17g", o.velocity_weight);
   r.result.train_chunks = static_cast<int>(r.chunks.train.size());
   r.result.val_chunks = static_cast<int>(r.chunks.validation.size());
   r.result.constant_val_loss = constant_mean_loss(r);
   if (o.verbose)
     std::fprintf(stderr,
                  "a2b: train: %zu train / %zu validation chunks of %d steps, PCA k = %d (%.1f %% of the variance), "
-                 "%sdelay %d steps, lr %g, dropout %g; constant-mean validation loss %.5f\n",
+                 "%sdelay %d steps, lr %g, dropout %g%s; constant-mean validation loss %.5f\n",
                  r.chunks.train.size(), r.chunks.validation.size(), L, K, 100 * pca.explained,
                  o.bidirectional ? "bidirectional LSTM, " : "", d, o.lr, o.dropout,
+                 o.velocity_weight > 0 ? fmt(", velocity weight %g", o.velocity_weight).c_str() : "",
                  r.result.constant_val_loss);
 
   epoch_loop(r);

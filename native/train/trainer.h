@@ -34,6 +34,10 @@ struct TrainOptions {
   // A second LSTM over the reversed sequence (model.h): look-ahead for bakes
   // of whole recordings. The causal LSTM (false) is the one for streaming.
   bool bidirectional = false;
+  // λ of the velocity term in the loss (lstm_train.h): the error of the
+  // step-to-step change beside the error of the pose; 0 = the paper's loss.
+  // The validation loss that picks the best epoch includes it.
+  double velocity_weight = 0;
   int pca_k = 0;                     // > 0: this many components, else by pca_variance
   double pca_variance = 0.9;         // smallest k explaining this fraction of the variance
   double val_fraction = 0.2;         // of the chunks, chosen by a seeded shuffle

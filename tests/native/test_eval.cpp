@@ -106,8 +106,32 @@ TEST(EvalMetrics, WristTrackingPerfectConstantShiftedReversed) {
   const Tracking rev = wrist_tracking(r.data(), v.k.data(), v.T, kRightWrist);
   EXPECT_NEAR(rev.x, -1, 1e-6);
   EXPECT_NEAR(rev.y, -1, 1e-6);
+  EXPECT_NEAR(rev.planar, -1, 1e-6);
   // Reversal times do not change when the bow's direction does: bow-change F1 stays 1.
   EXPECT_NEAR(bow_change_f1(r.data(), v.k.data(), v.T).f1, 1, 1e-9);
+}
+
+// A wrist that runs 60 px along x and wobbles 4 px in y: a prediction that
+// follows the run and not the wobble tracks it (planar r near 1), though its y
+// correlation is 0 and the mean of the two axes 0.5.
+TEST(EvalMetrics, PlanarWristCorrelationCountsEachAxisByItsMotion) {
+  const int64_t T = 960;
+  Keypoints truth(size_t(T) * 100, 0.f), pred = truth;
+  for (int64_t t = 0; t < T; ++t) {
+    const double run = 60 * std::sin(2 * M_PI * t / 300.0), wobble = 4 * std::sin(2 * M_PI * t / 37.0);
+    truth[t * 100 + 2 * kRightWrist] = static_cast<float>(900 + run);
+    truth[t * 100 + 2 * kRightWrist + 1] = static_cast<float>(700 + wobble);
+    pred[t * 100 + 2 * kRightWrist] = static_cast<float>(905 + run);
+    pred[t * 100 + 2 * kRightWrist + 1] = static_cast<float>(700 + 4 * std::cos(2 * M_PI * t / 53.0));
+  }
+  const Tracking r = wrist_tracking(pred.data(), truth.data(), T, kRightWrist);
+  EXPECT_NEAR(r.x, 1, 1e-6);
+  EXPECT_NEAR(r.y, 0, 0.05);
+  EXPECT_NEAR(r.mean, 0.5, 0.03);
+  // Σ p·g / √(Σ|p|² Σ|g|²) with the y terms nearly uncorrelated: 3600 / (3600 + 16) each side.
+  EXPECT_NEAR(r.planar, 3600.0 / (3600 + 16), 0.01);
+  EXPECT_NEAR(wrist_tracking(truth.data(), truth.data(), T, kRightWrist).planar, 1, 1e-9);
+  EXPECT_EQ(wrist_tracking(constant(truth, T).data(), truth.data(), T, kRightWrist).planar, 0);
 }
 
 TEST(EvalMetrics, JerkRatio) {

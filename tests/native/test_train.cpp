@@ -29,12 +29,12 @@ Batch random_batch(int B, int T, int I, int K, int delay, uint64_t seed) {
 
 // Directional derivative per tensor: (L(w + εv) − L(w − εv)) / 2ε against g·v
 // for a random direction v (ε = 1e-2, 1 % tolerance).
-TEST(TrainBackward, MatchesFiniteDifferences) {
+void expect_gradients_match_finite_differences(float velocity_weight) {
   const int I = 5, H = 7, K = 3;
   Network net = Network::random(I, H, K, 3);
   for (float& v : net.w_hh) v *= 3;  // a livelier recurrence than the initialisation
   const Batch b = random_batch(4, 9, I, K, 2, 4);
-  LstmTrainer tr(I, H, K);
+  LstmTrainer tr(I, H, K, false, velocity_weight);
   Network grad;
   tr.loss_and_gradients(net, b, 0.0f, 0, &grad);
   std::mt19937 rng(5);
@@ -55,6 +55,39 @@ TEST(TrainBackward, MatchesFiniteDifferences) {
     const double numeric = (double(tr.loss(plus, b)) - double(tr.loss(minus, b))) / (2 * eps);
     EXPECT_NEAR(numeric, analytic, 1e-2 * std::abs(analytic) + 1e-5) << names[which];
   }
+}
+
+TEST(TrainBackward, MatchesFiniteDifferences) { expect_gradients_match_finite_differences(0); }
+
+TEST(TrainBackward, MatchesFiniteDifferencesWithTheVelocityTerm) { expect_gradients_match_finite_differences(2); }
+
+// The velocity term is the error of Δy: zero for a prediction off the target by
+// a constant, and λ · mean (Δy − Δtarget)² over the pairs of counted steps.
+TEST(TrainLoss, VelocityTermIsTheErrorOfTheStepToStepChange) {
+  const int I = 2, H = 3, K = 2;
+  const Network net = Network::random(I, H, K, 7);
+  Batch b = random_batch(2, 6, I, K, 1, 8);
+  LstmTrainer plain(I, H, K), with_velocity(I, H, K, false, 4);
+  std::vector<float> y;
+  const float position = plain.loss(net, b, &y);
+  // Targets = the prediction + 1: the same position error, no velocity error.
+  Batch shifted = b;
+  for (size_t i = 0; i < y.size(); ++i) shifted.target[i] = y[i] + 1;
+  EXPECT_NEAR(with_velocity.loss(net, shifted), plain.loss(net, shifted), 1e-6);
+  EXPECT_NEAR(plain.loss(net, shifted), 1.0, 1e-6);
+  // By hand on the random targets: pairs (t, t − 1) with both steps counted.
+  double v = 0, pairs = 0;
+  for (int s = 0; s < b.size; ++s)
+    for (int t = 1; t < b.steps; ++t) {
+      const size_t r = size_t(s) * b.steps + t;
+      if (b.mask[r] == 0 || b.mask[r - 1] == 0) continue;
+      ++pairs;
+      for (int j = 0; j < K; ++j) {
+        const double d = (y[r * K + j] - y[(r - 1) * K + j]) - (b.target[r * K + j] - b.target[(r - 1) * K + j]);
+        v += d * d;
+      }
+    }
+  EXPECT_NEAR(with_velocity.loss(net, b), position + 4 * v / (pairs * K), 1e-5);
 }
 
 // The task: features are AR(1) noise; the pose at step s is a fixed linear map

@@ -40,6 +40,12 @@ def write_pieces(folder, a2b_module, names, split, seed, steps=1200, instrument=
     return folder
 
 
+def planar_r(p, g):
+    """The planar correlation of two [T, 2] trajectories (docs/metrics.md)."""
+    p, g = p - p.mean(axis=0), g - g.mean(axis=0)
+    return float((p * g).sum() / np.sqrt((p * p).sum() * (g * g).sum()))
+
+
 def paper_error(pred, truth):
     """Per frame the RMS over the 100 coordinates, averaged over frames."""
     d = (pred - truth).reshape(len(truth), 100)
@@ -101,13 +107,17 @@ def test_eval_writes_the_report_and_its_numbers_hold(trained, a2b_module, cli):
     mean_pose = read_safetensors(models["final"])[0]["pca.mean"].reshape(50, 2)
     index = json.loads((test / "index.json").read_text())
     err = base = own = steps = 0
+    planar = []
     for s in index["sequences"]:
         f = np.load(test / s["features"])
         k = np.load(test / s["keypoints"])
-        err += paper_error(model.predict(f), k) * len(k)
+        p = model.predict(f)
+        err += paper_error(p, k) * len(k)
         base += paper_error(np.broadcast_to(mean_pose, k.shape), k) * len(k)
         own += paper_error(np.broadcast_to(k.mean(axis=0), k.shape), k) * len(k)
         steps += len(k)
+        p, k = p.reshape(-1, 50, 2), k.reshape(-1, 50, 2)
+        planar += [planar_r(p[:, w], k[:, w]) * len(k) for w in (4, 7)]
     err, base, own = err / steps, base / steps, own / steps
     stronger = min(base, own)
     final = table_row(md, "final")
@@ -143,6 +153,10 @@ def test_eval_writes_the_report_and_its_numbers_hold(trained, a2b_module, cli):
     else:
         assert "All targets met." in summary
     assert float(table_row(md, "test error / stronger baseline")[1]) == pytest.approx(err / stronger, abs=0.006)
+    # The wrists' check is the planar correlation, step-weighted over the sequences.
+    right, left = sum(planar[0::2]) / steps, sum(planar[1::2]) / steps
+    assert float(table_row(md, "right wrist correlation")[1]) == pytest.approx(right, abs=0.006)
+    assert float(table_row(md, "left wrist correlation")[1]) == pytest.approx(left, abs=0.006)
     # Without --takes there is no score: the onset check is reported as not met, never as met.
     assert table_row(md, "onsets within one key width")[1:4] == ["n/a", ">= 50 %", "**not met**"]
     assert "No score metrics for:" in md
@@ -156,6 +170,25 @@ def test_eval_writes_the_report_and_its_numbers_hold(trained, a2b_module, cli):
     if shutil.which("ffmpeg"):
         assert (out / "skeleton.mp4").stat().st_size > 1000
     assert "final" in r.stderr and "px" in r.stderr
+
+
+def test_eval_scores_the_smoothed_stream_with_smoothing(trained, cli):
+    """--smoothing HZ scores what a bake's low-pass leaves of the prediction:
+    the report says so, and the jitter the raw output has is gone from the
+    jerk ratio; without it the raw output is scored."""
+    tmp, test, models = trained
+    jerk = {}
+    for name, extra in (("raw", []), ("baked", ["--smoothing", 6])):
+        out = tmp / f"smoothing-{name}"
+        r = cli("eval", "--test", test, "--out", out, "--video-seconds", 1, *extra, f"final={models['final']}")
+        assert r.returncode == 0, r.stderr
+        md = (out / "report.md").read_text()
+        assert ("smoothed as `a2b bake` smooths it" in md and "6.00 Hz" in md) == (name == "baked")
+        jerk[name] = float(table_row(md, "jerk ratio")[1])
+    assert jerk["baked"] < 0.5 * jerk["raw"], jerk
+    r = cli("eval", "--test", test, "--out", tmp / "smoothing-bad", "--smoothing", "0.1", f"final={models['final']}")
+    assert r.returncode == 1 and "--smoothing" in r.stderr and r.stderr.count("\n") <= 2, r.stderr
+    assert not (tmp / "smoothing-bad").exists()
 
 
 def test_eval_bad_input_gives_one_clear_sentence_and_no_report(trained, a2b_module, cli, tmp_path):

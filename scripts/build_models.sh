@@ -3,7 +3,8 @@
 # from synthetic performances (DESIGN.md "The synthetic performer"), with fixed seeds.
 # The defaults are the settings that won on real music (models/README.md):
 # generated + real-score pieces (96 for the piano, 48 for the violin), each
-# played twice (RENDERS=2); piano MFCC-28, causal LSTM with a 400 ms delay;
+# played twice (RENDERS=2); piano MFCC-28, causal LSTM with a 400 ms delay and
+# the velocity term in its loss (weight 10);
 # violin the semitone set, bidirectional LSTM.
 # PIANO_FEATURES / PIANO_DELAY_MS / PIANO_NETWORK / PIANO_VELOCITY_WEIGHT and the VIOLIN_ ones,
 # REAL_PIECES and RENDERS choose others (the rows of scripts/ablations.sh):
@@ -67,7 +68,7 @@ VIOLIN_DELAY_MS=${VIOLIN_DELAY_MS:-24}
 PIANO_NETWORK=${PIANO_NETWORK:-lstm}
 VIOLIN_NETWORK=${VIOLIN_NETWORK:-bilstm}
 # λ of the loss's velocity term (a2b train --velocity-weight; 0 = the paper's loss).
-PIANO_VELOCITY_WEIGHT=${PIANO_VELOCITY_WEIGHT:-0}
+PIANO_VELOCITY_WEIGHT=${PIANO_VELOCITY_WEIGHT:-10}
 VIOLIN_VELOCITY_WEIGHT=${VIOLIN_VELOCITY_WEIGHT:-0}
 # Epochs at most (patience 10): the piano's loss still fell after 30 (best
 # epoch 37 of 45), the violin stops early. EPOCHS sets both (ablations.sh).

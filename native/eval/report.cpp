@@ -42,7 +42,8 @@ std::string pct(double v) { return std::isfinite(v) ? f2(100 * v) + " %" : "n/a"
 std::string verdict(bool met) { return met ? "met" : "**not met**"; }
 
 // What a model was trained with, from its metadata: "k 15, seq_len 60, lr
-// 0.002, dropout 0.15, delay_ms 24; data DATASET; epoch 9".
+// 0.002, dropout 0.15, delay_ms 24[, velocity_weight 10][, bidirectional];
+// data DATASET; epoch 9".
 std::string setting_of(const Model& m) {
   auto meta = [&](const std::string& key) {
     const auto it = m.metadata.find(key);
@@ -50,12 +51,13 @@ std::string setting_of(const Model& m) {
   };
   std::string out = "k " + std::to_string(m.k());
   const std::string hp = meta("hyperparameters");  // "hidden=200 seq_len=60 batch=100 lr=… dropout=… … delay_ms=24"
-  for (const char* key : {"seq_len", "lr", "dropout", "delay_ms"}) {
+  for (const char* key : {"seq_len", "lr", "dropout", "delay_ms", "velocity_weight"}) {
     const size_t at = hp.find(std::string(key) + "=");
     if (at == std::string::npos) continue;
     const size_t from = at + std::strlen(key) + 1;
     out += ", " + std::string(key) + " " + hp.substr(from, hp.find(' ', from) - from);
   }
+  if ((" " + hp + " ").find(" bidirectional ") != std::string::npos) out += ", bidirectional";
   const std::string data = meta("dataset");
   if (!data.empty()) out += "; data " + fs::path(data).filename().string();
   if (!meta("epoch").empty()) out += "; epoch " + meta("epoch");

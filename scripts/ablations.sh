@@ -111,6 +111,8 @@ all_variants() {  # instrument
 # and added its rows. EPOCHS (ABLATION_EPOCHS) applies to every row unless the row sets it.
 # Session 8 made 96 real pieces the piano's default (the violin keeps 48), so
 # the piano rows named real48 say REAL_PIECES=48, and added its rows.
+# Session 9 made the velocity term (weight 10) the piano's default; its rows
+# vary the weight (0 is session 8's shipped setting).
 ROUND2=(
   "piano_real48_lstm_400ms piano RENDERS=1 REAL_PIECES=48"
   "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1 REAL_PIECES=48"
@@ -123,6 +125,11 @@ ROUND2=(
   "violin_real48_bilstm violin RENDERS=1"
   "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24 RENDERS=1"
   "violin_real96x2_bilstm violin REAL_PIECES=96"
+  "piano_velocity_weight_0 piano PIANO_VELOCITY_WEIGHT=0"
+  "piano_velocity_weight_3 piano PIANO_VELOCITY_WEIGHT=3"
+  "piano_velocity_weight_6 piano PIANO_VELOCITY_WEIGHT=6"
+  "piano_velocity_weight_30 piano PIANO_VELOCITY_WEIGHT=30"
+  "violin_velocity_weight_3 violin VIOLIN_VELOCITY_WEIGHT=3"
 )
 round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1

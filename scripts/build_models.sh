@@ -4,8 +4,8 @@
 # The defaults are the settings that won on real music (models/README.md):
 # generated + real-score pieces (96 for the piano, 48 for the violin), each
 # played twice (RENDERS=2); piano MFCC-28, causal LSTM with a 400 ms delay and
-# the velocity term in its loss (weight 10), trained on chunks of 200 steps
-# (2 s) in batches of 30;
+# the velocity term in its loss (weight 10), trained on chunks of 400 steps
+# (4.2 s) in batches of 15;
 # violin the semitone set, bidirectional LSTM.
 # PIANO_FEATURES / PIANO_DELAY_MS / PIANO_NETWORK / PIANO_VELOCITY_WEIGHT and the VIOLIN_ ones,
 # REAL_PIECES and RENDERS choose others (the rows of scripts/ablations.sh):
@@ -37,7 +37,7 @@
 # from the reference camera) and `a2b train` with the paper's hyperparameters
 # (LSTM 200, 15 PCA coefficients, seq 60, batch 100, lr 1e-3 piano / 2e-3
 # violin, dropout 0.1 / 0.15, seed 1) and the instrument's delay; the piano's
-# chunks are 200 steps in batches of 30 (the same 6000 steps a batch): with
+# chunks are 400 steps in batches of 15 (the same 6000 steps a batch): with
 # its 38-step delay, chunks of 60 left 22 steps of loss and 0.6 s of context.
 # 15 coefficients is the paper's count (its 90 % of the variance); on these
 # synthetic performers 90 % is reached by 2 components (the hands' travel
@@ -74,8 +74,8 @@ VIOLIN_NETWORK=${VIOLIN_NETWORK:-bilstm}
 PIANO_VELOCITY_WEIGHT=${PIANO_VELOCITY_WEIGHT:-10}
 VIOLIN_VELOCITY_WEIGHT=${VIOLIN_VELOCITY_WEIGHT:-0}
 # Training chunks: steps per chunk (truncated BPTT) and chunks per batch.
-PIANO_SEQ_LEN=${PIANO_SEQ_LEN:-200}
-PIANO_BATCH=${PIANO_BATCH:-30}
+PIANO_SEQ_LEN=${PIANO_SEQ_LEN:-400}
+PIANO_BATCH=${PIANO_BATCH:-15}
 VIOLIN_SEQ_LEN=${VIOLIN_SEQ_LEN:-60}
 VIOLIN_BATCH=${VIOLIN_BATCH:-100}
 # Epochs at most (patience 10): the piano's loss still fell after 30 (best

@@ -86,10 +86,10 @@ double planar_correlation(const std::vector<double>& ax, const std::vector<doubl
   const size_t n = ax.size();
   if (n < 2) return 0;
   auto mean = [n](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / n; };
-  const double max = mean(ax), may = mean(ay), mbx = mean(bx), mby = mean(by);
+  const double ax0 = mean(ax), ay0 = mean(ay), bx0 = mean(bx), by0 = mean(by);
   double ab = 0, aa = 0, bb = 0;
   for (size_t i = 0; i < n; ++i) {
-    const double dax = ax[i] - max, day = ay[i] - may, dbx = bx[i] - mbx, dby = by[i] - mby;
+    const double dax = ax[i] - ax0, day = ay[i] - ay0, dbx = bx[i] - bx0, dby = by[i] - by0;
     ab += dax * dbx + day * dby, aa += dax * dax + day * day, bb += dbx * dbx + dby * dby;
   }
   if (aa <= 1e-9 * n || bb <= 1e-9 * n) return 0;

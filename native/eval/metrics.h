@@ -30,10 +30,10 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b);
 
 // Correlation over time of the predicted and true positions of point `point`:
 // of x, of y, and their mean (the headline).
-// r of x, of y, their mean (the checks' figure), and the planar r: the
-// correlation of the 2D displacements from each series' mean, which weighs each
-// axis by how far the wrist moves along it (a 3 px lift counts less than a
-// 60 px run along the keyboard).
+// r of x, of y, their mean (the checks' figure until session 9), and the
+// planar r, the checks' figure now: the correlation of the 2D displacements
+// from each series' mean, which weighs each axis by how far the wrist moves
+// along it (a 3 px lift counts less than a 60 px run along the keyboard).
 struct Tracking {
   double x = 0, y = 0, mean = 0, planar = 0;
 };

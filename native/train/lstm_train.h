@@ -33,8 +33,9 @@ class LstmTrainer {
   // (a 96 Hz wobble of a pixel moves the error little and the jerk much).
   LstmTrainer(int input, int hidden, int output, bool bidirectional = false, float velocity_weight = 0);
 
-  // The loss above; fills `grad` (same shapes as `net`) with d loss / d weights. Dropout p on the LSTM output (inverted:
-  // kept values scaled by 1/(1 − p)), drawn from `seed`; p = 0 turns it off.
+  // The loss above; fills `grad` (same shapes as `net`) with d loss / d
+  // weights. Dropout p on the LSTM output (inverted: kept values scaled by
+  // 1/(1 − p)), drawn from `seed`; p = 0 turns it off.
   float loss_and_gradients(const Network& net, const Batch& batch, float dropout, uint64_t seed, Network* grad);
 
   // Forward only, no dropout: the loss and the outputs y [B × T × k].

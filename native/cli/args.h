@@ -83,4 +83,14 @@ class Args {
   std::vector<std::string> positional_;
 };
 
+// --smoothing HZ|none, the cut-off of the zero-phase low-pass of the keypoint
+// stream (motion.h): `none` or `off` is 0; a number must lie in [0.5, 43.2]
+// (0 is not "none": say none; far below 0.5 Hz the filter's padding outgrows
+// any clip and freezes it; 43.2 is 0.45 of the 96 Hz stream's rate).
+inline double smoothing_option(const Args& args, double fallback_hz) {
+  const std::string v = args.get("--smoothing");
+  if (v == "none" || v == "off") return 0;
+  return args.number("--smoothing", fallback_hz, 0.5, 43.2);
+}
+
 }  // namespace a2b::cli

@@ -99,11 +99,7 @@ int run_bake(const std::vector<std::string>& argv) {
   o.fps = args.number("--fps", 24, 23.976, 120);
   o.threads = static_cast<int>(args.number("--threads", 1, 1, 256));
   const int jobs = static_cast<int>(args.number("--jobs", default_parallel_bakes(inputs.size(), o.threads), 1, 256));
-  const std::string smoothing = args.get("--smoothing", "6");
-  if (smoothing == "none" || smoothing == "off")
-    o.smoothing_hz = 0;
-  else  // 0 is not "none" (say none); far below 0.5 Hz the filter's padding outgrows any clip and freezes it
-    o.smoothing_hz = args.number("--smoothing", 6, 0.5, 43.2);
+  o.smoothing_hz = smoothing_option(args, 6);
   o.keys = key_options(args);
   o.keypoints_out = args.get("--keypoints-out");
   o.keypoints_in = args.get("--keypoints");

@@ -21,8 +21,7 @@ int run_eval(const std::vector<std::string>& argv) {
   o.speech = args.get("--speech");
   o.video_seconds = args.number("--video-seconds", 20, 1, 600);  // every option before work
   // Raw by default; --smoothing 6 scores what a bake's default smoothing gives.
-  const std::string smoothing = args.get("--smoothing", "none");
-  o.smoothing_hz = smoothing == "none" || smoothing == "off" ? 0 : args.number("--smoothing", 0, 0.5, 43.2);
+  o.smoothing_hz = smoothing_option(args, 0);
   for (const std::string& a : args.positional()) {
     const size_t eq = a.find('=');
     eval::ModelSpec m{eq == std::string::npos ? a : a.substr(0, eq), eq == std::string::npos ? a : a.substr(eq + 1)};

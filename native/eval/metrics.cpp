@@ -158,6 +158,22 @@ std::vector<double> along(const float* k, int64_t T, int point, Axis a) {
   return out;
 }
 
+std::vector<float> without_bow_direction(const float* g, int64_t T) {
+  std::vector<float> out(g, g + T * 100);
+  if (T == 0) return out;
+  const Axis bow = principal_axis(g, T, kRightWrist);
+  const std::vector<double> a = along(g, T, kRightWrist, bow);
+  const double mean = std::accumulate(a.begin(), a.end(), 0.0) / T;
+  std::vector<int> arm = {kRightWrist};
+  for (int i = 0; i < 21; ++i) arm.push_back(kRightHandBase + i);
+  for (int64_t t = 0; t < T; ++t)
+    for (int point : arm) {
+      out[t * 100 + 2 * point] -= static_cast<float>((a[t] - mean) * bow.x);
+      out[t * 100 + 2 * point + 1] -= static_cast<float>((a[t] - mean) * bow.y);
+    }
+  return out;
+}
+
 std::vector<int> direction_changes(const std::vector<double>& pos, double deadband) {
   std::vector<int> out;
   int dir = 0;

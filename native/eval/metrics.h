@@ -66,6 +66,13 @@ Axis principal_axis(const float* truth, int64_t T, int point);
 // The point's position along `axis`, one value per step.
 std::vector<double> along(const float* k, int64_t T, int point, Axis axis);
 
+// The truth without the bow's direction: the right wrist's and right hand's
+// displacement along the bow (the right wrist's principal axis) replaced by its
+// mean over the piece, every other coordinate the truth's. A down-bow and an
+// up-bow sound alike, so this is about the best a model can do that hears
+// everything but which way the bow travels: the violin report's reference row.
+std::vector<float> without_bow_direction(const float* truth, int64_t T);
+
 // Frames (24 fps: every fourth step) at which the movement along the series
 // reverses: the velocity, the difference of successive frames, changes sign,
 // a new direction counting once its speed exceeds `deadband` px per frame.

@@ -51,7 +51,7 @@ std::string setting_of(const Model& m) {
   };
   std::string out = "k " + std::to_string(m.k());
   const std::string hp = meta("hyperparameters");  // "hidden=200 seq_len=60 batch=100 lr=… dropout=… … delay_ms=24"
-  for (const char* key : {"seq_len", "lr", "dropout", "delay_ms", "velocity_weight"}) {
+  for (const char* key : {"seq_len", "batch", "lr", "dropout", "delay_ms", "velocity_weight"}) {
     const size_t at = hp.find(std::string(key) + "=");
     if (at == std::string::npos) continue;
     const size_t from = at + std::strlen(key) + 1;
@@ -120,6 +120,7 @@ struct Piece {
   std::string name;
   int64_t steps = 0;
   double model = 0, mean_pose = 0, own_mean = 0, other = 0;
+  double blind = 0, blind_right = 0;  // violin: the truth without the bow's direction (metrics.h), its error and right wrist planar r
   double part_model[5] = {0}, part_own[5] = {0};
   Tracking right, left;
   double jerk = 0;
@@ -152,7 +153,7 @@ namespace {
 
 void finish(Piece& p) {
   const double w = double(p.steps);
-  for (double* v : {&p.model, &p.mean_pose, &p.own_mean, &p.other, &p.jerk, &p.fingerboard, &p.right.x, &p.right.y,
+  for (double* v : {&p.model, &p.mean_pose, &p.own_mean, &p.other, &p.blind, &p.blind_right, &p.jerk, &p.fingerboard, &p.right.x, &p.right.y,
                     &p.right.mean, &p.right.planar, &p.left.x, &p.left.y, &p.left.mean, &p.left.planar})
     *v /= w;
   for (int i = 0; i < 5; ++i) p.part_model[i] /= w, p.part_own[i] /= w;
@@ -193,7 +194,12 @@ void accumulate(Piece& p, const train::Sequence& q, const std::vector<float>& pr
   add_weighted(p.left.x, l.x, w), add_weighted(p.left.y, l.y, w), add_weighted(p.left.mean, l.mean, w);
   add_weighted(p.right.planar, r.planar, w), add_weighted(p.left.planar, l.planar, w);
   add_weighted(p.jerk, jerk_ratio(pred.data(), g, T), w);
-  if (instrument == "violin") add_weighted(p.fingerboard, fingerboard_error(pred.data(), g, T), w);
+  if (instrument == "violin") {
+    add_weighted(p.fingerboard, fingerboard_error(pred.data(), g, T), w);
+    const std::vector<float> blind = without_bow_direction(g, T);
+    add_weighted(p.blind, pixel_error(blind.data(), g, T), w);
+    add_weighted(p.blind_right, wrist_tracking(blind.data(), g, T, kRightWrist).planar, w);
+  }
   if (notes.empty()) return;
   p.has_score = true;
   if (instrument == "piano") {
@@ -224,7 +230,7 @@ void accumulate(Piece& p, const train::Sequence& q, const std::vector<float>& pr
 void pool(Piece& total, const Piece& p) {
   total.steps += p.steps;
   for (auto [a, b] : {std::pair{&total.model, p.model}, {&total.mean_pose, p.mean_pose}, {&total.own_mean, p.own_mean},
-                      {&total.other, p.other}, {&total.jerk, p.jerk}, {&total.fingerboard, p.fingerboard},
+                      {&total.other, p.other}, {&total.blind, p.blind}, {&total.blind_right, p.blind_right}, {&total.jerk, p.jerk}, {&total.fingerboard, p.fingerboard},
                       {&total.right.x, p.right.x}, {&total.right.y, p.right.y}, {&total.right.mean, p.right.mean},
                       {&total.left.x, p.left.x}, {&total.left.y, p.left.y}, {&total.left.mean, p.left.mean},
                       {&total.right.planar, p.right.planar}, {&total.left.planar, p.left.planar},
@@ -504,7 +510,18 @@ ReportSummary write_report(const ReportOptions& o) {
   md += "| baseline: own mean pose | " + f2(all.own_mean) + " | " + f2(all.own_mean / all.stronger()) + " | " +
         f2(all.own_mean / all.mean_pose) + " | " + f2(all.own_mean / all.other) + " | each piece's truth averaged over the piece | |\n";
   md += "| baseline: another piece's audio | " + f2(all.other) + " | " + f2(all.other / all.stronger()) + " | " +
-        f2(all.other / all.mean_pose) + " | 1.00 | the final model | |\n\n";
+        f2(all.other / all.mean_pose) + " | 1.00 | the final model | |\n";
+  if (instrument == "violin")
+    md += "| reference: the truth without the bow's direction | " + f2(all.blind) + " | " + f2(all.blind / all.stronger()) +
+          " | " + f2(all.blind / all.mean_pose) + " | " + f2(all.blind / all.other) +
+          " | the truth, the right hand's travel along the bow held at its mean | |\n";
+  md += "\n";
+  if (instrument == "violin")
+    md += "The reference is the truth with one thing taken out: which way the bow travels. Its right hand's travel "
+          "along the bow is held at the piece's mean, and it moves across the bow (string crossings) as the truth does; "
+          "every other point is the truth's. A down-bow and an up-bow sound alike, so no model that hears only the sound does much "
+          "better than this: its error is " + f2(all.blind / all.stronger()) + "x the stronger baseline and its right "
+          "wrist's planar correlation " + f2(all.blind_right) + " (docs/metrics.md).\n\n";
 
   md += "## Per piece (final model)\n\n| piece | minutes | model, px | training mean pose, px | own mean pose, px | other piece, px | "
         "x stronger baseline | right wrist r | left wrist r | jerk ratio | ";

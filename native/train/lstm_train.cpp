@@ -9,15 +9,11 @@
 
 namespace a2b::train {
 
-namespace {
-
 Network zeros_like(const Network& n) {
   Network z = n;
   for (NetworkTensor& t : z.tensors()) std::fill(t.values->begin(), t.values->end(), 0.f);
   return z;
 }
-
-}  // namespace
 
 LstmTrainer::LstmTrainer(int input, int hidden, int output, bool bidirectional, float velocity_weight)
     : I_(input),

@@ -91,16 +91,7 @@ double pixel_error_sum(const Run& r, const std::vector<ChunkRef>& list, size_t b
   return sum;
 }
 
-// The constant-mean predictor outputs 0 in normalised units: its loss is the
-// mean square of the validation targets.
-double constant_mean_loss(const Run& r) {
-  Batch b;
-  fill_batch(r.p, r.chunks.validation, 0, r.chunks.validation.size(), r.L, r.d, b);
-  double s = 0, n = 0;
-  for (size_t i = 0; i < b.target.size(); ++i)
-    s += b.mask[i / r.K] * double(b.target[i]) * b.target[i], n += b.mask[i / r.K];
-  return s / n;
-}
+
 
 // Validation loss of `net` (and its pixel error in *px), in batches.
 double validate(Run& r, const Network& net, double* px) {
@@ -116,6 +107,14 @@ double validate(Run& r, const Network& net, double* px) {
   }
   *px = pxs / frames;
   return loss / double(val.size());
+}
+
+// The validation loss of the constant-mean predictor, which outputs 0 in
+// normalised units: a network of zeros does (its LSTM's h stays 0), so the
+// trainer's own loss, velocity term included, scores it as it scores the model.
+double constant_mean_loss(Run& r) {
+  double px = 0;
+  return validate(r, zeros_like(r.m.net), &px);
 }
 
 // One pass over the training chunks in this epoch's order: Adam steps with

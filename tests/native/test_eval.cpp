@@ -3,7 +3,9 @@
 // constant, a prediction shifted by k frames, a bow reversed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <vector>
 
 #include "eval/eval.h"
@@ -132,6 +134,45 @@ TEST(EvalMetrics, PlanarWristCorrelationCountsEachAxisByItsMotion) {
   EXPECT_NEAR(r.planar, 3600.0 / (3600 + 16), 0.01);
   EXPECT_NEAR(wrist_tracking(truth.data(), truth.data(), T, kRightWrist).planar, 1, 1e-9);
   EXPECT_EQ(wrist_tracking(constant(truth, T).data(), truth.data(), T, kRightWrist).planar, 0);
+}
+
+TEST(EvalMetrics, WithoutBowDirectionKeepsAllButTheBowsTravel) {
+  // The bow drawn along (cos 0.3, sin 0.3), 150 px; the string crossings 30 px
+  // across it; the right hand carried by the wrist; every other point moving on its own.
+  const int64_t T = 960;
+  const double ux = std::cos(0.3), uy = std::sin(0.3);
+  Keypoints truth(size_t(T) * 100, 0.f);
+  for (int64_t t = 0; t < T; ++t) {
+    const double bow = 150 * triangle(t, 24), across = 30 * std::sin(2 * M_PI * t / 400.0);
+    for (int i = 0; i < 50; ++i) set(truth, t, i, 900 + 3 * i + 20 * std::sin(t / 50.0 + i), 500 + 2 * i);
+    for (int i : {kRightWrist, kRightHandBase, kRightHandBase + 20})
+      set(truth, t, i, 700 + 5 * i + bow * ux - across * uy, 600 + bow * uy + across * ux);
+  }
+  const Keypoints blind = without_bow_direction(truth.data(), T);
+  const Axis axis = principal_axis(truth.data(), T, kRightWrist);
+  const std::vector<double> along_blind = along(blind.data(), T, kRightWrist, axis);
+  const std::vector<double> across_truth = along(truth.data(), T, kRightWrist, {-axis.y, axis.x});
+  const std::vector<double> across_blind = along(blind.data(), T, kRightWrist, {-axis.y, axis.x});
+  const auto [lo, hi] = std::minmax_element(along_blind.begin(), along_blind.end());
+  EXPECT_LT(*hi - *lo, 1e-3);  // no travel along the bow is left
+  for (int64_t t = 0; t < T; ++t) EXPECT_NEAR(across_blind[t], across_truth[t], 1e-3);
+  for (int64_t t = 0; t < T; t += 7) {
+    for (int c = 0; c < 2; ++c) {  // the hand keeps its place on the wrist
+      const size_t wrist = t * 100 + 2 * kRightWrist + c, tip = t * 100 + 2 * (kRightHandBase + 20) + c;
+      EXPECT_NEAR(blind[tip] - blind[wrist], truth[tip] - truth[wrist], 1e-3);
+    }
+    for (int i : {0, 3, kLeftWrist, kLeftHandBase + 5})  // the rest is the truth
+      EXPECT_EQ(blind[t * 100 + 2 * i], truth[t * 100 + 2 * i]);
+  }
+  // What tracking is left is the string crossings': r = σ_across / √(σ_across² + σ_along²).
+  double along_var = 0, across_var = 0;
+  const std::vector<double> along_truth = along(truth.data(), T, kRightWrist, axis);
+  const double ma = std::accumulate(along_truth.begin(), along_truth.end(), 0.0) / T;
+  const double mc = std::accumulate(across_truth.begin(), across_truth.end(), 0.0) / T;
+  for (int64_t t = 0; t < T; ++t)
+    along_var += (along_truth[t] - ma) * (along_truth[t] - ma), across_var += (across_truth[t] - mc) * (across_truth[t] - mc);
+  EXPECT_NEAR(wrist_tracking(blind.data(), truth.data(), T, kRightWrist).planar,
+              std::sqrt(across_var / (across_var + along_var)), 1e-3);
 }
 
 TEST(EvalMetrics, JerkRatio) {

@@ -147,6 +147,22 @@ TEST(Train, LearnsADelayedLowPassTaskReproducibly) {
   EXPECT_EQ(a.model.net.w_hh, b.model.net.w_hh);
 }
 
+// The constant-mean predictor is scored by the loss the model is: with a
+// velocity term its loss grows by λ times the mean square of the targets' own
+// step-to-step change, linearly in λ.
+TEST(Train, ConstantMeanLossCountsTheVelocityTerm) {
+  const Dataset data = synthetic_task(7);
+  TrainOptions o;
+  o.hidden = 8, o.batch = 16, o.pca_k = 4, o.max_epochs = 1, o.verbose = false;
+  auto constant_loss = [&](double lambda) {
+    o.velocity_weight = lambda;
+    return train(data, o).constant_val_loss;
+  };
+  const double c0 = constant_loss(0), c3 = constant_loss(3), c6 = constant_loss(6);
+  EXPECT_GT(c3 - c0, 1e-3 * c0);
+  EXPECT_NEAR(c6 - c0, 2 * (c3 - c0), 1e-6 * c6);
+}
+
 TEST(Train, DelayRoundsToNearestStep) {
   EXPECT_EQ(delay_steps(24), 2);  // 2.304 steps
   EXPECT_EQ(delay_steps(0), 0);

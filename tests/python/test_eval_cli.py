@@ -257,6 +257,19 @@ def test_eval_with_takes_reports_the_score_metrics(tmp_path, cli, instrument):
         assert 0 <= float(row[1]) <= 1, row
         truth_share = float(re.search(r"the truth itself by the same rule: ([0-9.]+) %", md).group(1))
         assert truth_share > 60, "the bow angle of the truth says its string"
+        # The reference row, recomputed: the truth with the right wrist's and
+        # hand's travel along the bow (the wrist's principal axis) at its mean.
+        errors, steps = [], []
+        for entry in json.loads((tmp_path / "test.data" / "index.json").read_text())["sequences"]:
+            g = np.load(tmp_path / "test.data" / entry["keypoints"]).astype(np.float64).reshape(-1, 50, 2)
+            w = g[:, 4] - g[:, 4].mean(axis=0)
+            u = np.linalg.eigh(w.T @ w)[1][:, -1]
+            blind = g.copy()
+            blind[:, [4] + list(range(8, 29))] -= (w @ u)[:, None, None] * u
+            errors.append(paper_error(blind, g)), steps.append(len(g))
+        row = table_row(md, "reference: the truth without the bow's direction")
+        assert float(row[1]) == pytest.approx(np.average(errors, weights=steps), abs=0.01), row
+        assert float(row[2]) < 1, "all but the bow's travel is the truth: better than sitting still"
     for piece in ("piece0", "piece1"):
         cells = table_row(md, piece)
         assert "n/a" not in cells, cells

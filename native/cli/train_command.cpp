@@ -19,7 +19,7 @@ int run_train(const std::vector<std::string>& argv) {
   Args args(argv, {"--quiet", "--restart", "--bidirectional"},
             {"-o", "--output", "--instrument", "--hidden", "--seq-len", "--batch", "--lr", "--dropout", "--delay-ms",
              "--pca-k", "--pca-variance", "--seed", "--clip", "--patience", "--epochs", "--curve", "--val-fraction",
-             "--features", "--velocity-weight"});
+             "--features", "--velocity-weight", "--lr-schedule"});
   if (args.positional().size() != 1)
     throw InvalidInput("a2b train takes one dataset folder, got " + std::to_string(args.positional().size()));
   train::TrainOptions o;
@@ -34,6 +34,10 @@ int run_train(const std::vector<std::string>& argv) {
   o.seq_len = static_cast<int>(args.number("--seq-len", 60, 2, 10000));
   o.batch = static_cast<int>(args.number("--batch", 100, 1, 100000));
   o.lr = args.number("--lr", 0, 1e-7, 1);
+  const std::string schedule = args.get("--lr-schedule", "constant");
+  if (schedule != "constant" && schedule != "cosine")
+    throw InvalidInput("option --lr-schedule: '" + schedule + "' is not one of constant, cosine");
+  o.cosine_lr = schedule == "cosine";
   o.dropout = args.number("--dropout", -1, 0, 0.95);
   o.bidirectional = args.has("--bidirectional");
   o.velocity_weight = args.number("--velocity-weight", 0, 0, 1000);
@@ -70,14 +74,15 @@ int run_train(const std::vector<std::string>& argv) {
 
 const Command train_command{
     "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--features mfcc28|semitone|semitone-relative] [--epochs N] [--patience N] [--pca-k K | "
-             "--pca-variance F] [--hidden N] [--seq-len N] [--batch N] [--lr X] [--dropout X] [--delay-ms X] "
+             "--pca-variance F] [--hidden N] [--seq-len N] [--batch N] [--lr X] [--lr-schedule constant|cosine] [--dropout X] [--delay-ms X] "
              "[--bidirectional] [--velocity-weight X] "
              "[--seed N] [--clip X] [--curve PREFIX] [--restart] [--quiet]",
     "trains the LSTM on a dataset folder (index.json + .npy pairs); writes the best-on-validation model and the "
     "loss curve (CSV, PNG); a checkpoint after every epoch (MODEL.checkpoint.safetensors) lets the same command "
     "resume a killed run, --restart ignores it; --bidirectional adds an LSTM over the reversed recording "
     "(look-ahead for bakes; delay 0 ms unless --delay-ms; the default causal LSTM is the one for streaming); "
-    "--velocity-weight adds the error of the step-to-step change to the loss (0, the paper's, by default)",
+    "--velocity-weight adds the error of the step-to-step change to the loss (0, the paper's, by default); "
+    "--lr-schedule cosine lowers the learning rate from --lr toward 0 over --epochs (constant, the paper's, by default)",
     &run_train};
 
 }  // namespace

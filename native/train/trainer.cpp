@@ -121,6 +121,7 @@ double constant_mean_loss(Run& r) {
 // gradient-norm clipping; the report's training loss and pixel error.
 EpochReport train_epoch(Run& r, int epoch) {
   const TrainOptions& o = r.o;
+  r.adam.lr = lr_in_epoch(o, epoch);
   const std::vector<ChunkRef>& tr = r.chunks.train;
   shuffle_for_epoch(r, epoch);
   std::vector<ChunkRef> shuffled(tr.size());
@@ -154,7 +155,7 @@ void set_metadata(const Run& r, const EpochReport& e, Model& mm) {
   mm.metadata["dataset_hash"] = r.data.hash;
   mm.metadata["pca_variance"] = fmt("%.4f", r.explained);
   mm.metadata["hyperparameters"] = "hidden=" + std::to_string(o.hidden) + " seq_len=" + std::to_string(r.L) +
-                                   " batch=" + std::to_string(o.batch) + " lr=" + fmt("%g", o.lr) + " dropout=" +
+                                   " batch=" + std::to_string(o.batch) + " lr=" + fmt("%g", o.lr) + (o.cosine_lr ? " lr_schedule=cosine" : "") + " dropout=" +
                                    fmt("%g", o.dropout) + " clip=" + fmt("%g", o.clip) + " seed=" +
                                    std::to_string(o.seed) + " delay_ms=" + fmt("%g", o.delay_ms) +
                                    (o.bidirectional ? " bidirectional" : "") +
@@ -275,6 +276,11 @@ double test_error(const Model& m, const Dataset& data, double* frames_out) {
 
 }  // namespace
 
+double lr_in_epoch(const TrainOptions& o, int epoch) {
+  if (!o.cosine_lr) return o.lr;
+  return o.lr * 0.5 * (1 + std::cos(M_PI * (epoch - 1) / o.max_epochs));
+}
+
 int delay_steps(double delay_ms) { return static_cast<int>(std::lround(delay_ms * 96.0 / 1000.0)); }
 
 TrainResult train(const Dataset& data, TrainOptions options) {
@@ -305,15 +311,17 @@ TrainResult train(const Dataset& data, TrainOptions options) {
                 {"clip", fmt("%.17g", o.clip)}};
   if (o.bidirectional) r.identity["bidirectional"] = "true";  // absent: the causal runs' checkpoints stay valid
   if (o.velocity_weight > 0) r.identity["velocity_weight"] = fmt("%.17g", o.velocity_weight);
+  // The schedule reads the epoch count: a cosine run resumes only with the same --epochs.
+  if (o.cosine_lr) r.identity["lr_schedule"] = "cosine " + std::to_string(o.max_epochs);
   r.result.train_chunks = static_cast<int>(r.chunks.train.size());
   r.result.val_chunks = static_cast<int>(r.chunks.validation.size());
   r.result.constant_val_loss = constant_mean_loss(r);
   if (o.verbose)
     std::fprintf(stderr,
                  "a2b: train: %zu train / %zu validation chunks of %d steps, PCA k = %d (%.1f %% of the variance), "
-                 "%sdelay %d steps, lr %g, dropout %g%s; constant-mean validation loss %.5f\n",
+                 "%sdelay %d steps, lr %g%s, dropout %g%s; constant-mean validation loss %.5f\n",
                  r.chunks.train.size(), r.chunks.validation.size(), L, K, 100 * pca.explained,
-                 o.bidirectional ? "bidirectional LSTM, " : "", d, o.lr, o.dropout,
+                 o.bidirectional ? "bidirectional LSTM, " : "", d, o.lr, o.cosine_lr ? " (cosine to 0)" : "", o.dropout,
                  o.velocity_weight > 0 ? fmt(", velocity weight %g", o.velocity_weight).c_str() : "",
                  r.result.constant_val_loss);
 

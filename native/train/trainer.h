@@ -27,6 +27,9 @@ struct TrainOptions {
   int seq_len = 60;                  // steps per training chunk (truncated BPTT length)
   int batch = 100;                   // chunks per mini-batch
   double lr = 0;                     // 0: 1e-3 piano, 2e-3 violin (Adam)
+  // false: lr in every epoch (the paper's); true: lr · ½ (1 + cos(π (e − 1) / epochs))
+  // in epoch e of max_epochs, from lr down toward 0 at the last epoch.
+  bool cosine_lr = false;
   double dropout = -1;               // < 0: 0.1 piano, 0.15 violin
   // Rounded to the nearest 96 Hz step: 24 ms → 2 steps. < 0: 24 ms for the
   // causal LSTM, 0 when bidirectional (it hears the future already).
@@ -73,6 +76,10 @@ struct TrainResult {
   int train_chunks = 0, val_chunks = 0;
   int resumed_after = 0;  // > 0: the epoch of the checkpoint this run resumed from
 };
+
+// The learning rate of epoch `epoch` (1-based) of a run: o.lr, or with
+// o.cosine_lr o.lr · ½ (1 + cos(π (epoch − 1) / o.max_epochs)).
+double lr_in_epoch(const TrainOptions& o, int epoch);
 
 // Steps of delay for a delay in milliseconds: round(ms · 96 / 1000).
 int delay_steps(double delay_ms);

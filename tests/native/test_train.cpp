@@ -163,6 +163,31 @@ TEST(Train, ConstantMeanLossCountsTheVelocityTerm) {
   EXPECT_NEAR(c6 - c0, 2 * (c3 - c0), 1e-6 * c6);
 }
 
+// The cosine schedule: lr in the first epoch, half of it halfway, near 0 in
+// the last; the run's model names it, and it changes what is learned.
+TEST(Train, CosineLearningRateFallsFromLrTowardZero) {
+  TrainOptions o;
+  o.lr = 0.01, o.max_epochs = 10;
+  EXPECT_EQ(lr_in_epoch(o, 1), 0.01);
+  EXPECT_EQ(lr_in_epoch(o, 10), 0.01);  // constant, the paper's
+  o.cosine_lr = true;
+  EXPECT_NEAR(lr_in_epoch(o, 1), 0.01, 1e-15);
+  EXPECT_NEAR(lr_in_epoch(o, 6), 0.005, 1e-15);
+  EXPECT_NEAR(lr_in_epoch(o, 10), 0.01 * 0.5 * (1 + std::cos(M_PI * 0.9)), 1e-15);
+  for (int e = 2; e <= 10; ++e) EXPECT_LT(lr_in_epoch(o, e), lr_in_epoch(o, e - 1));
+
+  const Dataset data = synthetic_task(7);
+  TrainOptions t;
+  t.hidden = 8, t.batch = 16, t.pca_k = 4, t.max_epochs = 2, t.verbose = false;
+  const TrainResult constant = train(data, t);
+  t.cosine_lr = true;
+  const TrainResult cosine = train(data, t);
+  EXPECT_EQ(constant.curve[0].val_loss, cosine.curve[0].val_loss);  // epoch 1: the same lr
+  EXPECT_NE(constant.curve[1].val_loss, cosine.curve[1].val_loss);  // epoch 2: half of it
+  EXPECT_NE(cosine.model.metadata.at("hyperparameters").find("lr_schedule=cosine"), std::string::npos);
+  EXPECT_EQ(constant.model.metadata.at("hyperparameters").find("lr_schedule"), std::string::npos);
+}
+
 TEST(Train, DelayRoundsToNearestStep) {
   EXPECT_EQ(delay_steps(24), 2);  // 2.304 steps
   EXPECT_EQ(delay_steps(0), 0);

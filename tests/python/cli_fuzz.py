@@ -212,6 +212,7 @@ def train(c):
     c.option("--instrument", c.rng.choice(["piano", "violin", "drums"]), p=0.2)
     c.option("--batch", c.number(["10", "100"]))
     c.option("--lr", c.number(["0.01", "0.002"]))
+    c.option("--lr-schedule", c.rng.choice(["constant", "cosine", "step"]), p=0.2)
     c.option("--dropout", c.number(["0", "0.2"]))
     c.option("--pca-k", c.number(["2", "4"]))
     c.option("--pca-variance", c.number(["0.9", "0.5"]), p=0.15)

@@ -112,7 +112,11 @@ all_variants() {  # instrument
 # Session 8 made 96 real pieces the piano's default (the violin keeps 48), so
 # the piano rows named real48 say REAL_PIECES=48, and added its rows.
 # Session 9 made the velocity term (weight 10) the piano's default; its rows
-# vary the weight (0 is session 8's shipped setting).
+# vary the weight (0 is session 8's shipped setting) and the training chunks.
+# Session 10 made chunks of 800 in batches of 8 and 60 epochs the piano's
+# defaults, so the earlier rows name their chunks and epochs; its rows vary the
+# chunks, the epochs, the schedule, the seed and the features (their patience
+# 15, as they were trained).
 ROUND2=(
   "piano_real48_lstm_400ms piano RENDERS=1 REAL_PIECES=48"
   "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1 REAL_PIECES=48"
@@ -125,11 +129,22 @@ ROUND2=(
   "violin_real48_bilstm violin RENDERS=1"
   "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24 RENDERS=1"
   "violin_real96x2_bilstm violin REAL_PIECES=96"
-  "piano_velocity_weight_0 piano PIANO_VELOCITY_WEIGHT=0"
-  "piano_velocity_weight_3 piano PIANO_VELOCITY_WEIGHT=3"
-  "piano_velocity_weight_6 piano PIANO_VELOCITY_WEIGHT=6"
-  "piano_velocity_weight_30 piano PIANO_VELOCITY_WEIGHT=30"
+  "piano_velocity_weight_0 piano PIANO_VELOCITY_WEIGHT=0 PIANO_SEQ_LEN=60 PIANO_BATCH=100 EPOCHS=45"
+  "piano_velocity_weight_3 piano PIANO_VELOCITY_WEIGHT=3 PIANO_SEQ_LEN=60 PIANO_BATCH=100 EPOCHS=45"
+  "piano_velocity_weight_6 piano PIANO_VELOCITY_WEIGHT=6 PIANO_SEQ_LEN=60 PIANO_BATCH=100 EPOCHS=45"
+  "piano_velocity_weight_10 piano PIANO_SEQ_LEN=60 PIANO_BATCH=100 EPOCHS=45"
+  "piano_velocity_weight_30 piano PIANO_VELOCITY_WEIGHT=30 PIANO_SEQ_LEN=60 PIANO_BATCH=100 EPOCHS=45"
   "violin_velocity_weight_3 violin VIOLIN_VELOCITY_WEIGHT=3"
+  "violin_seq_200 violin VIOLIN_SEQ_LEN=200"
+  "piano_velocity_weight_10_seq_200_batch_100 piano PIANO_SEQ_LEN=200 PIANO_BATCH=100 EPOCHS=45"
+  "piano_velocity_weight_10_seq_200_batch_30 piano PIANO_SEQ_LEN=200 PIANO_BATCH=30 EPOCHS=45"
+  "piano_velocity_weight_0_seq_200_batch_30 piano PIANO_VELOCITY_WEIGHT=0 PIANO_SEQ_LEN=200 PIANO_BATCH=30 EPOCHS=45"
+  "piano_velocity_weight_10_seq_400_batch_15 piano PIANO_SEQ_LEN=400 PIANO_BATCH=15 EPOCHS=45"
+  "piano_seq_400_batch_15_70_epochs piano PIANO_SEQ_LEN=400 PIANO_BATCH=15 EPOCHS=70 PIANO_PATIENCE=15"
+  "piano_seq_400_batch_15_cosine_60_epochs piano PIANO_SEQ_LEN=400 PIANO_BATCH=15 EPOCHS=60 PIANO_PATIENCE=60 PIANO_LR_SCHEDULE=cosine"
+  "piano_seq_800_batch_8_seed_2 piano SEED=2 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_semitone piano PIANO_FEATURES=semitone EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_1600_batch_4 piano PIANO_SEQ_LEN=1600 PIANO_BATCH=4 EPOCHS=60 PIANO_PATIENCE=15"
 )
 round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1

@@ -4,8 +4,8 @@
 # The defaults are the settings that won on real music (models/README.md):
 # generated + real-score pieces (96 for the piano, 48 for the violin), each
 # played twice (RENDERS=2); piano MFCC-28, causal LSTM with a 400 ms delay and
-# the velocity term in its loss (weight 10), trained on chunks of 400 steps
-# (4.2 s) in batches of 15;
+# the velocity term in its loss (weight 10), trained on chunks of 800 steps
+# (8.3 s) in batches of 8, 60 epochs at most;
 # violin the semitone set, bidirectional LSTM.
 # PIANO_FEATURES / PIANO_DELAY_MS / PIANO_NETWORK / PIANO_VELOCITY_WEIGHT and the VIOLIN_ ones,
 # REAL_PIECES and RENDERS choose others (the rows of scripts/ablations.sh):
@@ -37,8 +37,9 @@
 # from the reference camera) and `a2b train` with the paper's hyperparameters
 # (LSTM 200, 15 PCA coefficients, seq 60, batch 100, lr 1e-3 piano / 2e-3
 # violin, dropout 0.1 / 0.15, seed 1) and the instrument's delay; the piano's
-# chunks are 400 steps in batches of 15 (the same 6000 steps a batch): with
-# its 38-step delay, chunks of 60 left 22 steps of loss and 0.6 s of context.
+# chunks are 800 steps in batches of 8 (about the 6000 steps a batch of 100 x 60
+# has): with its 38-step delay, chunks of 60 left 22 steps of loss and 0.6 s of
+# context (models/README.md, sessions 9 and 10).
 # 15 coefficients is the paper's count (its 90 % of the variance); on these
 # synthetic performers 90 % is reached by 2 components (the hands' travel
 # along the keyboard, the bow), which would leave out the fingers and the
@@ -74,14 +75,22 @@ VIOLIN_NETWORK=${VIOLIN_NETWORK:-bilstm}
 PIANO_VELOCITY_WEIGHT=${PIANO_VELOCITY_WEIGHT:-10}
 VIOLIN_VELOCITY_WEIGHT=${VIOLIN_VELOCITY_WEIGHT:-0}
 # Training chunks: steps per chunk (truncated BPTT) and chunks per batch.
-PIANO_SEQ_LEN=${PIANO_SEQ_LEN:-400}
-PIANO_BATCH=${PIANO_BATCH:-15}
+PIANO_SEQ_LEN=${PIANO_SEQ_LEN:-800}
+PIANO_BATCH=${PIANO_BATCH:-8}
 VIOLIN_SEQ_LEN=${VIOLIN_SEQ_LEN:-60}
 VIOLIN_BATCH=${VIOLIN_BATCH:-100}
-# Epochs at most (patience 10): the piano's loss still fell after 30 (best
-# epoch 37 of 45), the violin stops early. EPOCHS sets both (ablations.sh).
-PIANO_EPOCHS=${EPOCHS:-${PIANO_EPOCHS:-45}}
+# Epochs at most, and the patience: epochs without a better validation loss
+# before training stops. EPOCHS sets both instruments' epochs (ablations.sh).
+PIANO_EPOCHS=${EPOCHS:-${PIANO_EPOCHS:-60}}
 VIOLIN_EPOCHS=${EPOCHS:-${VIOLIN_EPOCHS:-30}}
+PIANO_PATIENCE=${PIANO_PATIENCE:-10}
+VIOLIN_PATIENCE=${VIOLIN_PATIENCE:-10}
+# constant (the paper's) or cosine (a2b train --lr-schedule).
+PIANO_LR_SCHEDULE=${PIANO_LR_SCHEDULE:-constant}
+VIOLIN_LR_SCHEDULE=${VIOLIN_LR_SCHEDULE:-constant}
+# The training's seed (split, initialisation, batch order, dropout): another
+# seed measures how far two trainings of one setting differ.
+SEED=${SEED:-1}
 SF2=/usr/share/sounds/sf2
 read -r -a TRAIN_SOUNDFONTS <<< "${SOUNDFONTS:-$SF2/FluidR3_GM.sf2 $SF2/TimGM6mb.sf2 $SF2/sf_GMbank.sf2 /usr/share/sounds/sf3/FluidR3Mono_GM.sf3}"
 NSF=${#TRAIN_SOUNDFONTS[@]}
@@ -139,12 +148,13 @@ make_dataset() {  # instrument features
   "$A2B" dataset "${takes[@]}" --reference "$WORK/$inst/reference" -o "$out" --features "$f" --threads 2 --quiet
 }
 
-train_model() {  # instrument features delay_ms network epochs velocity_weight seq_len batch
+train_model() {  # instrument features delay_ms network epochs velocity_weight seq_len batch patience lr_schedule
   local inst=$1 f=$2 ms=$3 look=(--delay-ms "$3") velocity=()
   [ "$4" = bilstm ] && look=(--bidirectional)
   [ "$6" != 0 ] && velocity=(--velocity-weight "$6")
   nice -n 10 "$A2B" train "$WORK/$inst/$(dataset_name "$f")" -o "$MODELS/$inst.safetensors" --instrument "$inst" \
-    --features "$f" "${look[@]}" "${velocity[@]}" --epochs "$5" --seq-len "$7" --batch "$8" --patience 10 --seed 1 --pca-k 15 \
+    --features "$f" "${look[@]}" "${velocity[@]}" --epochs "$5" --seq-len "$7" --batch "$8" --patience "$9" \
+    --lr-schedule "${10}" --seed "$SEED" --pca-k 15 \
     --curve "$MODELS/$inst.curve" --quiet
 }
 
@@ -159,14 +169,16 @@ for inst in $INSTRUMENTS; do
   make_real "$inst" "$base"
   if [ "$inst" = violin ]; then
     f=$VIOLIN_FEATURES ms=$VIOLIN_DELAY_MS net=$VIOLIN_NETWORK epochs=$VIOLIN_EPOCHS vw=$VIOLIN_VELOCITY_WEIGHT seq_len=$VIOLIN_SEQ_LEN batch=$VIOLIN_BATCH
+    patience=$VIOLIN_PATIENCE schedule=$VIOLIN_LR_SCHEDULE
   else
     f=$PIANO_FEATURES ms=$PIANO_DELAY_MS net=$PIANO_NETWORK epochs=$PIANO_EPOCHS vw=$PIANO_VELOCITY_WEIGHT seq_len=$PIANO_SEQ_LEN batch=$PIANO_BATCH
+    patience=$PIANO_PATIENCE schedule=$PIANO_LR_SCHEDULE
   fi
   make_dataset "$inst" "$f"
   echo "== $inst data ready after $(( $(date +%s) - start )) s"
   [ -n "${DATA_ONLY:-}" ] && continue
   logs+=("$WORK/$inst.train.${MODELS//\//_}.log")  # one per output folder: rows may train side by side
-  train_model "$inst" "$f" "$ms" "$net" "$epochs" "$vw" "$seq_len" "$batch" > "${logs[-1]}" 2>&1 &
+  train_model "$inst" "$f" "$ms" "$net" "$epochs" "$vw" "$seq_len" "$batch" "$patience" "$schedule" > "${logs[-1]}" 2>&1 &
   pids+=($!)
 done
 for p in "${pids[@]}"; do wait "$p"; done

@@ -120,7 +120,8 @@ struct Piece {
   std::string name;
   int64_t steps = 0;
   double model = 0, mean_pose = 0, own_mean = 0, other = 0;
-  double blind = 0, blind_right = 0;  // violin: the truth without the bow's direction (metrics.h), its error and right wrist planar r
+  // Violin: the truth without the bow's direction (metrics.h), its error and right-wrist planar r.
+  double blind = 0, blind_right = 0;
   double part_model[5] = {0}, part_own[5] = {0};
   Tracking right, left;
   double jerk = 0;
@@ -153,8 +154,9 @@ namespace {
 
 void finish(Piece& p) {
   const double w = double(p.steps);
-  for (double* v : {&p.model, &p.mean_pose, &p.own_mean, &p.other, &p.blind, &p.blind_right, &p.jerk, &p.fingerboard, &p.right.x, &p.right.y,
-                    &p.right.mean, &p.right.planar, &p.left.x, &p.left.y, &p.left.mean, &p.left.planar})
+  for (double* v : {&p.model, &p.mean_pose, &p.own_mean, &p.other, &p.blind, &p.blind_right, &p.jerk, &p.fingerboard,
+                    &p.right.x, &p.right.y, &p.right.mean, &p.right.planar,
+                    &p.left.x, &p.left.y, &p.left.mean, &p.left.planar})
     *v /= w;
   for (int i = 0; i < 5; ++i) p.part_model[i] /= w, p.part_own[i] /= w;
   if (p.keys.onsets) {
@@ -230,7 +232,8 @@ void accumulate(Piece& p, const train::Sequence& q, const std::vector<float>& pr
 void pool(Piece& total, const Piece& p) {
   total.steps += p.steps;
   for (auto [a, b] : {std::pair{&total.model, p.model}, {&total.mean_pose, p.mean_pose}, {&total.own_mean, p.own_mean},
-                      {&total.other, p.other}, {&total.blind, p.blind}, {&total.blind_right, p.blind_right}, {&total.jerk, p.jerk}, {&total.fingerboard, p.fingerboard},
+                      {&total.other, p.other}, {&total.blind, p.blind}, {&total.blind_right, p.blind_right},
+                      {&total.jerk, p.jerk}, {&total.fingerboard, p.fingerboard},
                       {&total.right.x, p.right.x}, {&total.right.y, p.right.y}, {&total.right.mean, p.right.mean},
                       {&total.left.x, p.left.x}, {&total.left.y, p.left.y}, {&total.left.mean, p.left.mean},
                       {&total.right.planar, p.right.planar}, {&total.left.planar, p.left.planar},
@@ -519,8 +522,8 @@ ReportSummary write_report(const ReportOptions& o) {
   if (instrument == "violin")
     md += "The reference is the truth with one thing taken out: which way the bow travels. Its right hand's travel "
           "along the bow is held at the piece's mean, and it moves across the bow (string crossings) as the truth does; "
-          "every other point is the truth's. A down-bow and an up-bow sound alike, so no model that hears only the sound does much "
-          "better than this: its error is " + f2(all.blind / all.stronger()) + "x the stronger baseline and its right "
+          "every other point is the truth's. A down-bow and an up-bow sound alike, so no model that hears only the "
+          "sound does much better than this: its error is " + f2(all.blind / all.stronger()) + "x the stronger baseline and its right "
           "wrist's planar correlation " + f2(all.blind_right) + " (docs/metrics.md).\n\n";
 
   md += "## Per piece (final model)\n\n| piece | minutes | model, px | training mean pose, px | own mean pose, px | other piece, px | "

@@ -19,14 +19,14 @@ namespace a2b::train {
 // A batch of `size` sequences of `steps` steps, batch-major (PyTorch's
 // batch_first): x [B × T × I] normalised inputs, target [B × T × k]
 // normalised outputs, mask [B × T] (1 = the step counts in the loss).
-// A network of `n`'s shape with every parameter 0 (a gradient's accumulator;
-// its output is 0 at every step, the constant-mean predictor's).
-Network zeros_like(const Network& n);
-
 struct Batch {
   int size = 0, steps = 0;
   std::vector<float> x, target, mask;
 };
+
+// A network of `n`'s shape with every parameter 0 (a gradient's accumulator;
+// its output is 0 at every step, the constant-mean predictor's).
+Network zeros_like(const Network& n);
 
 class LstmTrainer {
  public:

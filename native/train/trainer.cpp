@@ -91,8 +91,6 @@ double pixel_error_sum(const Run& r, const std::vector<ChunkRef>& list, size_t b
   return sum;
 }
 
-
-
 // Validation loss of `net` (and its pixel error in *px), in batches.
 double validate(Run& r, const Network& net, double* px) {
   const std::vector<ChunkRef>& val = r.chunks.validation;
@@ -155,8 +153,8 @@ void set_metadata(const Run& r, const EpochReport& e, Model& mm) {
   mm.metadata["dataset_hash"] = r.data.hash;
   mm.metadata["pca_variance"] = fmt("%.4f", r.explained);
   mm.metadata["hyperparameters"] = "hidden=" + std::to_string(o.hidden) + " seq_len=" + std::to_string(r.L) +
-                                   " batch=" + std::to_string(o.batch) + " lr=" + fmt("%g", o.lr) + (o.cosine_lr ? " lr_schedule=cosine" : "") + " dropout=" +
-                                   fmt("%g", o.dropout) + " clip=" + fmt("%g", o.clip) + " seed=" +
+                                   " batch=" + std::to_string(o.batch) + " lr=" + fmt("%g", o.lr) +
+                                   (o.cosine_lr ? " lr_schedule=cosine" : "") + " dropout=" + fmt("%g", o.dropout) + " clip=" + fmt("%g", o.clip) + " seed=" +
                                    std::to_string(o.seed) + " delay_ms=" + fmt("%g", o.delay_ms) +
                                    (o.bidirectional ? " bidirectional" : "") +
                                    (o.velocity_weight > 0 ? " velocity_weight=" + fmt("%g", o.velocity_weight) : "");

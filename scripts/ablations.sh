@@ -114,18 +114,19 @@ all_variants() {  # instrument
 # Session 9 made the velocity term (weight 10) the piano's default; its rows
 # vary the weight (0 is session 8's shipped setting) and the training chunks.
 # Session 10 made chunks of 800 in batches of 8 and 60 epochs the piano's
-# defaults, so the earlier rows name their chunks and epochs; its rows vary the
+# defaults, so the earlier rows name their chunks and epochs (and the rows
+# before session 9 the loss without the velocity term); its rows vary the
 # chunks, the epochs, the schedule, the seed and the features (their patience
 # 15, as they were trained).
 ROUND2=(
-  "piano_real48_lstm_400ms piano RENDERS=1 REAL_PIECES=48"
-  "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1 REAL_PIECES=48"
-  "piano_real48_lstm_200ms piano PIANO_DELAY_MS=200 RENDERS=1 REAL_PIECES=48"
-  "piano_real48x2_lstm_200ms piano PIANO_DELAY_MS=200 REAL_PIECES=48"
-  "piano_real48x2_lstm_400ms_30epochs piano EPOCHS=30 REAL_PIECES=48"
-  "piano_real48x2_lstm_400ms piano REAL_PIECES=48"
-  "piano_real48x2_bilstm piano PIANO_NETWORK=bilstm REAL_PIECES=48"
-  "piano_real48x2_semitone_400ms piano PIANO_FEATURES=semitone REAL_PIECES=48"
+  "piano_real48_lstm_400ms piano RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
+  "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
+  "piano_real48_lstm_200ms piano PIANO_DELAY_MS=200 RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
+  "piano_real48x2_lstm_200ms piano PIANO_DELAY_MS=200 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
+  "piano_real48x2_lstm_400ms_30epochs piano EPOCHS=30 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
+  "piano_real48x2_lstm_400ms piano REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
+  "piano_real48x2_bilstm piano PIANO_NETWORK=bilstm REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
+  "piano_real48x2_semitone_400ms piano PIANO_FEATURES=semitone REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
   "violin_real48_bilstm violin RENDERS=1"
   "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24 RENDERS=1"
   "violin_real96x2_bilstm violin REAL_PIECES=96"

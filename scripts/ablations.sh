@@ -146,6 +146,7 @@ ROUND2=(
   "piano_seq_800_batch_8_seed_2 piano SEED=2 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_semitone piano PIANO_FEATURES=semitone EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_1600_batch_4 piano PIANO_SEQ_LEN=1600 PIANO_BATCH=4 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_dropout_0.25 piano PIANO_DROPOUT=0.25 EPOCHS=60 PIANO_PATIENCE=15"
 )
 round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1

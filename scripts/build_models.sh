@@ -85,6 +85,9 @@ PIANO_EPOCHS=${EPOCHS:-${PIANO_EPOCHS:-60}}
 VIOLIN_EPOCHS=${EPOCHS:-${VIOLIN_EPOCHS:-30}}
 PIANO_PATIENCE=${PIANO_PATIENCE:-10}
 VIOLIN_PATIENCE=${VIOLIN_PATIENCE:-10}
+# Dropout on the LSTM's output (the paper's 0.1 piano, 0.15 violin).
+PIANO_DROPOUT=${PIANO_DROPOUT:-0.1}
+VIOLIN_DROPOUT=${VIOLIN_DROPOUT:-0.15}
 # constant (the paper's) or cosine (a2b train --lr-schedule).
 PIANO_LR_SCHEDULE=${PIANO_LR_SCHEDULE:-constant}
 VIOLIN_LR_SCHEDULE=${VIOLIN_LR_SCHEDULE:-constant}
@@ -148,13 +151,13 @@ make_dataset() {  # instrument features
   "$A2B" dataset "${takes[@]}" --reference "$WORK/$inst/reference" -o "$out" --features "$f" --threads 2 --quiet
 }
 
-train_model() {  # instrument features delay_ms network epochs velocity_weight seq_len batch patience lr_schedule
+train_model() {  # instrument features delay_ms network epochs velocity_weight seq_len batch patience lr_schedule dropout
   local inst=$1 f=$2 ms=$3 look=(--delay-ms "$3") velocity=()
   [ "$4" = bilstm ] && look=(--bidirectional)
   [ "$6" != 0 ] && velocity=(--velocity-weight "$6")
   nice -n 10 "$A2B" train "$WORK/$inst/$(dataset_name "$f")" -o "$MODELS/$inst.safetensors" --instrument "$inst" \
     --features "$f" "${look[@]}" "${velocity[@]}" --epochs "$5" --seq-len "$7" --batch "$8" --patience "$9" \
-    --lr-schedule "${10}" --seed "$SEED" --pca-k 15 \
+    --lr-schedule "${10}" --dropout "${11}" --seed "$SEED" --pca-k 15 \
     --curve "$MODELS/$inst.curve" --quiet
 }
 
@@ -169,16 +172,16 @@ for inst in $INSTRUMENTS; do
   make_real "$inst" "$base"
   if [ "$inst" = violin ]; then
     f=$VIOLIN_FEATURES ms=$VIOLIN_DELAY_MS net=$VIOLIN_NETWORK epochs=$VIOLIN_EPOCHS vw=$VIOLIN_VELOCITY_WEIGHT seq_len=$VIOLIN_SEQ_LEN batch=$VIOLIN_BATCH
-    patience=$VIOLIN_PATIENCE schedule=$VIOLIN_LR_SCHEDULE
+    patience=$VIOLIN_PATIENCE schedule=$VIOLIN_LR_SCHEDULE dropout=$VIOLIN_DROPOUT
   else
     f=$PIANO_FEATURES ms=$PIANO_DELAY_MS net=$PIANO_NETWORK epochs=$PIANO_EPOCHS vw=$PIANO_VELOCITY_WEIGHT seq_len=$PIANO_SEQ_LEN batch=$PIANO_BATCH
-    patience=$PIANO_PATIENCE schedule=$PIANO_LR_SCHEDULE
+    patience=$PIANO_PATIENCE schedule=$PIANO_LR_SCHEDULE dropout=$PIANO_DROPOUT
   fi
   make_dataset "$inst" "$f"
   echo "== $inst data ready after $(( $(date +%s) - start )) s"
   [ -n "${DATA_ONLY:-}" ] && continue
   logs+=("$WORK/$inst.train.${MODELS//\//_}.log")  # one per output folder: rows may train side by side
-  train_model "$inst" "$f" "$ms" "$net" "$epochs" "$vw" "$seq_len" "$batch" "$patience" "$schedule" > "${logs[-1]}" 2>&1 &
+  train_model "$inst" "$f" "$ms" "$net" "$epochs" "$vw" "$seq_len" "$batch" "$patience" "$schedule" "$dropout" > "${logs[-1]}" 2>&1 &
   pids+=($!)
 done
 for p in "${pids[@]}"; do wait "$p"; done

@@ -68,6 +68,18 @@ class Args {
       throw InvalidInput("option " + name + ": " + v + " is outside [" + trim(lo) + ", " + trim(hi) + "]");
     return x;
   }
+  // The value of an option that takes one of a fixed set of words, or
+  // `fallback` when it is not given (the one home of "is not one of").
+  std::string choice(const std::string& name, const std::string& fallback,
+                     const std::vector<std::string>& choices) const {
+    if (!has(name)) return fallback;
+    const std::string v = get(name);
+    for (const std::string& c : choices)
+      if (v == c) return v;
+    std::string list;
+    for (const std::string& c : choices) list += (list.empty() ? "" : ", ") + c;
+    throw InvalidInput("option " + name + ": '" + v + "' is not one of " + list);
+  }
   const std::vector<std::string>& positional() const { return positional_; }
 
  private:

@@ -43,9 +43,7 @@ int run_features(const std::vector<std::string>& argv) {
   const std::string out = args.get("-o", args.get("--output"));
   if (out.empty()) throw InvalidInput("a2b features needs an output file: -o OUT.npy");
   const int threads = static_cast<int>(args.number("--threads", 1, 1, 256));
-  const std::string instrument = args.get("--instrument", "piano");
-  if (instrument != "piano" && instrument != "violin")
-    throw InvalidInput("option --instrument: '" + instrument + "' is not one of piano, violin");
+  const std::string instrument = args.choice("--instrument", "piano", {"piano", "violin"});
   const features::FeatureSpec spec = features::named(args.get("--features", "mfcc28"), instrument);
   check_outputs({in}, {{"-o", out}, {"-o", out + ".json"}});
 

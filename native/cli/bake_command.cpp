@@ -49,13 +49,8 @@ exporter::ClipKeys key_options(const Args& args) {
       throw InvalidInput(std::string("option ") + option + " shapes reduced keys; add --reduce-keys DEGREES");
   motion::KeyReductionOptions& r = keys.reduction;
   r.tolerance_degrees = args.number("--reduce-keys", 0.5, 0, 90);
-  const std::string interpolation = args.get("--interpolation", "bezier");
-  if (interpolation != "bezier" && interpolation != "linear")
-    throw InvalidInput("option --interpolation: '" + interpolation + "' is not one of bezier, linear");
-  r.bezier = interpolation == "bezier";
-  const std::string on = args.get("--keys-on", "ones");
-  if (on != "ones" && on != "twos") throw InvalidInput("option --keys-on: '" + on + "' is not one of ones, twos");
-  r.step = on == "twos" ? 2 : 1;
+  r.bezier = args.choice("--interpolation", "bezier", {"bezier", "linear"}) == "bezier";
+  r.step = args.choice("--keys-on", "ones", {"ones", "twos"}) == "twos" ? 2 : 1;
   r.drop_constant = !args.has("--keep-constant");
   return keys;
 }
@@ -92,10 +87,8 @@ int run_bake(const std::vector<std::string>& argv) {
   const std::vector<std::string>& inputs = args.positional();
   if (inputs.empty()) throw InvalidInput("a2b bake takes one or more audio files, got none");
   BakeOptions o;
-  const std::string instrument = args.get("--instrument");
-  if (instrument.empty()) throw InvalidInput("a2b bake needs --instrument piano or --instrument violin");
-  if (instrument != "piano" && instrument != "violin")
-    throw InvalidInput("option --instrument: '" + instrument + "' is not one of piano, violin");
+  if (!args.has("--instrument")) throw InvalidInput("a2b bake needs --instrument piano or --instrument violin");
+  const std::string instrument = args.choice("--instrument", "", {"piano", "violin"});
   o.fps = args.number("--fps", 24, 23.976, 120);
   o.threads = static_cast<int>(args.number("--threads", 1, 1, 256));
   const int jobs = static_cast<int>(args.number("--jobs", default_parallel_bakes(inputs.size(), o.threads), 1, 256));
@@ -105,9 +98,8 @@ int run_bake(const std::vector<std::string>& argv) {
   o.keypoints_in = args.get("--keypoints");
   // The violin's bow: planned from the sound for a model's keypoints, where
   // given keypoints (a tracked performance) put it.
-  const std::string bow = args.get("--bow", o.keypoints_in.empty() ? "sound" : "keypoints");
-  if (bow != "sound" && bow != "keypoints") throw InvalidInput("option --bow: '" + bow + "' is not one of sound, keypoints");
-  o.bow_from_sound = bow == "sound";
+  o.bow_from_sound =
+      args.choice("--bow", o.keypoints_in.empty() ? "sound" : "keypoints", {"sound", "keypoints"}) == "sound";
   if (inputs.size() > 1 && (!o.keypoints_out.empty() || !o.keypoints_in.empty()))
     throw InvalidInput(std::string(o.keypoints_in.empty() ? "--keypoints-out" : "--keypoints") +
                        " names one stream; it takes one input, got " + std::to_string(inputs.size()));

@@ -36,9 +36,7 @@ int run_dataset(const std::vector<std::string>& argv) {
   o.threads = static_cast<int>(args.number("--threads", 1, 1, 256));
   o.features = args.get("--features", "mfcc28");
   features::named(o.features, "piano");  // an unknown name is refused before any take is read
-  o.split = args.get("--split", "");
-  if (!o.split.empty() && o.split != "train" && o.split != "test")
-    throw InvalidInput("option --split: '" + o.split + "' is not one of train, test");
+  o.split = args.choice("--split", "", {"train", "test"});
   const double fraction = args.number("--fraction", 1, 0.01, 1);
 
   std::vector<std::string> takes;

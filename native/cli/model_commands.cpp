@@ -63,9 +63,7 @@ int run_predict(const std::vector<std::string>& argv) {
   const std::string model_path = args.get("--model");
   if (model_path.empty()) throw InvalidInput("a2b predict needs a model: --model FILE.safetensors");
   const std::string out = args.get("-o", args.get("--output"));
-  const std::string format = args.get("--format", "npy");
-  if (format != "npy" && format != "openpose")
-    throw InvalidInput("option --format: '" + format + "' is not one of npy, openpose");
+  const std::string format = args.choice("--format", "npy", {"npy", "openpose"});
   if (out.empty())
     throw InvalidInput(format == "npy" ? "a2b predict needs an output file: -o OUT.npy"
                                        : "a2b predict --format openpose needs an output folder: -o DIR");

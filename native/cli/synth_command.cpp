@@ -32,8 +32,7 @@ int run_synth(const std::vector<std::string>& argv) {
   const uint64_t seed = static_cast<uint64_t>(args.number("--seed", 1, 0, 1e15));
   if (args.has("--score") == args.has("--generate"))
     throw InvalidInput("a2b synth needs exactly one of --score PIECE.mid and --generate SECONDS");
-  const std::string split = args.get("--split", "train");
-  if (split != "train" && split != "test") throw InvalidInput("option --split: '" + split + "' is not one of train, test");
+  const std::string split = args.choice("--split", "train", {"train", "test"});
 
   synth::Score score;
   if (args.has("--score")) {

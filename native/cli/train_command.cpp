@@ -25,19 +25,14 @@ int run_train(const std::vector<std::string>& argv) {
   train::TrainOptions o;
   o.output = args.get("-o", args.get("--output"));
   if (o.output.empty()) throw InvalidInput("a2b train needs an output model: -o MODEL.safetensors");
-  o.instrument = args.get("--instrument", "piano");
-  if (o.instrument != "piano" && o.instrument != "violin")
-    throw InvalidInput("option --instrument: '" + o.instrument + "' is not one of piano, violin");
+  o.instrument = args.choice("--instrument", "piano", {"piano", "violin"});
   o.features = args.get("--features");
   if (!o.features.empty()) features::named(o.features, o.instrument);  // an unknown name is refused first
   o.hidden = static_cast<int>(args.number("--hidden", 200, 1, 2048));
   o.seq_len = static_cast<int>(args.number("--seq-len", 60, 2, 10000));
   o.batch = static_cast<int>(args.number("--batch", 100, 1, 100000));
   o.lr = args.number("--lr", 0, 1e-7, 1);
-  const std::string schedule = args.get("--lr-schedule", "constant");
-  if (schedule != "constant" && schedule != "cosine")
-    throw InvalidInput("option --lr-schedule: '" + schedule + "' is not one of constant, cosine");
-  o.cosine_lr = schedule == "cosine";
+  o.cosine_lr = args.choice("--lr-schedule", "constant", {"constant", "cosine"}) == "cosine";
   o.dropout = args.number("--dropout", -1, 0, 0.95);
   o.bidirectional = args.has("--bidirectional");
   o.velocity_weight = args.number("--velocity-weight", 0, 0, 1000);

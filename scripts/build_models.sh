@@ -62,6 +62,14 @@ GEN_SECONDS=${GEN_SECONDS:-90}
 PIANO_REAL_PIECES=${REAL_PIECES:-${PIANO_REAL_PIECES:-96}}
 VIOLIN_REAL_PIECES=${REAL_PIECES:-${VIOLIN_REAL_PIECES:-48}}
 RENDERS=${RENDERS:-2}
+# Transposed renders (1) or not (0): every render of a real piece after the
+# first is moved by t = (7k + 5r) mod 19 - 7 semitones (piece k, render r),
+# -7..+11, spread evenly over the pieces (a2b synth --transpose). Why: the
+# training pieces' right hand plays lower than real piano music does (its
+# 95th percentile is F5 in the music21 training scores, E6 in the test
+# pieces), so the hands and the sound of the upper keyboard are rare in them.
+PIANO_TRANSPOSE=${PIANO_TRANSPOSE:-0}
+VIOLIN_TRANSPOSE=${VIOLIN_TRANSPOSE:-0}
 # The winning setting per instrument (models/README.md).
 PIANO_FEATURES=${PIANO_FEATURES:-mfcc28}
 PIANO_DELAY_MS=${PIANO_DELAY_MS:-400}
@@ -102,7 +110,7 @@ for sf in "${TRAIN_SOUNDFONTS[@]}"; do
   [ -f "$sf" ] || { echo "build_models.sh: $sf is missing: apt-get install fluid-soundfont-gm timgm6mb-soundfont csound-soundfont fluidr3mono-gm-soundfont" >&2; exit 1; }
 done
 
-dataset_name() { echo "dataset-$1-real${REAL_PIECES}x$RENDERS"; }  # features
+dataset_name() { echo "dataset-$1-real${REAL_PIECES}x$RENDERS$( ((TRANSPOSE)) && echo t)"; }  # features
 
 make_generated() {  # instrument seed_base
   local inst=$1 base=$2 i dir damage
@@ -135,10 +143,12 @@ make_real() {  # instrument seed_base
   for ((j = 0; j < REAL_PIECES && j < n; j++)); do
     k=$((j * n / (REAL_PIECES < n ? REAL_PIECES : n)))
     for r in $(seq 1 "$RENDERS"); do
-      dir=$WORK/$inst/takes/real_$(basename "${mids[$k]}" .mid)_$r
+      t=0
+      ((TRANSPOSE && r > 1)) && t=$(((7 * k + 5 * r) % 19 - 7))
+      dir=$WORK/$inst/takes/real_$(basename "${mids[$k]}" .mid)_$r$( ((t)) && echo "_t$t")
       takes+=("$dir")
       [ -f "$dir/take.json" ] && continue
-      "$A2B" synth --instrument "$inst" --score "${mids[$k]}" --seed $((base + 1000 * r + k)) --interpret \
+      "$A2B" synth --instrument "$inst" --score "${mids[$k]}" --transpose "$t" --seed $((base + 1000 * r + k)) --interpret \
         --soundfont "${TRAIN_SOUNDFONTS[$(((k + r) % NSF))]}" --vary --camera --lead $((2 + (k + r) % 5)) --out "$dir" --quiet
     done
   done
@@ -167,6 +177,7 @@ pids=() logs=()
 for inst in $INSTRUMENTS; do
   base=$([ "$inst" = violin ] && echo 100 || echo 0)
   REAL_PIECES=$([ "$inst" = violin ] && echo "$VIOLIN_REAL_PIECES" || echo "$PIANO_REAL_PIECES")  # read by make_real, dataset_name
+  TRANSPOSE=$([ "$inst" = violin ] && echo "$VIOLIN_TRANSPOSE" || echo "$PIANO_TRANSPOSE")
   takes=()
   make_generated "$inst" "$base"
   make_real "$inst" "$base"

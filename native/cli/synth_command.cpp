@@ -1,6 +1,7 @@
 // a2b synth: a synthetic performance (native/synth) of a MIDI file or of a
 // generated score, written as a take folder (synth/take.h): OpenPose JSON
 // frames, the FluidSynth rendering, the score and the sidecar.
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -24,7 +25,7 @@ int run_synth(const std::vector<std::string>& argv) {
   Args args(argv, {"--vary", "--camera", "--no-double-stops", "--interpret", "--quiet"},
             {"--instrument", "--out", "-o", "--score", "--generate", "--seed", "--track", "--channel", "--soundfont",
              "--program", "--jitter", "--missing-hands", "--wrong-person", "--extra-person", "--low-confidence",
-             "--split", "--write-midi", "--lead"});
+             "--split", "--write-midi", "--lead", "--transpose"});
   if (!args.positional().empty()) throw InvalidInput("a2b synth takes no positional argument, got '" + args.positional()[0] + "'");
   const std::string out = args.get("--out", args.get("-o"));
   if (out.empty()) throw InvalidInput("a2b synth needs an output folder: --out DIR");
@@ -40,7 +41,12 @@ int run_synth(const std::vector<std::string>& argv) {
     mo.track = static_cast<int>(args.number("--track", 0, 1, 65535)) - 1;
     mo.channel = static_cast<int>(args.number("--channel", 0, 1, 16)) - 1;
     score = synth::read_midi(args.get("--score"), instrument, mo);
+    const double semitones = args.number("--transpose", 0, -24, 24);
+    if (semitones != std::floor(semitones))
+      throw InvalidInput("option --transpose: " + args.get("--transpose") + " is not a whole number of semitones");
+    score = synth::transposed(score, static_cast<int>(semitones));
   } else {
+    if (args.has("--transpose")) throw InvalidInput("option --transpose moves a --score; a generated score has its own range");
     synth::GeneratorOptions go;
     go.instrument = instrument;
     go.seconds = args.number("--generate", 60, 1, 4 * 3600);
@@ -91,13 +97,15 @@ int run_synth(const std::vector<std::string>& argv) {
 
 const Command synth_command{
     "synth",
-    "--instrument piano|violin --out DIR (--score PIECE.mid [--track N] [--channel N] | --generate SECONDS) "
+    "--instrument piano|violin --out DIR (--score PIECE.mid [--track N] [--channel N] [--transpose SEMITONES] | "
+    "--generate SECONDS) "
     "[--seed N] [--soundfont SF] [--program N] [--interpret] [--vary] [--camera] [--jitter PX] [--missing-hands F] "
     "[--wrong-person F] [--extra-person F] [--low-confidence F] [--lead SECONDS] [--split train|test] [--no-double-stops] "
     "[--quiet]",
     "a synthetic performance of a score: OpenPose JSON frames (24 fps, 1920x1080), FluidSynth audio (44.1 kHz), "
     "the score and a take.json sidecar; --interpret plays it at a random tempo, rubato, dynamics and articulation "
-    "(staccato, legato); --lead adds silence (the room's sound) before and after, the performer at rest",
+    "(staccato, legato); --transpose moves the score by semitones (-24..24, notes outside the instrument's range by "
+    "octaves back into it); --lead adds silence (the room's sound) before and after, the performer at rest",
     &run_synth};
 
 }  // namespace

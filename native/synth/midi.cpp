@@ -45,6 +45,23 @@ void Score::sort() {
   std::stable_sort(controls.begin(), controls.end(), [](const Control& a, const Control& b) { return a.time < b.time; });
 }
 
+Score transposed(const Score& score, int semitones) {
+  const bool violin = score.instrument == Instrument::violin;
+  const int lo = violin ? 55 : 21, hi = violin ? 100 : 108;
+  Score out = score;
+  out.notes.clear();
+  std::set<std::pair<double, int>> sounding;  // (onset, pitch) already written
+  for (Note n : score.notes) {
+    n.pitch += semitones;
+    while (n.pitch < lo) n.pitch += 12;
+    while (n.pitch > hi) n.pitch -= 12;
+    if (sounding.insert({n.start, n.pitch}).second) out.notes.push_back(n);
+  }
+  out.sort();
+  if (semitones != 0) out.source += (semitones > 0 ? ", transposed +" : ", transposed ") + std::to_string(semitones);
+  return out;
+}
+
 namespace {
 
 struct Reader {

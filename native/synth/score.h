@@ -43,6 +43,13 @@ struct Score {
   void delay(double seconds);    // every note and control later by `seconds`
 };
 
+// The score `semitones` higher (lower when negative): a training take's
+// register moved, so the hands and the sound reach places the written piece
+// does not (scripts/build_models.sh). A note pushed outside the instrument's
+// range (piano A0–C8, violin G3–E7) moves by octaves back into it; one that
+// lands on a note of its pitch and onset is dropped. Controls stay.
+Score transposed(const Score& score, int semitones);
+
 struct MidiOptions {
   int track = -1;    // 0-based track index; -1: every track
   int channel = -1;  // 0-based channel; -1: every channel but the GM drum channel (9)

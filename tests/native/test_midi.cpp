@@ -132,3 +132,40 @@ TEST(Midi, GeneratedScoresRoundTripThroughAFile) {
     }
   }
 }
+
+TEST(Midi, TransposedMovesEveryNoteAndFoldsTheEdgesByOctaves) {
+  Score s;
+  s.instrument = Instrument::piano;
+  s.source = "piece.mid";
+  auto add = [&](double start, int pitch, int hand) {
+    Note n;
+    n.start = start, n.end = start + 0.5, n.pitch = pitch, n.hand = hand;
+    s.notes.push_back(n);
+  };
+  add(0, 60, kRightHand), add(0, 104, kRightHand), add(0, 92, kRightHand), add(1, 30, kLeftHand);
+  s.controls.push_back({0.5, 64, 127});
+  s.sort();
+
+  const Score up = transposed(s, 7);
+  // 60 → 67; 104 → 111, folded to 99; 92 → 99 as well, at the same onset: one is dropped.
+  ASSERT_EQ(up.notes.size(), 3u);
+  EXPECT_EQ(up.notes[0].pitch, 67);
+  EXPECT_EQ(up.notes[1].pitch, 99);
+  EXPECT_EQ(up.notes[2].pitch, 37);
+  EXPECT_EQ(up.notes[2].hand, kLeftHand);
+  EXPECT_DOUBLE_EQ(up.notes[2].start, 1);
+  EXPECT_EQ(up.controls.size(), 1u);
+  EXPECT_EQ(up.source, "piece.mid, transposed +7");
+
+  const Score down = transposed(s, -12);  // 30 → 18, below A0: back up to 30
+  EXPECT_EQ(down.notes.back().pitch, 30);
+  EXPECT_EQ(down.source, "piece.mid, transposed -12");
+  EXPECT_EQ(transposed(s, 0).source, "piece.mid");
+
+  Score violin = s;
+  violin.instrument = Instrument::violin;
+  for (const Note& n : transposed(violin, -5).notes) {  // 55 (G3) … 100 (E7)
+    EXPECT_GE(n.pitch, 55);
+    EXPECT_LE(n.pitch, 100);
+  }
+}

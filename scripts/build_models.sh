@@ -110,7 +110,11 @@ for sf in "${TRAIN_SOUNDFONTS[@]}"; do
   [ -f "$sf" ] || { echo "build_models.sh: $sf is missing: apt-get install fluid-soundfont-gm timgm6mb-soundfont csound-soundfont fluidr3mono-gm-soundfont" >&2; exit 1; }
 done
 
-dataset_name() { echo "dataset-$1-real${REAL_PIECES}x$RENDERS$( ((TRANSPOSE)) && echo t)"; }  # features
+dataset_name() {  # features
+  local transposed=""
+  if ((TRANSPOSE)); then transposed=t; fi
+  echo "dataset-$1-real${REAL_PIECES}x$RENDERS$transposed"
+}
 
 make_generated() {  # instrument seed_base
   local inst=$1 base=$2 i dir damage
@@ -143,9 +147,9 @@ make_real() {  # instrument seed_base
   for ((j = 0; j < REAL_PIECES && j < n; j++)); do
     k=$((j * n / (REAL_PIECES < n ? REAL_PIECES : n)))
     for r in $(seq 1 "$RENDERS"); do
-      t=0
-      ((TRANSPOSE && r > 1)) && t=$(((7 * k + 5 * r) % 19 - 7))
-      dir=$WORK/$inst/takes/real_$(basename "${mids[$k]}" .mid)_$r$( ((t)) && echo "_t$t")
+      t=0 dir=$WORK/$inst/takes/real_$(basename "${mids[$k]}" .mid)_$r
+      if ((TRANSPOSE && r > 1)); then t=$(((7 * k + 5 * r) % 19 - 7)); fi
+      if ((t != 0)); then dir+=_t$t; fi
       takes+=("$dir")
       [ -f "$dir/take.json" ] && continue
       "$A2B" synth --instrument "$inst" --score "${mids[$k]}" --transpose "$t" --seed $((base + 1000 * r + k)) --interpret \

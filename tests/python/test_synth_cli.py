@@ -61,3 +61,33 @@ def test_dataset_counts_malformed_frames_and_refuses_when_nothing_is_left(cli, t
         f.write_text('{"version": 1.3, "people": []}')
     r = cli("dataset", take, "--reference", take, "-o", tmp_path / "ds2")
     assert r.returncode == 1 and "no frame with every body point" in r.stderr, r.stderr
+
+
+def test_transpose_moves_the_performer_up_the_keyboard_and_refuses_what_it_cannot(cli, tmp_path):
+    """--transpose 12 plays the piece an octave higher: the right wrist further
+    toward the treble in every frame of the image (the camera faces the
+    pianist, so the treble is at smaller x); fractions, a generated piece and
+    a step beyond two octaves are refused, and no take is left behind."""
+    def right_wrist_x(take):
+        xs = []
+        for frame in sorted((take / "pose").glob("*_keypoints.json")):
+            people = json.loads(frame.read_text())["people"]
+            xs.append(people[0]["pose_keypoints_2d"][4 * 3])
+        return np.array(xs)
+
+    mid = ROOT / "examples" / "piano_phrase.mid"
+    for name, extra in (("at", []), ("up", ["--transpose", "12"])):
+        r = cli("synth", "--instrument", "piano", "--score", mid, "--seed", "3", "--out", tmp_path / name, *extra)
+        assert r.returncode == 0, r.stderr
+    side = json.loads((tmp_path / "up" / "take.json").read_text())
+    assert side["source"].endswith(", transposed +12")
+    at, up = right_wrist_x(tmp_path / "at"), right_wrist_x(tmp_path / "up")
+    assert len(at) == len(up) and np.median(at - up) > 50, np.median(at - up)
+
+    for extra, said in ((["--transpose", "2.5"], "option --transpose: 2.5 is not a whole number of semitones"),
+                        (["--transpose", "30"], "option --transpose: 30 is outside [-24, 24]")):
+        r = cli("synth", "--instrument", "piano", "--score", mid, "--out", tmp_path / "bad", *extra)
+        assert r.returncode == 1 and said in r.stderr, r.stderr
+    r = cli("synth", "--instrument", "piano", "--generate", "2", "--transpose", "3", "--out", tmp_path / "bad")
+    assert r.returncode == 1 and "--transpose" in r.stderr, r.stderr
+    assert not (tmp_path / "bad").exists()

@@ -26,6 +26,8 @@ const char* part_name(Part part) {
     case Part::right_hand: return "right hand (21)";
     case Part::left_hand: return "left hand (21)";
     case Part::fingers: return "fingers (40: both hands but the wrists)";
+    case Part::hand_wrists: return "where the hands are: their wrists (2)";
+    case Part::finger_shapes: return "the hands' shapes: the fingers from their wrist (40)";
   }
   return "";
 }
@@ -40,19 +42,24 @@ std::vector<int> points_of(Part part) {
     case Part::body: range(0, 8); break;
     case Part::right_hand: range(kRightHandBase, kRightHandBase + 21); break;
     case Part::left_hand: range(kLeftHandBase, kLeftHandBase + 21); break;
-    case Part::fingers: range(kRightHandBase + 1, kRightHandBase + 21), range(kLeftHandBase + 1, kLeftHandBase + 21); break;
+    case Part::fingers:
+    case Part::finger_shapes: range(kRightHandBase + 1, kRightHandBase + 21), range(kLeftHandBase + 1, kLeftHandBase + 21); break;
+    case Part::hand_wrists: out = {kRightHandBase, kLeftHandBase}; break;
   }
   return out;
 }
 
 double part_error(const float* p, const float* g, int64_t T, Part part) {
   const std::vector<int> points = points_of(part);
+  // For the shapes, each point from its own hand's wrist point.
+  auto origin = [&](int i) { return part != Part::finger_shapes ? -1 : i < kLeftHandBase ? kRightHandBase : kLeftHandBase; };
   double sum = 0;
   for (int64_t t = 0; t < T; ++t) {
     double e = 0;
     for (int i : points)
       for (int c = 0; c < 2; ++c) {
-        const double d = double(p[t * 100 + 2 * i + c]) - g[t * 100 + 2 * i + c];
+        double d = double(p[t * 100 + 2 * i + c]) - g[t * 100 + 2 * i + c];
+        if (const int o = origin(i); o >= 0) d -= double(p[t * 100 + 2 * o + c]) - g[t * 100 + 2 * o + c];
         e += d * d;
       }
     sum += std::sqrt(e / (2.0 * points.size()));

@@ -16,8 +16,13 @@ namespace a2b::eval {
 constexpr int kRightWrist = 4, kLeftWrist = 7, kRightHandBase = 8, kLeftHandBase = 29;
 
 // The paper's error (per frame the RMS over the part's coordinates, averaged
-// over frames) over one group of points.
-enum class Part { all, body, right_hand, left_hand, fingers };
+// over frames) over one group of points. Two parts split the hands' error in
+// where a hand is and what shape it has: hand_wrists, the two hands' wrist
+// points (8 and 29); finger_shapes, the 40 finger points each taken from its
+// own hand's wrist point, so that a hand in the wrong place with the right
+// shape scores 0 there.
+enum class Part { all, body, right_hand, left_hand, fingers, hand_wrists, finger_shapes };
+constexpr int kNumParts = 7;
 const char* part_name(Part part);
 std::vector<int> points_of(Part part);  // indices 0..49
 double part_error(const float* pred, const float* truth, int64_t T, Part part);

@@ -122,7 +122,7 @@ struct Piece {
   double model = 0, mean_pose = 0, own_mean = 0, other = 0;
   // Violin: the truth without the bow's direction (metrics.h), its error and right-wrist planar r.
   double blind = 0, blind_right = 0;
-  double part_model[5] = {0}, part_own[5] = {0};
+  double part_model[kNumParts] = {0}, part_own[kNumParts] = {0};
   Tracking right, left;
   double jerk = 0;
   bool has_score = false;
@@ -137,7 +137,8 @@ struct Piece {
   double stronger() const { return std::min(mean_pose, own_mean); }
 };
 
-constexpr Part kParts[5] = {Part::all, Part::body, Part::right_hand, Part::left_hand, Part::fingers};
+constexpr Part kParts[kNumParts] = {Part::all,     Part::body,        Part::right_hand,   Part::left_hand,
+                                    Part::fingers, Part::hand_wrists, Part::finger_shapes};
 
 void add_weighted(double& sum, double value, double weight) { sum += value * weight; }
 
@@ -158,7 +159,7 @@ void finish(Piece& p) {
                     &p.right.x, &p.right.y, &p.right.mean, &p.right.planar,
                     &p.left.x, &p.left.y, &p.left.mean, &p.left.planar})
     *v /= w;
-  for (int i = 0; i < 5; ++i) p.part_model[i] /= w, p.part_own[i] /= w;
+  for (int i = 0; i < kNumParts; ++i) p.part_model[i] /= w, p.part_own[i] /= w;
   if (p.keys.onsets) {
     p.keys.mean_key_widths = p.key_sum / p.keys.onsets;
     p.keys.truth_mean_key_widths = p.key_truth_sum / p.keys.onsets;
@@ -187,7 +188,7 @@ void accumulate(Piece& p, const train::Sequence& q, const std::vector<float>& pr
   add_weighted(p.mean_pose, pixel_error(mean.data(), g, T), w);
   add_weighted(p.own_mean, pixel_error(own.data(), g, T), w);
   add_weighted(p.other, pixel_error(other_pred.data(), g, T), w);
-  for (int i = 0; i < 5; ++i) {
+  for (int i = 0; i < kNumParts; ++i) {
     add_weighted(p.part_model[i], part_error(pred.data(), g, T, kParts[i]), w);
     add_weighted(p.part_own[i], part_error(own.data(), g, T, kParts[i]), w);
   }
@@ -241,7 +242,7 @@ void pool(Piece& total, const Piece& p) {
                       {&total.strings.prediction, p.strings.prediction}, {&total.strings.truth, p.strings.truth},
                       {&total.strings_still, p.strings_still}})
     *a += b;
-  for (int i = 0; i < 5; ++i) total.part_model[i] += p.part_model[i], total.part_own[i] += p.part_own[i];
+  for (int i = 0; i < kNumParts; ++i) total.part_model[i] += p.part_model[i], total.part_own[i] += p.part_own[i];
   total.keys.onsets += p.keys.onsets, total.strings.steps += p.strings.steps;
   total.bow.truth += p.bow.truth, total.bow.predicted += p.bow.predicted, total.bow.matched += p.bow.matched;
   total.planned_bow.truth += p.planned_bow.truth, total.planned_bow.predicted += p.planned_bow.predicted;
@@ -551,7 +552,7 @@ ReportSummary write_report(const ReportOptions& o) {
   md += "\n\n![error per piece](summary_error.png)\n\n";
 
   md += "## Per body part (final model against each piece's own mean pose)\n\n| part | model, px | own mean pose, px | x own mean pose |\n|---|---:|---:|---:|\n";
-  for (int i = 0; i < 5; ++i)
+  for (int i = 0; i < kNumParts; ++i)
     md += std::string("| ") + part_name(kParts[i]) + " | " + f2(all.part_model[i]) + " | " + f2(all.part_own[i]) + " | " +
           f2(all.part_model[i] / all.part_own[i]) + " |\n";
   md += "\n## Wrist tracking and smoothness\n\n| | x | y | mean of x and y | planar (the check's) |\n|---|---:|---:|---:|---:|\n";

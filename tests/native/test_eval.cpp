@@ -75,6 +75,24 @@ TEST(EvalMetrics, PartErrorSeparatesTheParts) {
   EXPECT_NEAR(part_error(p.data(), v.k.data(), v.T, Part::all), std::sqrt(25.0 * 21 / 100), 1e-4);
   EXPECT_EQ(points_of(Part::body).size(), 8u);
   EXPECT_EQ(points_of(Part::fingers).size(), 40u);
+  // The right hand moved whole: its wrist point is off by 5 px, its shape is right.
+  EXPECT_NEAR(part_error(p.data(), v.k.data(), v.T, Part::hand_wrists), std::sqrt(25.0 / 2 / 2), 1e-4);
+  EXPECT_NEAR(part_error(p.data(), v.k.data(), v.T, Part::finger_shapes), 0, 1e-5);
+}
+
+TEST(EvalMetrics, FingerShapesAreTakenFromEachHandsOwnWrist) {
+  Violin v;
+  Keypoints p = v.k;
+  // The left hand's index fingertip (hand point 8) 6 px to the side, nothing else.
+  const int tip = kLeftHandBase + 8;
+  for (int64_t t = 0; t < v.T; ++t) p[t * 100 + 2 * tip] += 6;
+  EXPECT_NEAR(part_error(p.data(), v.k.data(), v.T, Part::finger_shapes), std::sqrt(36.0 / 80), 1e-4);
+  EXPECT_NEAR(part_error(p.data(), v.k.data(), v.T, Part::hand_wrists), 0, 1e-6);
+  // The left wrist point alone 6 px off: every left finger point is 6 px off from it.
+  Keypoints q = v.k;
+  for (int64_t t = 0; t < v.T; ++t) q[t * 100 + 2 * kLeftHandBase] += 6;
+  EXPECT_NEAR(part_error(q.data(), v.k.data(), v.T, Part::finger_shapes), std::sqrt(36.0 * 20 / 80), 1e-4);
+  EXPECT_NEAR(part_error(q.data(), v.k.data(), v.T, Part::hand_wrists), std::sqrt(36.0 / 4), 1e-4);
 }
 
 TEST(EvalMetrics, OwnMeanPoseIsThePieceHeldStill) {

@@ -117,7 +117,10 @@ all_variants() {  # instrument
 # defaults, so the earlier rows name their chunks and epochs (and the rows
 # before session 9 the loss without the velocity term); its rows vary the
 # chunks, the epochs, the schedule, the seed and the features (their patience
-# 15, as they were trained).
+# 15, as they were trained). Session 11's rows vary the network (the
+# bidirectional row was stopped at epoch 43 of 60 by hand, its real-music error
+# no better at epochs 16, 28 and 42), the real pieces (all 170 of the split's
+# training side), their transposition, the seed, and the violin's chunks.
 ROUND2=(
   "piano_real48_lstm_400ms piano RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
   "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
@@ -147,6 +150,11 @@ ROUND2=(
   "piano_seq_800_batch_8_semitone piano PIANO_FEATURES=semitone EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_1600_batch_4 piano PIANO_SEQ_LEN=1600 PIANO_BATCH=4 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_dropout_0.25 piano PIANO_DROPOUT=0.25 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_bidirectional piano PIANO_NETWORK=bilstm EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_real170x2 piano PIANO_REAL_PIECES=170 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_real170x2_transposed piano PIANO_REAL_PIECES=170 PIANO_TRANSPOSE=1 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_real170x2_transposed_seed_2 piano PIANO_REAL_PIECES=170 PIANO_TRANSPOSE=1 SEED=2 EPOCHS=60 PIANO_PATIENCE=15"
+  "violin_seq_800_batch_8 violin VIOLIN_SEQ_LEN=800 VIOLIN_BATCH=8 EPOCHS=40"
 )
 round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1

@@ -46,16 +46,21 @@ void Score::sort() {
 }
 
 Score transposed(const Score& score, int semitones) {
+  if (semitones == 0) return score;
   const bool violin = score.instrument == Instrument::violin;
   const int lo = violin ? 55 : 21, hi = violin ? 100 : 108;
+  std::set<std::pair<double, int>> moved;  // (onset, pitch) of every note moved by the transposition alone
+  for (const Note& n : score.notes) moved.insert({n.start, n.pitch + semitones});
   Score out = score;
   out.notes.clear();
-  std::set<std::pair<double, int>> sounding;  // (onset, pitch) already written
   for (Note n : score.notes) {
     n.pitch += semitones;
+    const int written = n.pitch;
     while (n.pitch < lo) n.pitch += 12;
     while (n.pitch > hi) n.pitch -= 12;
-    if (sounding.insert({n.start, n.pitch}).second) out.notes.push_back(n);
+    // A folded note landing on another note (moved or folded earlier) is dropped.
+    if (n.pitch != written && !moved.insert({n.start, n.pitch}).second) continue;
+    out.notes.push_back(n);
   }
   out.sort();
   if (semitones != 0) out.source += (semitones > 0 ? ", transposed +" : ", transposed ") + std::to_string(semitones);

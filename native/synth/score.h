@@ -46,8 +46,9 @@ struct Score {
 // The score `semitones` higher (lower when negative): a training take's
 // register moved, so the hands and the sound reach places the written piece
 // does not (scripts/build_models.sh). A note pushed outside the instrument's
-// range (piano A0–C8, violin G3–E7) moves by octaves back into it; one that
-// lands on a note of its pitch and onset is dropped. Controls stay.
+// range (piano A0–C8, violin G3–E7) moves by octaves back into it, and is
+// dropped if that lands it on a note of its pitch and onset; the score's own
+// unisons stay. Controls stay. 0 semitones is the score exactly as written.
 Score transposed(const Score& score, int semitones);
 
 struct MidiOptions {

@@ -162,6 +162,18 @@ TEST(Midi, TransposedMovesEveryNoteAndFoldsTheEdgesByOctaves) {
   EXPECT_EQ(down.source, "piece.mid, transposed -12");
   EXPECT_EQ(transposed(s, 0).source, "piece.mid");
 
+  // The score's own unisons stay, and 0 semitones is the score as written,
+  // even a note outside the range.
+  add(2, 64, kRightHand), add(2, 64, kLeftHand), add(3, 110, kRightHand);
+  s.sort();
+  const Score same = transposed(s, 0);
+  ASSERT_EQ(same.notes.size(), s.notes.size());
+  for (size_t i = 0; i < same.notes.size(); ++i) EXPECT_EQ(same.notes[i].pitch, s.notes[i].pitch);
+  const Score step = transposed(s, 2);
+  int e4_sharp = 0;
+  for (const Note& n : step.notes) e4_sharp += n.start == 2 && n.pitch == 66;
+  EXPECT_EQ(e4_sharp, 2);
+
   Score violin = s;
   violin.instrument = Instrument::violin;
   for (const Note& n : transposed(violin, -5).notes) {  // 55 (G3) … 100 (E7)

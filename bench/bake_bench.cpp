@@ -1,10 +1,11 @@
 // Benchmark (a program, not a test): `a2b bake` end to end on a generated
 // 10-minute recording (44.1 kHz mono WAV) with a seeded LSTM-200 model of k = 15
-// (no shipped values), one thread; prints the best of three runs' real-time factor and each stage's share.
-// Usage: bake_bench [RIG.json] [MINUTES] [mfcc28|semitone] [causal|bidirectional]
-//        (the model's feature set, default mfcc28; its LSTM, default causal)
+// (no shipped values), one thread unless told; prints the best of three runs' real-time factor and each stage's share.
+// Usage: bake_bench [RIG.json] [MINUTES] [mfcc28|semitone] [causal|bidirectional] [THREADS]
+//        (the model's feature set, default mfcc28; its LSTM, default causal; a2b bake --threads, default 1)
 #include <malloc.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   const a2b::features::FeatureSpec spec = a2b::features::named(argc > 3 ? argv[3] : "mfcc28", "piano");
   const int I = spec.dim();
   const bool bidirectional = argc > 4 && std::string(argv[4]) == "bidirectional";
+  const int threads = argc > 5 ? std::max(1, std::atoi(argv[5])) : 1;
   const std::string wav = "/tmp/a2b_bake_bench.wav", model_path = "/tmp/a2b_bake_bench.safetensors",
                     out = "/tmp/a2b_bake_bench.glb";
   const int rate = 44100;
@@ -75,7 +77,7 @@ int main(int argc, char** argv) {
   o.model = model_path;
   o.output = out;
   o.fps = 24;
-  o.threads = 1;
+  o.threads = threads;
   if (const char* k = std::getenv("A2B_BENCH_KEYPOINTS_OUT")) o.keypoints_out = k;  // for profiling the IK alone
   // The best of three runs, as the other benchmarks report: the first run
   // also pays for reading the WAV into the page cache.
@@ -90,10 +92,9 @@ int main(int argc, char** argv) {
   double stages = 0;
   for (const auto& s : r.stages) stages += s.seconds;
   std::printf("a2b bake benchmark: %.1f s of audio (%lld steps at 96 Hz, %lld frames at 24 fps), rig %s, %s features, "
-              "%s LSTM, 1 thread%s\n",
+              "%s LSTM, --threads %d\n",
               r.audio_seconds, static_cast<long long>(r.steps), static_cast<long long>(r.frames), rig.c_str(),
-              spec.name().c_str(), bidirectional ? "bidirectional" : "causal",
-              bidirectional ? " (the model stage runs its two directions on two)" : "");
+              spec.name().c_str(), bidirectional ? "bidirectional" : "causal", threads);
   std::printf("total %.3f s, best of 3 (incl. rig and model loading) = %.0fx real time (target >= 500x)\n", total,
               r.audio_seconds / total);
   for (const auto& s : r.stages)

@@ -50,7 +50,6 @@ def inference(tmp, bidirectional):
         model.forward(long[:20000], threads=threads)
         t_a2b = best_of(lambda: model.forward(long, threads=threads), 2)
         a, p = len(long) / t_a2b, len(short) / t_torch
-        # A bidirectional model runs its two directions side by side: at least two threads.
         print(f"  threads {threads}: a2b {a:10.0f}  ({a / 96:6.0f}x real time)   PyTorch {p:9.0f}   a2b/PyTorch {a / p:5.1f}x")
     seq = best_of(lambda: model.forward(long[:20000], sequential=True), 1)
     print(f"  a2b sequential (one chunk, matrix-vector steps): {20000 / seq:.0f} steps/s")

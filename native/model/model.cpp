@@ -199,8 +199,14 @@ std::vector<float> run_network(const Network& net, const PackedNetwork& packed, 
   // y = fc_fwd · h_fwd + fc_b + fc_bwd · h_bwd: the output layer is linear, so
   // each direction applies its half of it and the halves add.
   std::vector<float> y_backward;
-  side_by_side([&] { y_backward = run_backward(net, packed, x, T, o, std::max(1, threads / 2)); },
-               [&] { run_direction(net, packed.forward, net.fc_b, x, T, o, std::max(1, threads - threads / 2), y.data()); });
+  auto backward = [&] { y_backward = run_backward(net, packed, x, T, o, std::max(1, threads / 2)); };
+  auto forward = [&] { run_direction(net, packed.forward, net.fc_b, x, T, o, threads - threads / 2, y.data()); };
+  if (threads == 1) {  // one thread asked for: the directions one after the other
+    backward();
+    forward();
+  } else {
+    side_by_side(backward, forward);
+  }
   for (size_t i = 0; i < y.size(); ++i) y[i] += y_backward[i];
   return y;
 }

@@ -96,9 +96,9 @@ struct PackedNetwork {
 // (3.1e-3 px at 192), PyTorch-initialised at W = 128.
 constexpr int kDefaultWarmupSteps = 384;
 
-// A bidirectional network runs its two directions side by side (the
-// backward one over the reversed input), each with max(1, threads / 2) of the
-// chunk threads: it uses at least two threads.
+// A bidirectional network runs its two directions (the backward one over the
+// reversed input) one after the other on one thread, and side by side from
+// two threads, each with half of the chunk threads.
 struct InferenceOptions {
   int threads = 1;                       // chunks are split over this many threads
   int warmup_steps = kDefaultWarmupSteps;

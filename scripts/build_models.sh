@@ -70,6 +70,14 @@ RENDERS=${RENDERS:-2}
 # pieces), so the hands and the sound of the upper keyboard are rare in them.
 PIANO_TRANSPOSE=${PIANO_TRANSPOSE:-0}
 VIOLIN_TRANSPOSE=${VIOLIN_TRANSPOSE:-0}
+# Arranged renders (1) or not (0), piano only: every render of a real piece
+# after the first plays the piece's left hand as an accompaniment figure over
+# its harmony (a2b synth --arrange; piece k: alberti, broken, stride, waltz,
+# block for k mod 5). Why: the training scores are chorales, motets and
+# quartets, whose lower voices move a step at a time, and real piano music's
+# left hand leaps and arpeggiates (synth/arrangement.h).
+PIANO_ARRANGE=${PIANO_ARRANGE:-0}
+FIGURES=(alberti broken stride waltz block)
 # The winning setting per instrument (models/README.md).
 PIANO_FEATURES=${PIANO_FEATURES:-mfcc28}
 PIANO_DELAY_MS=${PIANO_DELAY_MS:-400}
@@ -111,9 +119,10 @@ for sf in "${TRAIN_SOUNDFONTS[@]}"; do
 done
 
 dataset_name() {  # features
-  local transposed=""
-  if ((TRANSPOSE)); then transposed=t; fi
-  echo "dataset-$1-real${REAL_PIECES}x$RENDERS$transposed"
+  local changed=""
+  if ((TRANSPOSE)); then changed+=t; fi
+  if ((ARRANGE)); then changed+=a; fi
+  echo "dataset-$1-real${REAL_PIECES}x$RENDERS$changed"
 }
 
 make_generated() {  # instrument seed_base
@@ -135,11 +144,16 @@ make_generated() {  # instrument seed_base
 }
 
 make_real() {  # instrument seed_base
-  local inst=$1 base=$2 scores=$WORK/$1/real-train mids n j k r dir
+  local inst=$1 base=$2 scores=$WORK/$1/real-train mids n j k r dir arrange
   ((REAL_PIECES > 0)) || return 0
   # The train side of the real-music split (the committed test side, docs/eval/<instrument>/scores, is checked against).
   [ -f "$scores/manifest.json" ] || /usr/bin/python3 scripts/real_scores.py --instrument "$inst" --split train --out "$scores"
   mapfile -t mids < <(ls "$scores"/*.mid | sort)
+  # Pieces of one part have no left hand to arrange (the manifest says "left: parts none").
+  local one_part
+  one_part=$(/usr/bin/python3 -c 'import json, sys
+print(" ".join(p["file"] for p in json.load(open(sys.argv[1]))["pieces"] if p["part"].endswith("left: parts none")))' \
+    "$scores/manifest.json")
   n=${#mids[@]}
   # Pieces k = j n / REAL_PIECES by name: all collections, evenly, and the
   # pieces of a smaller REAL_PIECES among those of a larger one (a take is named
@@ -147,12 +161,13 @@ make_real() {  # instrument seed_base
   for ((j = 0; j < REAL_PIECES && j < n; j++)); do
     k=$((j * n / (REAL_PIECES < n ? REAL_PIECES : n)))
     for r in $(seq 1 "$RENDERS"); do
-      t=0 dir=$WORK/$inst/takes/real_$(basename "${mids[$k]}" .mid)_$r
+      t=0 arrange=() dir=$WORK/$inst/takes/real_$(basename "${mids[$k]}" .mid)_$r
       if ((TRANSPOSE && r > 1)); then t=$(((7 * k + 5 * r) % 19 - 7)); fi
       if ((t != 0)); then dir+=_t$t; fi
+      if ((ARRANGE && r > 1)) && [[ " $one_part " != *" $(basename "${mids[$k]}") "* ]]; then arrange=(--arrange "${FIGURES[$((k % 5))]}"); dir+=_${FIGURES[$((k % 5))]}; fi
       takes+=("$dir")
       [ -f "$dir/take.json" ] && continue
-      "$A2B" synth --instrument "$inst" --score "${mids[$k]}" --transpose "$t" --seed $((base + 1000 * r + k)) --interpret \
+      "$A2B" synth --instrument "$inst" --score "${mids[$k]}" --transpose "$t" "${arrange[@]}" --seed $((base + 1000 * r + k)) --interpret \
         --soundfont "${TRAIN_SOUNDFONTS[$(((k + r) % NSF))]}" --vary --camera --lead $((2 + (k + r) % 5)) --out "$dir" --quiet
     done
   done
@@ -182,6 +197,7 @@ for inst in $INSTRUMENTS; do
   base=$([ "$inst" = violin ] && echo 100 || echo 0)
   REAL_PIECES=$([ "$inst" = violin ] && echo "$VIOLIN_REAL_PIECES" || echo "$PIANO_REAL_PIECES")  # read by make_real, dataset_name
   TRANSPOSE=$([ "$inst" = violin ] && echo "$VIOLIN_TRANSPOSE" || echo "$PIANO_TRANSPOSE")
+  ARRANGE=$([ "$inst" = violin ] && echo 0 || echo "$PIANO_ARRANGE")
   takes=()
   make_generated "$inst" "$base"
   make_real "$inst" "$base"

@@ -11,6 +11,7 @@
 #include "cli/io_guard.h"
 #include "cli/output_folder.h"
 #include "common/error.h"
+#include "synth/arrangement.h"
 #include "synth/generator.h"
 #include "synth/interpretation.h"
 #include "synth/performer.h"
@@ -25,7 +26,7 @@ int run_synth(const std::vector<std::string>& argv) {
   Args args(argv, {"--vary", "--camera", "--no-double-stops", "--interpret", "--quiet"},
             {"--instrument", "--out", "-o", "--score", "--generate", "--seed", "--track", "--channel", "--soundfont",
              "--program", "--jitter", "--missing-hands", "--wrong-person", "--extra-person", "--low-confidence",
-             "--split", "--write-midi", "--lead", "--transpose"});
+             "--split", "--write-midi", "--lead", "--transpose", "--arrange"});
   if (!args.positional().empty()) throw InvalidInput("a2b synth takes no positional argument, got '" + args.positional()[0] + "'");
   const std::string out = args.get("--out", args.get("-o"));
   if (out.empty()) throw InvalidInput("a2b synth needs an output folder: --out DIR");
@@ -41,12 +42,17 @@ int run_synth(const std::vector<std::string>& argv) {
     mo.track = static_cast<int>(args.number("--track", 0, 1, 65535)) - 1;
     mo.channel = static_cast<int>(args.number("--channel", 0, 1, 16)) - 1;
     score = synth::read_midi(args.get("--score"), instrument, mo);
+    if (args.has("--arrange")) {
+      if (instrument != synth::Instrument::piano) throw InvalidInput("option --arrange plays a piano's left hand; the violin has one voice");
+      score = synth::arranged(score, synth::parse_figure(args.choice("--arrange", "", synth::figure_names())));
+    }
     const double semitones = args.number("--transpose", 0, -24, 24);
     if (semitones != std::floor(semitones))
       throw InvalidInput("option --transpose: " + args.get("--transpose") + " is not a whole number of semitones");
     score = synth::transposed(score, static_cast<int>(semitones));
   } else {
     if (args.has("--transpose")) throw InvalidInput("option --transpose moves a --score; a generated score has its own range");
+    if (args.has("--arrange")) throw InvalidInput("option --arrange plays a --score's left hand; a generated score has its own textures");
     synth::GeneratorOptions go;
     go.instrument = instrument;
     go.seconds = args.number("--generate", 60, 1, 4 * 3600);
@@ -97,7 +103,8 @@ int run_synth(const std::vector<std::string>& argv) {
 
 const Command synth_command{
     "synth",
-    "--instrument piano|violin --out DIR (--score PIECE.mid [--track N] [--channel N] [--transpose SEMITONES] | "
+    "--instrument piano|violin --out DIR (--score PIECE.mid [--track N] [--channel N] [--transpose SEMITONES] "
+    "[--arrange alberti|broken|stride|waltz|block] | "
     "--generate SECONDS) "
     "[--seed N] [--soundfont SF] [--program N] [--interpret] [--vary] [--camera] [--jitter PX] [--missing-hands F] "
     "[--wrong-person F] [--extra-person F] [--low-confidence F] [--lead SECONDS] [--split train|test] [--no-double-stops] "
@@ -105,7 +112,8 @@ const Command synth_command{
     "a synthetic performance of a score: OpenPose JSON frames (24 fps, 1920x1080), FluidSynth audio (44.1 kHz), "
     "the score and a take.json sidecar; --interpret plays it at a random tempo, rubato, dynamics and articulation "
     "(staccato, legato); --transpose moves the score by semitones (-24..24, notes outside the instrument's range by "
-    "octaves back into it); --lead adds silence (the room's sound) before and after, the performer at rest",
+    "octaves back into it); --arrange plays a piano score's left hand as that accompaniment figure over the "
+    "score's own harmony; --lead adds silence (the room's sound) before and after, the performer at rest",
     &run_synth};
 
 }  // namespace

@@ -91,3 +91,37 @@ def test_transpose_moves_the_performer_up_the_keyboard_and_refuses_what_it_canno
     r = cli("synth", "--instrument", "piano", "--generate", "2", "--transpose", "3", "--out", tmp_path / "bad")
     assert r.returncode == 1 and "--transpose" in r.stderr, r.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_arrange_plays_the_left_hand_as_a_stride_bass_and_refuses_what_it_cannot(cli, tmp_path):
+    """--arrange stride plays the left hand as a stride bass over the piece's
+    harmony: the left wrist leaps between the bass and the chord, so it
+    travels further along the keyboard than in the piece as written; the
+    right hand plays as written. An unknown figure, a violin and a generated
+    piece are refused, and no take is left behind."""
+    def wrist_x(take, point):
+        xs = []
+        for frame in sorted((take / "pose").glob("*_keypoints.json")):
+            people = json.loads(frame.read_text())["people"]
+            xs.append(people[0]["pose_keypoints_2d"][point * 3])
+        return np.array(xs)
+
+    mid = ROOT / "examples" / "piano_phrase.mid"
+    for name, extra in (("written", []), ("stride", ["--arrange", "stride"])):
+        r = cli("synth", "--instrument", "piano", "--score", mid, "--seed", "3", "--out", tmp_path / name, *extra)
+        assert r.returncode == 0, r.stderr
+    side = json.loads((tmp_path / "stride" / "take.json").read_text())
+    assert side["source"].endswith(", left hand arranged: stride"), side["source"]
+    written, stride = wrist_x(tmp_path / "written", 7), wrist_x(tmp_path / "stride", 7)
+    travel = lambda x: np.abs(np.diff(x)).sum()
+    assert travel(stride) > 1.5 * travel(written), (travel(stride), travel(written))
+
+    for args, said in ((["--instrument", "piano", "--score", mid, "--arrange", "boogie"],
+                        "option --arrange: 'boogie' is not one of alberti, broken, stride, waltz, block"),
+                       (["--instrument", "violin", "--score", ROOT / "examples" / "violin_phrase.mid", "--arrange", "waltz"],
+                        "option --arrange plays a piano's left hand"),
+                       (["--instrument", "piano", "--generate", "2", "--arrange", "waltz"],
+                        "option --arrange plays a --score's left hand")):
+        r = cli("synth", *args, "--out", tmp_path / "bad")
+        assert r.returncode == 1 and said in r.stderr, r.stderr
+    assert not (tmp_path / "bad").exists()

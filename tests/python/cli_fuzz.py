@@ -186,6 +186,7 @@ def synth(c):
     c.option("--missing-hands", c.number(["0", "0.1", "1"]))
     c.option("--lead", c.number(["0", "0.5"]))
     c.option("--transpose", c.rng.choice(["-7", "0", "5", "2.5", "30"]), p=0.2)
+    c.option("--arrange", c.rng.choice(["alberti", "stride", "waltz", "boogie", ""]), p=0.2)
     c.option("--split", c.rng.choice(["train", "test", "val"]), p=0.2)
     c.option("--vary", p=0.2)
     c.option("--camera", p=0.2)

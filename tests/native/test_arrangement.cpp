@@ -40,6 +40,13 @@ std::vector<Note> left_hand(const Score& s) {
   return out;
 }
 
+// The pitches of the first `count` notes (fewer if there are fewer).
+std::vector<int> first_pitches(const std::vector<Note>& notes, size_t count) {
+  std::vector<int> out;
+  for (size_t i = 0; i < notes.size() && i < count; ++i) out.push_back(notes[i].pitch);
+  return out;
+}
+
 }  // namespace
 
 TEST(Arrangement, AlbertiPlaysBassTopMiddleTopOverTheChord) {
@@ -71,9 +78,7 @@ TEST(Arrangement, StrideLeapsFromTheBassAnOctaveDownToTheChordAroundMiddleC) {
   const std::vector<Note> left = left_hand(arranged(chorale(), Figure::stride));
   // 1 s in pulses of 0.3 s: 3 per chord; bass C2 (an octave below the written C3), then E3 G3 struck together.
   ASSERT_GE(left.size(), 4u);
-  EXPECT_EQ(left[0].pitch, 36);
-  EXPECT_EQ(left[1].pitch, 52);
-  EXPECT_EQ(left[2].pitch, 55);
+  EXPECT_EQ(first_pitches(left, 3), (std::vector<int>{36, 52, 55}));
   EXPECT_DOUBLE_EQ(left[1].start, left[2].start);
   int lowest = 127, highest = 0;
   for (const Note& n : left) lowest = std::min(lowest, n.pitch), highest = std::max(highest, n.pitch);
@@ -86,9 +91,7 @@ TEST(Arrangement, BrokenChordsRiseTwoOctavesAndComeBack) {
   for (Note& n : s.notes) n.end = 3;
   const std::vector<Note> left = left_hand(arranged(s, Figure::broken));
   // C3 E3 G3 E4 G4 C5 (the tones and the tones an octave up, then the bass two octaves up), and back down.
-  const int up[] = {48, 52, 55, 64, 67, 72, 67, 64, 55, 52, 48};
-  ASSERT_GE(left.size(), 11u);
-  for (int i = 0; i < 11; ++i) EXPECT_EQ(left[i].pitch, up[i]) << i;
+  EXPECT_EQ(first_pitches(left, 11), (std::vector<int>{48, 52, 55, 64, 67, 72, 67, 64, 55, 52, 48}));
 }
 
 TEST(Arrangement, PassingNotesShareTheirChordsSpanAndWaltzAndBlockStrikeChords) {
@@ -101,9 +104,7 @@ TEST(Arrangement, PassingNotesShareTheirChordsSpanAndWaltzAndBlockStrikeChords) 
   const std::vector<Note> block = left_hand(arranged(chorale(), Figure::block));
   // C3 E3 G3 on every pulse of the first second.
   ASSERT_GE(block.size(), 3u);
-  EXPECT_EQ(block[0].pitch, 48);
-  EXPECT_EQ(block[1].pitch, 52);
-  EXPECT_EQ(block[2].pitch, 55);
+  EXPECT_EQ(first_pitches(block, 3), (std::vector<int>{48, 52, 55}));
   EXPECT_DOUBLE_EQ(block[0].start, block[2].start);
   EXPECT_GT(block[0].velocity, block[1].velocity);  // the bass a little louder
 }

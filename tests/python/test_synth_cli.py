@@ -7,6 +7,16 @@ import pathlib
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+RIGHT_WRIST, LEFT_WRIST = 4, 7  # OpenPose BODY_25
+
+
+def wrist_x(take, point):
+    """The x of a body point in every frame of a take."""
+    xs = []
+    for frame in sorted((take / "pose").glob("*_keypoints.json")):
+        people = json.loads(frame.read_text())["people"]
+        xs.append(people[0]["pose_keypoints_2d"][point * 3])
+    return np.array(xs)
 
 
 def test_synth_plays_a_users_midi_file_and_dataset_reads_it(cli, tmp_path):
@@ -68,20 +78,13 @@ def test_transpose_moves_the_performer_up_the_keyboard_and_refuses_what_it_canno
     toward the treble in every frame of the image (the camera faces the
     pianist, so the treble is at smaller x); fractions, a generated piece and
     a step beyond two octaves are refused, and no take is left behind."""
-    def right_wrist_x(take):
-        xs = []
-        for frame in sorted((take / "pose").glob("*_keypoints.json")):
-            people = json.loads(frame.read_text())["people"]
-            xs.append(people[0]["pose_keypoints_2d"][4 * 3])
-        return np.array(xs)
-
     mid = ROOT / "examples" / "piano_phrase.mid"
     for name, extra in (("at", []), ("up", ["--transpose", "12"])):
         r = cli("synth", "--instrument", "piano", "--score", mid, "--seed", "3", "--out", tmp_path / name, *extra)
         assert r.returncode == 0, r.stderr
     side = json.loads((tmp_path / "up" / "take.json").read_text())
     assert side["source"].endswith(", transposed +12")
-    at, up = right_wrist_x(tmp_path / "at"), right_wrist_x(tmp_path / "up")
+    at, up = wrist_x(tmp_path / "at", RIGHT_WRIST), wrist_x(tmp_path / "up", RIGHT_WRIST)
     assert len(at) == len(up) and np.median(at - up) > 50, np.median(at - up)
 
     for extra, said in ((["--transpose", "2.5"], "option --transpose: 2.5 is not a whole number of semitones"),
@@ -99,20 +102,13 @@ def test_arrange_plays_the_left_hand_as_a_stride_bass_and_refuses_what_it_cannot
     travels further along the keyboard than in the piece as written; the
     right hand plays as written. An unknown figure, a violin and a generated
     piece are refused, and no take is left behind."""
-    def wrist_x(take, point):
-        xs = []
-        for frame in sorted((take / "pose").glob("*_keypoints.json")):
-            people = json.loads(frame.read_text())["people"]
-            xs.append(people[0]["pose_keypoints_2d"][point * 3])
-        return np.array(xs)
-
     mid = ROOT / "examples" / "piano_phrase.mid"
     for name, extra in (("written", []), ("stride", ["--arrange", "stride"])):
         r = cli("synth", "--instrument", "piano", "--score", mid, "--seed", "3", "--out", tmp_path / name, *extra)
         assert r.returncode == 0, r.stderr
     side = json.loads((tmp_path / "stride" / "take.json").read_text())
     assert side["source"].endswith(", left hand arranged: stride"), side["source"]
-    written, stride = wrist_x(tmp_path / "written", 7), wrist_x(tmp_path / "stride", 7)
+    written, stride = wrist_x(tmp_path / "written", LEFT_WRIST), wrist_x(tmp_path / "stride", LEFT_WRIST)
     travel = lambda x: np.abs(np.diff(x)).sum()
     assert travel(stride) > 1.5 * travel(written), (travel(stride), travel(written))
 

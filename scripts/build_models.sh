@@ -70,8 +70,8 @@ RENDERS=${RENDERS:-2}
 # pieces), so the hands and the sound of the upper keyboard are rare in them.
 PIANO_TRANSPOSE=${PIANO_TRANSPOSE:-0}
 VIOLIN_TRANSPOSE=${VIOLIN_TRANSPOSE:-0}
-# Arranged renders (1) or not (0), piano only: every render of a real piece
-# after the first plays the piece's left hand as an accompaniment figure over
+# Arranged renders (1) or not (0), piano only: the last render of a real piece
+# (of two or more) plays the piece's left hand as an accompaniment figure over
 # its harmony (a2b synth --arrange; piece k: alberti, broken, stride, waltz,
 # block for k mod 5). Why: the training scores are chorales, motets and
 # quartets, whose lower voices move a step at a time, and real piano music's
@@ -164,7 +164,7 @@ print(" ".join(p["file"] for p in json.load(open(sys.argv[1]))["pieces"] if p["p
       t=0 arrange=() dir=$WORK/$inst/takes/real_$(basename "${mids[$k]}" .mid)_$r
       if ((TRANSPOSE && r > 1)); then t=$(((7 * k + 5 * r) % 19 - 7)); fi
       if ((t != 0)); then dir+=_t$t; fi
-      if ((ARRANGE && r > 1)) && [[ " $one_part " != *" $(basename "${mids[$k]}") "* ]]; then arrange=(--arrange "${FIGURES[$((k % 5))]}"); dir+=_${FIGURES[$((k % 5))]}; fi
+      if ((ARRANGE && r > 1 && r == RENDERS)) && [[ " $one_part " != *" $(basename "${mids[$k]}") "* ]]; then arrange=(--arrange "${FIGURES[$((k % 5))]}"); dir+=_${FIGURES[$((k % 5))]}; fi
       takes+=("$dir")
       [ -f "$dir/take.json" ] && continue
       "$A2B" synth --instrument "$inst" --score "${mids[$k]}" --transpose "$t" "${arrange[@]}" --seed $((base + 1000 * r + k)) --interpret \

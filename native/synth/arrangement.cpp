@@ -164,8 +164,8 @@ Score arranged(const Score& score, Figure figure) {
         n.start = sp.start + d * i / pulses;
         n.end = n.start + 0.9 * d / pulses;
         n.pitch = p;
-        // The bass a little louder than the chord over it.
-        n.velocity = std::clamp(sp.velocity - (p == *struck.begin() ? 0 : 10), 1, 127);
+        const bool bass = p == *struck.begin();
+        n.velocity = std::clamp(static_cast<int>(std::lround(sp.velocity * (bass ? kBassVelocity : kChordVelocity))), 1, 127);
         n.hand = kLeftHand;
         n.channel = written_left->channel, n.track = written_left->track;
         out.notes.push_back(n);

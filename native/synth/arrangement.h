@@ -20,8 +20,10 @@
 //     stride   bass an octave down, then the chord around middle C, …  (Joplin)
 //     waltz    bass, chord, chord, …
 //     block    the bass and the tones struck together on every pulse
-// Pitches beyond the piano (A0–C8) move by octaves into it. The right hand,
-// the controls and the velocities of the spans stay.
+// An accompaniment is played under the melody: the figure's lowest note at
+// kBassVelocity of the span's written velocity, the others at kChordVelocity.
+// Pitches beyond the piano (A0–C8) move by octaves into it. The right hand and
+// the controls stay.
 #pragma once
 
 #include <string>
@@ -35,6 +37,7 @@ enum class Figure { alberti, broken, stride, waltz, block };
 
 // Onsets of the left hand closer than this to the last kept one belong to its span.
 constexpr double kMinHarmonySeconds = 0.3;
+constexpr double kBassVelocity = 0.8, kChordVelocity = 0.65;
 
 Figure parse_figure(const std::string& name);  // throws InvalidInput naming the value
 const char* figure_name(Figure figure);

@@ -106,7 +106,9 @@ TEST(Arrangement, PassingNotesShareTheirChordsSpanAndWaltzAndBlockStrikeChords) 
   ASSERT_GE(block.size(), 3u);
   EXPECT_EQ(first_pitches(block, 3), (std::vector<int>{48, 52, 55}));
   EXPECT_DOUBLE_EQ(block[0].start, block[2].start);
-  EXPECT_GT(block[0].velocity, block[1].velocity);  // the bass a little louder
+  // Under the melody: the bass at 0.8 of the written 80, the chord tones at 0.65.
+  EXPECT_EQ(block[0].velocity, 64);
+  EXPECT_EQ(block[1].velocity, 52);
 }
 
 TEST(Arrangement, RefusesAViolinScoreAScoreWithoutALeftHandAndAnUnknownFigure) {

@@ -121,6 +121,11 @@ all_variants() {  # instrument
 # bidirectional row was stopped at epoch 43 of 60 by hand, its real-music error
 # no better at epochs 16, 28 and 42), the real pieces (all 170 of the split's
 # training side), their transposition, the seed, and the violin's chunks.
+# Session 12's rows arrange the left hand of the last render of each real
+# piece (a2b synth --arrange): of two renders (the second arranged), and of
+# three (the third). Its first two rows, arranged with the left hand at its
+# written velocity (commit bb4c263, seeds 1 and 2), are in models/README.md;
+# the arrangement now plays the accompaniment under the melody.
 ROUND2=(
   "piano_real48_lstm_400ms piano RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
   "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
@@ -155,6 +160,8 @@ ROUND2=(
   "piano_seq_800_batch_8_real170x2_transposed piano PIANO_REAL_PIECES=170 PIANO_TRANSPOSE=1 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_real170x2_transposed_seed_2 piano PIANO_REAL_PIECES=170 PIANO_TRANSPOSE=1 SEED=2 EPOCHS=60 PIANO_PATIENCE=15"
   "violin_seq_800_batch_8 violin VIOLIN_SEQ_LEN=800 VIOLIN_BATCH=8 EPOCHS=40"
+  "piano_seq_800_batch_8_arranged piano PIANO_ARRANGE=1 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_real96x3_arranged piano PIANO_ARRANGE=1 RENDERS=3 EPOCHS=60 PIANO_PATIENCE=15"
 )
 round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1

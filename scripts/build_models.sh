@@ -164,7 +164,10 @@ print(" ".join(p["file"] for p in json.load(open(sys.argv[1]))["pieces"] if p["p
       t=0 arrange=() dir=$WORK/$inst/takes/real_$(basename "${mids[$k]}" .mid)_$r
       if ((TRANSPOSE && r > 1)); then t=$(((7 * k + 5 * r) % 19 - 7)); fi
       if ((t != 0)); then dir+=_t$t; fi
-      if ((ARRANGE && r > 1 && r == RENDERS)) && [[ " $one_part " != *" $(basename "${mids[$k]}") "* ]]; then arrange=(--arrange "${FIGURES[$((k % 5))]}"); dir+=_${FIGURES[$((k % 5))]}; fi
+      if ((ARRANGE && r > 1 && r == RENDERS)) && [[ " $one_part " != *" $(basename "${mids[$k]}") "* ]]; then
+        arrange=(--arrange "${FIGURES[$((k % 5))]}")
+        dir+=_${FIGURES[$((k % 5))]}
+      fi
       takes+=("$dir")
       [ -f "$dir/take.json" ] && continue
       "$A2B" synth --instrument "$inst" --score "${mids[$k]}" --transpose "$t" "${arrange[@]}" --seed $((base + 1000 * r + k)) --interpret \

@@ -46,11 +46,13 @@ struct Span {
 // The left hand's harmonic spans (arrangement.h).
 std::vector<Span> harmony(const Score& s) {
   std::vector<const Note*> left;
+  std::vector<double> starts;
   for (const Note& n : s.notes)
-    if (n.hand == kLeftHand) left.push_back(&n);
+    if (n.hand == kLeftHand) left.push_back(&n), starts.push_back(n.start);
+  std::sort(starts.begin(), starts.end());  // a Score built by hand need not be sorted
   std::vector<double> onsets;
-  for (const Note* n : left)
-    if (onsets.empty() || n->start - onsets.back() >= kMinHarmonySeconds) onsets.push_back(n->start);
+  for (double t : starts)
+    if (onsets.empty() || t - onsets.back() >= kMinHarmonySeconds) onsets.push_back(t);
   std::vector<Span> out;
   for (size_t i = 0; i < onsets.size(); ++i) {
     Span sp;

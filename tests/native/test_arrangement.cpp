@@ -111,6 +111,14 @@ TEST(Arrangement, PassingNotesShareTheirChordsSpanAndWaltzAndBlockStrikeChords) 
   EXPECT_EQ(block[1].velocity, 52);
 }
 
+TEST(Arrangement, AScoreOutOfOrderIsArrangedAsTheSortedOne) {
+  Score shuffled = chorale();
+  std::reverse(shuffled.notes.begin(), shuffled.notes.end());
+  const std::vector<Note> a = left_hand(arranged(chorale(), Figure::alberti)), b = left_hand(arranged(shuffled, Figure::alberti));
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].pitch, b[i].pitch) << i;
+}
+
 TEST(Arrangement, RefusesAViolinScoreAScoreWithoutALeftHandAndAnUnknownFigure) {
   Score violin = chorale();
   violin.instrument = Instrument::violin;

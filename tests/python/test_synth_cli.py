@@ -111,6 +111,7 @@ def test_arrange_plays_the_left_hand_as_a_stride_bass_and_refuses_what_it_cannot
     written, stride = wrist_x(tmp_path / "written", LEFT_WRIST), wrist_x(tmp_path / "stride", LEFT_WRIST)
     travel = lambda x: np.abs(np.diff(x)).sum()
     assert travel(stride) > 1.5 * travel(written), (travel(stride), travel(written))
+    assert np.array_equal(wrist_x(tmp_path / "written", RIGHT_WRIST), wrist_x(tmp_path / "stride", RIGHT_WRIST))
 
     for args, said in ((["--instrument", "piano", "--score", mid, "--arrange", "boogie"],
                         "option --arrange: 'boogie' is not one of alberti, broken, stride, waltz, block"),

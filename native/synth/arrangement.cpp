@@ -12,7 +12,6 @@ namespace a2b::synth {
 namespace {
 
 constexpr Figure kFigures[] = {Figure::alberti, Figure::broken, Figure::stride, Figure::waltz, Figure::block};
-constexpr int kLowest = 21, kHighest = 108;  // the piano, A0–C8
 
 // The pulse each figure is played in: Alberti and broken chords run faster
 // than the beat, stride and waltz basses leap on it.
@@ -22,12 +21,6 @@ double pulse_seconds(Figure f) {
     case Figure::broken: return 0.2;
     default: return 0.3;
   }
-}
-
-int on_piano(int pitch) {
-  while (pitch < kLowest) pitch += 12;
-  while (pitch > kHighest) pitch -= 12;
-  return pitch;
 }
 
 // `pitch` moved by octaves to the first one at or above `low`.
@@ -160,7 +153,7 @@ Score arranged(const Score& score, Figure figure) {
     const int pulses = std::max(1, static_cast<int>(std::lround(d / length)));
     for (int i = 0; i < pulses; ++i) {
       std::set<int> struck;
-      for (int p : pulse(sp, figure, i)) struck.insert(on_piano(p));
+      for (int p : pulse(sp, figure, i)) struck.insert(into_range(p, Instrument::piano));
       for (int p : struck) {
         Note n;
         n.start = sp.start + d * i / pulses;

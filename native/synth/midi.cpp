@@ -45,10 +45,16 @@ void Score::sort() {
   std::stable_sort(controls.begin(), controls.end(), [](const Control& a, const Control& b) { return a.time < b.time; });
 }
 
+int into_range(int pitch, Instrument instrument) {
+  const bool violin = instrument == Instrument::violin;
+  const int lo = violin ? 55 : 21, hi = violin ? 100 : 108;
+  while (pitch < lo) pitch += 12;
+  while (pitch > hi) pitch -= 12;
+  return pitch;
+}
+
 Score transposed(const Score& score, int semitones) {
   if (semitones == 0) return score;
-  const bool violin = score.instrument == Instrument::violin;
-  const int lo = violin ? 55 : 21, hi = violin ? 100 : 108;
   std::set<std::pair<double, int>> moved;  // (onset, pitch) of every note moved by the transposition alone
   for (const Note& n : score.notes) moved.insert({n.start, n.pitch + semitones});
   Score out = score;
@@ -56,8 +62,7 @@ Score transposed(const Score& score, int semitones) {
   for (Note n : score.notes) {
     n.pitch += semitones;
     const int written = n.pitch;
-    while (n.pitch < lo) n.pitch += 12;
-    while (n.pitch > hi) n.pitch -= 12;
+    n.pitch = into_range(n.pitch, score.instrument);
     // A folded note landing on another note (moved or folded earlier) is dropped.
     if (n.pitch != written && !moved.insert({n.start, n.pitch}).second) continue;
     out.notes.push_back(n);

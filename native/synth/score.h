@@ -43,6 +43,10 @@ struct Score {
   void delay(double seconds);    // every note and control later by `seconds`
 };
 
+// `pitch` moved by octaves into the instrument's range (piano A0–C8, 21–108;
+// violin G3–E7, 55–100); a pitch inside it is returned as it is.
+int into_range(int pitch, Instrument instrument);
+
 // The score `semitones` higher (lower when negative): a training take's
 // register moved, so the hands and the sound reach places the written piece
 // does not (scripts/build_models.sh). A note pushed outside the instrument's

@@ -94,6 +94,16 @@ TEST(Arrangement, BrokenChordsRiseTwoOctavesAndComeBack) {
   EXPECT_EQ(first_pitches(left, 11), (std::vector<int>{48, 52, 55, 64, 67, 72, 67, 64, 55, 52, 48}));
 }
 
+TEST(Arrangement, AFigureReachingPastTheKeyboardFoldsBackIntoIt) {
+  Score s = chorale();
+  s.notes.resize(4);  // the C major chord alone, for 3 s: the whole way up
+  for (Note& n : s.notes) n.pitch += 48, n.end = 3;  // C7 in the left hand: broken chords would climb to C9
+  const std::vector<Note> left = left_hand(arranged(s, Figure::broken));
+  int highest = 0;
+  for (const Note& n : left) highest = std::max(highest, n.pitch);
+  EXPECT_EQ(highest, 108);  // C9 folded back to C8
+}
+
 TEST(Arrangement, PassingNotesShareTheirChordsSpanAndWaltzAndBlockStrikeChords) {
   Score s = chorale();
   s.notes.push_back(note(0.1, 0.2, 50, kLeftHand));  // a passing note 0.1 s after the chord: the same span

@@ -1,6 +1,8 @@
 // Benchmark (a program, not a test): `a2b bake` end to end on a generated
 // 10-minute recording (44.1 kHz mono WAV) with a seeded LSTM-200 model of k = 15
-// (no shipped values), one thread unless told; prints the best of three runs' real-time factor and each stage's share.
+// (no shipped values) for the rig's instrument (its feature set's range, so
+// the violinist's semitone model hears 48 values as the shipped one does, the
+// pianist's 90), one thread unless told; prints the best of three runs' real-time factor and each stage's share.
 // Usage: bake_bench [RIG.json] [MINUTES] [mfcc28|semitone] [causal|bidirectional] [THREADS]
 //        (the model's feature set, default mfcc28; its LSTM, default causal; a2b bake --threads, default 1)
 #include <malloc.h>
@@ -18,6 +20,7 @@
 #include "common/atomic_file.h"
 #include "pipeline/bake.h"
 #include "model/model.h"
+#include "rig/rig.h"
 
 int main(int argc, char** argv) {
   // As the a2b CLI does (native/cli/main.cpp, keep_freed_memory).
@@ -27,7 +30,8 @@ int main(int argc, char** argv) {
   const std::string root = here.substr(0, here.rfind("/bench/"));
   const std::string rig = argc > 1 ? argv[1] : root + "/rigs/pianist.json";
   const double minutes = argc > 2 ? std::atof(argv[2]) : 10.0;
-  const a2b::features::FeatureSpec spec = a2b::features::named(argc > 3 ? argv[3] : "mfcc28", "piano");
+  const std::string instrument = a2b::rig::load_rig(rig).instrument;
+  const a2b::features::FeatureSpec spec = a2b::features::named(argc > 3 ? argv[3] : "mfcc28", instrument);
   const int I = spec.dim();
   const bool bidirectional = argc > 4 && std::string(argv[4]) == "bidirectional";
   const int threads = argc > 5 ? std::max(1, std::atoi(argv[5])) : 1;
@@ -68,7 +72,7 @@ int main(int argc, char** argv) {
     m.pca_components.resize(15 * 100);
     for (float& c : m.pca_components) c = nd(g);
     m.delay_steps = bidirectional ? 0 : 2;
-    m.metadata["instrument"] = "piano";
+    m.metadata["instrument"] = instrument;
     a2b::save_model(model_path, m);
   }
   a2b::BakeOptions o;

@@ -103,7 +103,13 @@ struct InferenceOptions {
   int threads = 1;                       // chunks are split over this many threads
   int warmup_steps = kDefaultWarmupSteps;
   int64_t min_chunk_steps = 4 * kDefaultWarmupSteps;  // shortest chunk (keeps the warm-up overhead ≤ 25 %)
-  int chunks_per_thread = 48;            // rows of the recurrent GEMM per thread
+  // Rows of the recurrent GEMM per thread. One micro-kernel's worth
+  // (kernels::kRows): its 6 × 32 tile costs the same for 1 to 6 rows, the
+  // weights stay in L2 however few rows read them, so a chunk beyond six only
+  // adds warm-up, and a seventh adds a nearly empty tile. Measured on a
+  // 10-minute bake (bake_bench, one thread, AMD EPYC): the bidirectional model
+  // 0.86 s with 37 chunks, 0.78 s with 36, 0.70 s with 12 or 6.
+  int chunks_per_thread = kernels::kRows;
   bool sequential = false;               // one chunk from step 0: the reference
 };
 

@@ -214,13 +214,37 @@ void FrameSolve::finger_to(int s, int f, const Vec3& target) {
   };
   const Vec3 K = pose_.head[b[0]];
   const double want = (target - K).norm();
-  double lo = -0.7, hi = 0.8;  // radians from the rest curl: straighter … more curled
-  for (int i = 0; i < 12; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    curl(mid, 0);
-    ((keypoint(rig_, pose_, tip) - K).norm() > want ? lo : hi) = mid;
+  // The curl (radians from the rest curl, −0.7 straighter … 0.8 more curled)
+  // that puts the tip `want` from the knuckle. The tip comes closer as the
+  // finger curls, so the root is bracketed; regula falsi (the Illinois
+  // variant) reaches the precision of 12 bisection steps in about half the
+  // forward kinematics, which dominate the violinist's IK.
+  auto gap = [&](double c) {
+    curl(c, 0);
+    return (keypoint(rig_, pose_, tip) - K).norm() - want;
+  };
+  double lo = -0.7, hi = 0.8, g_lo = gap(lo), g_hi = gap(hi), c = lo;
+  if (g_lo <= 0) {
+    c = lo;  // even straight the finger does not reach
+  } else if (g_hi >= 0) {
+    c = hi;  // even curled it is too long
+  } else {
+    int moved = 0;  // the end the last step moved: +1 lo, −1 hi
+    for (int i = 0; i < 12 && hi - lo > 3.7e-4; ++i) {
+      c = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+      const double g = gap(c);
+      if (std::abs(g) < 1e-7) break;  // 0.1 µm
+      if (g > 0) {
+        lo = c, g_lo = g;
+        if (moved == 1) g_hi *= 0.5;  // Illinois: an end left twice halves its weight
+        moved = 1;
+      } else {
+        hi = c, g_hi = g;
+        if (moved == -1) g_lo *= 0.5;
+        moved = -1;
+      }
+    }
   }
-  const double c = 0.5 * (lo + hi);
   curl(c, 0);
   const Vec3 hinge = pose_.rot[b[0]] * sv_.hinge_local_[b[0]];
   curl(c, angle_about(hinge, keypoint(rig_, pose_, tip) - K, target - K));
@@ -290,20 +314,23 @@ void FrameSolve::play_violin(double planned_bow) {
     const double arm = (sv_.rest_.head[sv_.fore_[0]] - sv_.rest_.head[ub]).norm() +
                        (sv_.rest_.head[hr] - sv_.rest_.head[sv_.fore_[0]]).norm();
     const Vec3 grip_offset = Rb * grip_turn * grip_local;
-    auto wrist_at = [&](double x) { return Vec3(contact - Rb * Vec3(0, x, kHairBelowStick) - grip_offset); };
+    // The wrist holding the bow with the contact x along it from the frog: a line in x.
+    const Vec3 wrist_at_frog = contact - Rb * Vec3(0, 0, kHairBelowStick) - grip_offset, bow_axis = Rb * Vec3::UnitY();
+    auto wrist_at = [&](double x) { return Vec3(wrist_at_frog - x * bow_axis); };
     const double nearest = 0.02;
     // The furthest contact from the frog the arm reaches, the clavicle turned
     // forward by `turn` (about the vertical through its head, so the shoulder
     // joint swings about that axis: no forward kinematics until one is chosen).
     const Vec3 C = pose_.head[cb], shoulder = pose_.head[ub] - C;
     auto turned = [](double turn) { return Quat(Eigen::AngleAxisd(turn, Vec3::UnitZ())); };
+    auto reaches = [&](const Vec3& S, double x) { return (wrist_at(x) - S).norm() <= kMaxReach * arm; };
     auto reach_with = [&](double turn) {
       const Vec3 S = C + turned(turn) * shoulder;
       double lo = nearest, hi = bow_length - 0.03;
-      if ((wrist_at(hi) - S).norm() <= kMaxReach * arm) return hi;
+      if (reaches(S, hi)) return hi;
       for (int i = 0; i < 20; ++i) {
         const double mid = 0.5 * (lo + hi);
-        ((wrist_at(mid) - S).norm() > kMaxReach * arm ? hi : lo) = mid;
+        (reaches(S, mid) ? lo : hi) = mid;
       }
       return lo;
     };
@@ -312,11 +339,17 @@ void FrameSolve::play_violin(double planned_bow) {
     // the arm reaches; one longer than that part stops at its ends.
     if (std::isfinite(planned_bow)) s = 0.5 * (nearest + reach) + (planned_bow - 0.5) * bow_length;
     s = std::clamp(s, nearest, reach);
-    double lo = 0, hi = kMaxProtraction;  // the least turn that reaches s
-    if (reach_with(0) < s)
+    // The least turn that reaches s. The arm reaches the bow up to its reach
+    // and not beyond (as reach_with's bisection takes it), so "the reach with
+    // this turn is at least s" is "this turn reaches s": one test a step
+    // instead of a bisection of the reach in each (12 × 21 wrist positions a
+    // frame, a sixth of the violinist's IK).
+    auto turn_reaches = [&](double turn) { return reaches(C + turned(turn) * shoulder, s); };
+    double lo = 0, hi = kMaxProtraction;
+    if (!turn_reaches(0))
       for (int i = 0; i < 12; ++i) {
         const double mid = 0.5 * (lo + hi);
-        (reach_with(mid) >= s ? hi : lo) = mid;
+        (turn_reaches(mid) ? hi : lo) = mid;
       }
     else
       hi = 0;

@@ -183,8 +183,15 @@ inline float sigmoid_times_tanh(float one_plus_exp_minus_a, float exp_2x) {
   return (overflow ? 1.0f : exp_2x - 1.0f) / (overflow ? one_plus_exp_minus_a : den);
 }
 
+// The loop is split into one pass per exponential and per combination: one
+// pass with all five exponentials and three divisions held more values than
+// AVX2's 16 registers and ran at two thirds the speed (model_kernels: 1.31M
+// rows of 200 a second against 1.8M). Each value goes through the same
+// operations: both shipped models predicted the same files, bit for bit.
 A2B_KERNEL void pointwise_rows_inference(int64_t batch, int H, const float* gates, float* c, float* h,
                                          int64_t ldh) {
+  constexpr int kChunk = 256;  // units per pass (the exponentials' buffer, 4 KB)
+  alignas(64) float e[4][kChunk];
   for (int64_t b = 0; b < batch; ++b) {
     const float* __restrict gi = gates + b * 4 * H;
     const float* __restrict gf = gi + H;
@@ -192,12 +199,22 @@ A2B_KERNEL void pointwise_rows_inference(int64_t batch, int H, const float* gate
     const float* __restrict go = gg + H;
     float* __restrict cb = c + b * H;
     float* __restrict hb = h + b * ldh;
+    for (int j0 = 0; j0 < H; j0 += kChunk) {
+      const int n = std::min(kChunk, H - j0);
 #pragma omp simd
-    for (int j = 0; j < H; ++j) {
-      const float cn = cb[j] / (1.0f + exp_approx(-gf[j])) +
-                       sigmoid_times_tanh(1.0f + exp_approx(-gi[j]), exp_approx(2.0f * gg[j]));
-      cb[j] = cn;
-      hb[j] = sigmoid_times_tanh(1.0f + exp_approx(-go[j]), exp_approx(2.0f * cn));
+      for (int j = 0; j < n; ++j) e[0][j] = exp_approx(-gi[j0 + j]);
+#pragma omp simd
+      for (int j = 0; j < n; ++j) e[1][j] = exp_approx(-gf[j0 + j]);
+#pragma omp simd
+      for (int j = 0; j < n; ++j) e[2][j] = exp_approx(2.0f * gg[j0 + j]);
+#pragma omp simd
+      for (int j = 0; j < n; ++j) e[3][j] = exp_approx(-go[j0 + j]);
+#pragma omp simd
+      for (int j = 0; j < n; ++j) cb[j0 + j] = cb[j0 + j] / (1.0f + e[1][j]) + sigmoid_times_tanh(1.0f + e[0][j], e[2][j]);
+#pragma omp simd
+      for (int j = 0; j < n; ++j) e[2][j] = exp_approx(2.0f * cb[j0 + j]);
+#pragma omp simd
+      for (int j = 0; j < n; ++j) hb[j0 + j] = sigmoid_times_tanh(1.0f + e[3][j], e[2][j]);
     }
   }
 }

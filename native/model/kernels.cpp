@@ -140,8 +140,11 @@ inline float sigmoid_approx(float x) { return 1.0f / (1.0f + exp_approx(-x)); }
 // tanh(x) = 1 − 2 / (e^{2x} + 1); absolute error ~1e-7.
 inline float tanh_approx(float x) { return 1.0f - 2.0f / (exp_approx(2.0f * x) + 1.0f); }
 
-A2B_KERNEL void pointwise_rows(int64_t batch, int H, float* gates, float* c, float* h, int64_t ldh, bool keep,
-                               float* tanh_c) {
+// Training keeps the activations for the backward pass: they overwrite the
+// pre-activations in place, one pass per gate, then c, tanh(c) and h (one
+// pass per function for the reason given at pointwise_rows_inference).
+A2B_KERNEL void pointwise_rows_training(int64_t batch, int H, float* gates, float* c, float* h, int64_t ldh,
+                                        float* tanh_c) {
   for (int64_t b = 0; b < batch; ++b) {
     float* __restrict gi = gates + b * 4 * H;
     float* __restrict gf = gi + H;
@@ -149,20 +152,21 @@ A2B_KERNEL void pointwise_rows(int64_t batch, int H, float* gates, float* c, flo
     float* __restrict go = gg + H;
     float* __restrict cb = c + b * H;
     float* __restrict hb = h + b * ldh;
-    float* __restrict tb = keep ? tanh_c + b * H : nullptr;
+    float* __restrict tb = tanh_c + b * H;
 #pragma omp simd
-    for (int j = 0; j < H; ++j) {
-      const float i = sigmoid_approx(gi[j]), f = sigmoid_approx(gf[j]), g = tanh_approx(gg[j]),
-                  o = sigmoid_approx(go[j]);
-      const float cn = f * cb[j] + i * g;
-      const float tc = tanh_approx(cn);
-      cb[j] = cn;
-      hb[j] = o * tc;
-      if (keep) {
-        gi[j] = i, gf[j] = f, gg[j] = g, go[j] = o;
-        tb[j] = tc;
-      }
-    }
+    for (int j = 0; j < H; ++j) gi[j] = sigmoid_approx(gi[j]);
+#pragma omp simd
+    for (int j = 0; j < H; ++j) gf[j] = sigmoid_approx(gf[j]);
+#pragma omp simd
+    for (int j = 0; j < H; ++j) gg[j] = tanh_approx(gg[j]);
+#pragma omp simd
+    for (int j = 0; j < H; ++j) go[j] = sigmoid_approx(go[j]);
+#pragma omp simd
+    for (int j = 0; j < H; ++j) cb[j] = gf[j] * cb[j] + gi[j] * gg[j];
+#pragma omp simd
+    for (int j = 0; j < H; ++j) tb[j] = tanh_approx(cb[j]);
+#pragma omp simd
+    for (int j = 0; j < H; ++j) hb[j] = go[j] * tb[j];
   }
 }
 
@@ -294,7 +298,7 @@ void transpose(const float* src, int64_t rows, int64_t cols, float* dst) {
 void lstm_pointwise(int64_t batch, int H, float* gates, float* c, float* h, int64_t ldh, bool keep,
                     float* tanh_c) {
   if (keep)
-    pointwise_rows(batch, H, gates, c, h, ldh, keep, tanh_c);
+    pointwise_rows_training(batch, H, gates, c, h, ldh, tanh_c);
   else
     pointwise_rows_inference(batch, H, gates, c, h, ldh);
 }

@@ -162,6 +162,9 @@ ROUND2=(
   "violin_seq_800_batch_8 violin VIOLIN_SEQ_LEN=800 VIOLIN_BATCH=8 EPOCHS=40"
   "piano_seq_800_batch_8_arranged piano PIANO_ARRANGE=1 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_real96x3_arranged piano PIANO_ARRANGE=1 RENDERS=3 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_delay_600 piano PIANO_DELAY_MS=600 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_delay_800 piano PIANO_DELAY_MS=800 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_velocity_weight_5 piano PIANO_VELOCITY_WEIGHT=5 EPOCHS=60 PIANO_PATIENCE=15"
 )
 round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1

@@ -81,18 +81,10 @@ double ViolinStrings::stop_fraction(int semitones) { return std::pow(2.0, -semit
 // The chord between strings k and k+1 on the bridge runs along the bow's
 // frog-side direction (cos φ, −sin φ) in the violin's (x, z): its angle is the
 // bow's tilt halfway between them; the tilt is linear in the string index.
-double ViolinStrings::tilt(double k) const {
-  auto chord = [&](int i) {
-    const Vec3 d = bridge[i + 1] - bridge[i];
-    return std::atan2(-d.z(), d.x());
-  };
-  const double step = 0.5 * (chord(2) - chord(0));
-  return chord(1) + (k - 1.5) * step;
-}
+double ViolinStrings::tilt(double k) const { return middle_tilt + (k - 1.5) * tilt_per_string; }
 
 double ViolinStrings::string_of_tilt(double phi) const {
-  const double step = tilt(2.5) - tilt(1.5);
-  return std::fabs(step) > 1e-9 ? 1.5 + (phi - tilt(1.5)) / step : 1.5;
+  return std::fabs(tilt_per_string) > 1e-9 ? 1.5 + (phi - middle_tilt) / tilt_per_string : 1.5;
 }
 
 ViolinStrings violin_strings(const rig::Rig& rig) {
@@ -107,6 +99,12 @@ ViolinStrings violin_strings(const rig::Rig& rig) {
                          "_nut' (rigs/make_rigs.py writes them)");
     s.bridge[k] = b->second, s.nut[k] = n->second;
   }
+  auto chord = [&](int i) {
+    const Vec3 d = s.bridge[i + 1] - s.bridge[i];
+    return std::atan2(-d.z(), d.x());
+  };
+  s.middle_tilt = chord(1);
+  s.tilt_per_string = 0.5 * (chord(2) - chord(0));
   return s;
 }
 
@@ -146,6 +144,30 @@ bool FrameSolve::violin_ready() const {
 // near the previous frame's elbow: a 2D elbow off the rig's circle (the
 // synthetic violinist draws its arms shorter than the rig's) would otherwise
 // swing the forearm more than 10 cm a frame.
+namespace {
+
+// An angle as its cosine and sine; `then` adds another.
+struct Rotation2 {
+  double cos, sin;
+  Rotation2 then(const Rotation2& o) const { return {cos * o.cos - sin * o.sin, sin * o.cos + cos * o.sin}; }
+  Rotation2 inverse() const { return {cos, -sin}; }
+};
+
+// arm_to's search: 36 angles around the elbow's circle, then steps of 5°
+// halving while above 1e-3 rad (seven of them).
+const std::vector<Rotation2> kElbowRing = [] {
+  std::vector<Rotation2> ring;
+  for (int i = 0; i < 36; ++i) ring.push_back({std::cos(i * (2 * M_PI / 36)), std::sin(i * (2 * M_PI / 36))});
+  return ring;
+}();
+const std::vector<Rotation2> kElbowSteps = [] {
+  std::vector<Rotation2> steps;
+  for (double step = M_PI / 36; step > 1e-3; step *= 0.5) steps.push_back({std::cos(step), std::sin(step)});
+  return steps;
+}();
+
+}  // namespace
+
 void FrameSolve::arm_to(int s, Vec3 W, int ke) {
   const int ub = sv_.upper_[s], fb = sv_.fore_[s], hb = sv_.hand_[s];
   pose_.local[ub] = pose_.local[fb] = pose_.local[hb] = Quat::Identity();
@@ -164,21 +186,27 @@ void FrameSolve::arm_to(int s, Vec3 W, int ke) {
   e1.normalize();
   const Vec3 e2 = u.cross(e1);
   const Vec3 prevE = prev_ ? prev_->head[fb] : E0;
-  auto cost = [&](double th) {
-    const Vec3 E = c + r * (std::cos(th) * e1 + std::sin(th) * e2);
+  // The elbow on its circle at angle θ, given as (cos θ, sin θ): the search's
+  // angles are fixed (36 around the circle, then steps halving from 5°), so
+  // their sines and cosines are tabled once and the refinement turns by angle
+  // sums, instead of two libm calls per candidate (a tenth of the IK).
+  auto elbow_at = [&](const Rotation2& t) { return Vec3(c + r * (t.cos * e1 + t.sin * e2)); };
+  auto cost = [&](const Rotation2& t) {
+    const Vec3 E = elbow_at(t);
     return (has_[ke] ? dist2d(E, T_[ke]) : 0.0) + 0.1 * (E - E0).norm() + 2.0 * (E - prevE).norm();
   };
-  double best = 0, bc = 1e300;
-  for (int i = 0; i < 36; ++i) {
-    const double th = i * (2 * M_PI / 36), v = cost(th);
-    if (v < bc) bc = v, best = th;
+  Rotation2 best{1, 0};
+  double bc = 1e300;
+  for (const Rotation2& t : kElbowRing) {
+    const double v = cost(t);
+    if (v < bc) bc = v, best = t;
   }
-  for (double step = M_PI / 36; step > 1e-3; step *= 0.5)
-    for (double th : {best - step, best + step}) {
-      const double v = cost(th);
-      if (v < bc) bc = v, best = th;
+  for (const Rotation2& step : kElbowSteps)
+    for (const Rotation2& t : {best.then(step.inverse()), best.then(step)}) {
+      const double v = cost(t);
+      if (v < bc) bc = v, best = t;
     }
-  const Vec3 E = c + r * (std::cos(best) * e1 + std::sin(best) * e2);
+  const Vec3 E = elbow_at(best);
   place_arm(s, arm_rotation(s, E, W), W);
   arm_done_[s] = true;
 }

@@ -22,6 +22,9 @@ constexpr double kViolinPitchDeg = 0, kViolinAzimuthDeg = 45, kViolinRollDeg = 2
 // "<G|D|A|E>_bridge" and "_nut").
 struct ViolinStrings {
   Vec3 bridge[4], nut[4];
+  // The bridge arc's chord angles, from the bridge points by violin_strings:
+  // the tilt between the D and A strings and the change per string.
+  double middle_tilt = 0, tilt_per_string = 0;
   // The point of string k (fractional: between strings) at fraction t of its
   // length from the bridge (1 = the nut).
   Vec3 at(double k, double t) const;

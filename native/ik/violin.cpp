@@ -189,7 +189,7 @@ void FrameSolve::arm_to(int s, Vec3 W, int ke) {
   // The elbow on its circle at angle θ, given as (cos θ, sin θ): the search's
   // angles are fixed (36 around the circle, then steps halving from 5°), so
   // their sines and cosines are tabled once and the refinement turns by angle
-  // sums, instead of two libm calls per candidate (a tenth of the IK).
+  // sums, instead of two libm calls for each of the 50 candidates.
   auto elbow_at = [&](const Rotation2& t) { return Vec3(c + r * (t.cos * e1 + t.sin * e2)); };
   auto cost = [&](const Rotation2& t) {
     const Vec3 E = elbow_at(t);
@@ -246,7 +246,8 @@ void FrameSolve::finger_to(int s, int f, const Vec3& target) {
   // that puts the tip `want` from the knuckle. The tip comes closer as the
   // finger curls, so the root is bracketed; regula falsi (the Illinois
   // variant) reaches the precision of 12 bisection steps in about half the
-  // forward kinematics, which dominate the violinist's IK.
+  // forward kinematics (the curl's fingers were the costliest part of the
+  // violinist's IK: 29 % of a bake's instructions from keypoints).
   auto gap = [&](double c) {
     curl(c, 0);
     return (keypoint(rig_, pose_, tip) - K).norm() - want;
@@ -370,8 +371,8 @@ void FrameSolve::play_violin(double planned_bow) {
     // The least turn that reaches s. The arm reaches the bow up to its reach
     // and not beyond (as reach_with's bisection takes it), so "the reach with
     // this turn is at least s" is "this turn reaches s": one test a step
-    // instead of a bisection of the reach in each (12 × 21 wrist positions a
-    // frame, a sixth of the violinist's IK).
+    // instead of a bisection of the reach in each (up to 12 × 21 wrist
+    // positions a frame).
     auto turn_reaches = [&](double turn) { return reaches(C + turned(turn) * shoulder, s); };
     double lo = 0, hi = kMaxProtraction;
     if (!turn_reaches(0))

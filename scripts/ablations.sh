@@ -126,6 +126,9 @@ all_variants() {  # instrument
 # three (the third). Its first two rows, arranged with the left hand at its
 # written velocity (commit bb4c263, seeds 1 and 2), are in models/README.md;
 # the arrangement now plays the accompaniment under the melody.
+# Session 13's rows vary the delay (600, 800 ms) and the velocity weight (5).
+# Session 14's validate and keep a moving average of the weights (β 0.998,
+# about 500 of the piano's 143 steps an epoch), seeds 1 and 2.
 ROUND2=(
   "piano_real48_lstm_400ms piano RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
   "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
@@ -165,6 +168,8 @@ ROUND2=(
   "piano_seq_800_batch_8_delay_600 piano PIANO_DELAY_MS=600 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_delay_800 piano PIANO_DELAY_MS=800 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_velocity_weight_5 piano PIANO_VELOCITY_WEIGHT=5 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_ema_0.998 piano PIANO_EMA_DECAY=0.998 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_ema_0.998_seed_2 piano PIANO_EMA_DECAY=0.998 SEED=2 EPOCHS=60 PIANO_PATIENCE=15"
 )
 round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1

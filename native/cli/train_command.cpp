@@ -19,7 +19,7 @@ int run_train(const std::vector<std::string>& argv) {
   Args args(argv, {"--quiet", "--restart", "--bidirectional"},
             {"-o", "--output", "--instrument", "--hidden", "--seq-len", "--batch", "--lr", "--dropout", "--delay-ms",
              "--pca-k", "--pca-variance", "--seed", "--clip", "--patience", "--epochs", "--curve", "--val-fraction",
-             "--features", "--velocity-weight", "--lr-schedule"});
+             "--features", "--velocity-weight", "--lr-schedule", "--ema-decay"});
   if (args.positional().size() != 1)
     throw InvalidInput("a2b train takes one dataset folder, got " + std::to_string(args.positional().size()));
   train::TrainOptions o;
@@ -36,6 +36,7 @@ int run_train(const std::vector<std::string>& argv) {
   o.dropout = args.number("--dropout", -1, 0, 0.95);
   o.bidirectional = args.has("--bidirectional");
   o.velocity_weight = args.number("--velocity-weight", 0, 0, 1000);
+  o.ema_decay = args.number("--ema-decay", 0, 0, 0.999999);
   o.delay_ms = args.number("--delay-ms", -1, 0, 5000);  // -1: 24 ms causal, 0 bidirectional
   o.pca_k = static_cast<int>(args.number("--pca-k", 0, 1, 100));
   o.pca_variance = args.number("--pca-variance", 0.9, 0.01, 1);
@@ -70,14 +71,16 @@ int run_train(const std::vector<std::string>& argv) {
 const Command train_command{
     "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--features mfcc28|semitone|semitone-relative] [--epochs N] [--patience N] [--pca-k K | "
              "--pca-variance F] [--hidden N] [--seq-len N] [--batch N] [--lr X] [--lr-schedule constant|cosine] [--dropout X] [--delay-ms X] "
-             "[--bidirectional] [--velocity-weight X] "
+             "[--bidirectional] [--velocity-weight X] [--ema-decay B] "
              "[--seed N] [--clip X] [--curve PREFIX] [--restart] [--quiet]",
     "trains the LSTM on a dataset folder (index.json + .npy pairs); writes the best-on-validation model and the "
     "loss curve (CSV, PNG); a checkpoint after every epoch (MODEL.checkpoint.safetensors) lets the same command "
     "resume a killed run, --restart ignores it; --bidirectional adds an LSTM over the reversed recording "
     "(look-ahead for bakes; delay 0 ms unless --delay-ms; the default causal LSTM is the one for streaming); "
     "--velocity-weight adds the error of the step-to-step change to the loss (0, the paper's, by default); "
-    "--lr-schedule cosine lowers the learning rate from --lr toward 0 over --epochs (constant, the paper's, by default)",
+    "--lr-schedule cosine lowers the learning rate from --lr toward 0 over --epochs (constant, the paper's, by default); "
+    "--ema-decay B validates, keeps and writes a moving average of the weights over the optimiser's steps "
+    "(B = 0.999 averages about 1000 steps; 0, off, by default)",
     &run_train};
 
 }  // namespace

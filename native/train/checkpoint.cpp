@@ -67,6 +67,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   put_network(f, "best.", c.best);
   put_network(f, "adam.m.", c.adam_m);
   put_network(f, "adam.v.", c.adam_v);
+  if (!c.average.w_ih.empty()) put_network(f, "average.", c.average);
   for (const auto& [key, value] : c.run) f.metadata["run." + key] = value;
   f.metadata["format"] = kFormat;
   f.metadata["checkpoint_version"] = kVersion;
@@ -129,6 +130,8 @@ Checkpoint read_checkpoint(const std::string& path, const std::map<std::string, 
   c.best = take_network(f, path, "best.", shape);
   c.adam_m = take_network(f, path, "adam.m.", shape);
   c.adam_v = take_network(f, path, "adam.v.", shape);
+  // The run's identity holds ema_decay exactly when it keeps an average.
+  if (run.count("ema_decay")) c.average = take_network(f, path, "average.", shape);
   return c;
 }
 

@@ -8,8 +8,8 @@
 // count, the early-stopping counters and the curve so far).
 //
 // The file is a safetensors container like a model file (DESIGN.md), with
-// tensors "current.*", "best.*", "adam.m.*", "adam.v.*" (PyTorch names after
-// the prefix) and metadata format = "a2b-training-checkpoint".
+// tensors "current.*", "best.*", "adam.m.*", "adam.v.*" and, with
+// --ema-decay, "average.*" (PyTorch names after the prefix) and metadata format = "a2b-training-checkpoint".
 #pragma once
 
 #include <cstdint>
@@ -30,6 +30,7 @@ struct Checkpoint {
   int epoch = 0;  // epochs completed
   Network current, best;
   Network adam_m, adam_v;
+  Network average;  // the weights' moving average ("average.*"); empty without --ema-decay
   int64_t adam_steps = 0;
   int best_epoch = 0;
   double best_loss = 0, best_px = 0;

@@ -265,4 +265,16 @@ void scale(Network& g, float factor) {
     for (float& x : *t.values) x *= factor;
 }
 
+void update_weight_average(Network& avg, const Network& net, double decay, int64_t t) {
+  const double beta = std::min(decay, (1.0 + double(t)) / (10.0 + double(t)));
+  const float w = static_cast<float>(1 - beta);
+  const std::vector<NetworkTensor> a = avg.tensors();
+  const std::vector<ConstNetworkTensor> n = net.tensors();
+  for (size_t k = 0; k < a.size(); ++k) {
+    std::vector<float>& av = *a[k].values;
+    const std::vector<float>& nv = *n[k].values;
+    for (size_t i = 0; i < av.size(); ++i) av[i] += w * (nv[i] - av[i]);
+  }
+}
+
 }  // namespace a2b::train

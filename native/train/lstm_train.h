@@ -102,4 +102,10 @@ class Adam {
 double gradient_norm(const Network& g);
 void scale(Network& g, float factor);
 
+// An exponential moving average of the weights (Polyak averaging), updated
+// after every optimiser step: avg ← avg + (1 − β_t)(net − avg), with
+// β_t = min(β, (1 + t) / (10 + t)) at update t, so that the first updates are
+// not held to the random initialisation.
+void update_weight_average(Network& avg, const Network& net, double decay, int64_t t);
+
 }  // namespace a2b::train

@@ -35,6 +35,8 @@ TrainOptions checked_options(TrainOptions o) {
   if (o.lr <= 0) o.lr = o.instrument == "violin" ? 2e-3 : 1e-3;
   if (o.dropout < 0) o.dropout = o.instrument == "violin" ? 0.15 : 0.1;
   if (!(o.dropout < 1)) throw InvalidInput("option --dropout must be below 1");
+  if (o.ema_decay != 0 && !(o.ema_decay > 0 && o.ema_decay < 1))
+    throw InvalidInput("option --ema-decay must be 0 (off) or between 0 and 1, e.g. 0.999");
   if (o.delay_ms < 0) o.delay_ms = o.bidirectional ? 0 : 24;
   const int d = delay_steps(o.delay_ms);
   if (d >= o.seq_len) throw InvalidInput("the delay (" + std::to_string(d) + " steps) must be shorter than --seq-len");
@@ -45,7 +47,9 @@ TrainOptions checked_options(TrainOptions o) {
 struct Run {
   Run(const Dataset& data_, const TrainOptions& o_, ChunkSplit chunks_, Prepared p_, Model m_, double explained_)
       : data(data_), o(o_), L(o_.seq_len), d(m_.delay_steps), K(p_.k), chunks(std::move(chunks_)), p(std::move(p_)),
-        m(std::move(m_)), explained(explained_), trainer(p.input, o.hidden, K, o_.bidirectional, static_cast<float>(o_.velocity_weight)), adam(m.net, o.lr), best(m.net) {}
+        m(std::move(m_)), explained(explained_), trainer(p.input, o.hidden, K, o_.bidirectional, static_cast<float>(o_.velocity_weight)), adam(m.net, o.lr), best(m.net) {
+    if (o.ema_decay > 0) average = m.net;
+  }
   const Dataset& data;
   const TrainOptions& o;
   int L, d, K;
@@ -57,11 +61,16 @@ struct Run {
   Adam adam;
   TrainResult result;
   Network best, grad;
+  Network average;  // the weights' moving average (--ema-decay), else empty
   double best_loss = INFINITY;
   int since_best = 0;
   std::vector<size_t> order;  // the training chunks' order, reshuffled every epoch
   std::map<std::string, std::string> identity;  // what makes a checkpoint belong to this run
 };
+
+// The weights an epoch is judged by and, when best, kept: the moving
+// average with --ema-decay, else the optimiser's own.
+const Network& judged_weights(const Run& r) { return r.o.ema_decay > 0 ? r.average : r.m.net; }
 
 // Each epoch shuffles the previous epoch's order with its own seed.
 void shuffle_for_epoch(Run& r, int epoch) { shuffle(r.order, r.o.seed * 1000003 + epoch); }
@@ -137,6 +146,7 @@ EpochReport train_epoch(Run& r, int epoch) {
     if (!std::isfinite(norm)) throw Error("training diverged: the gradient is not finite in epoch " + std::to_string(epoch));
     if (o.clip > 0 && norm > o.clip) scale(r.grad, static_cast<float>(o.clip / norm));
     r.adam.step(r.m.net, r.grad);
+    if (o.ema_decay > 0) update_weight_average(r.average, r.m.net, o.ema_decay, r.adam.steps());
   }
   EpochReport rep;
   rep.epoch = epoch;
@@ -157,7 +167,8 @@ void set_metadata(const Run& r, const EpochReport& e, Model& mm) {
                                    (o.cosine_lr ? " lr_schedule=cosine" : "") + " dropout=" + fmt("%g", o.dropout) + " clip=" + fmt("%g", o.clip) + " seed=" +
                                    std::to_string(o.seed) + " delay_ms=" + fmt("%g", o.delay_ms) +
                                    (o.bidirectional ? " bidirectional" : "") +
-                                   (o.velocity_weight > 0 ? " velocity_weight=" + fmt("%g", o.velocity_weight) : "");
+                                   (o.velocity_weight > 0 ? " velocity_weight=" + fmt("%g", o.velocity_weight) : "") +
+                                   (o.ema_decay > 0 ? " ema_decay=" + fmt("%g", o.ema_decay) : "");
   mm.metadata["epoch"] = std::to_string(e.epoch);
   mm.metadata["validation_loss"] = fmt("%.6g", e.val_loss);
   mm.metadata["validation_error_px"] = fmt("%.4f", e.val_px);
@@ -180,7 +191,7 @@ void write_curve(const std::string& prefix, const std::vector<EpochReport>& curv
 
 void save_checkpoint(const Run& r, int epoch) {
   Checkpoint c;
-  c.run = r.identity, c.epoch = epoch, c.current = r.m.net, c.best = r.best;
+  c.run = r.identity, c.epoch = epoch, c.current = r.m.net, c.best = r.best, c.average = r.average;
   c.adam_m = r.adam.first_moment(), c.adam_v = r.adam.second_moment(), c.adam_steps = r.adam.steps();
   c.best_epoch = r.result.best_epoch, c.best_loss = r.best_loss, c.best_px = r.result.best_val_px;
   c.since_best = r.since_best, c.curve = r.result.curve;
@@ -194,7 +205,7 @@ int resume_from_checkpoint(Run& r) {
   std::error_code ec;
   if (o.checkpoint.empty() || o.restart || !std::filesystem::exists(o.checkpoint, ec)) return 1;
   Checkpoint c = read_checkpoint(o.checkpoint, r.identity, r.m.net);
-  r.m.net = std::move(c.current), r.best = std::move(c.best);
+  r.m.net = std::move(c.current), r.best = std::move(c.best), r.average = std::move(c.average);
   r.adam.restore(std::move(c.adam_m), std::move(c.adam_v), c.adam_steps);
   r.best_loss = c.best_loss, r.since_best = c.since_best;
   r.result.best_epoch = c.best_epoch, r.result.best_val_loss = c.best_loss, r.result.best_val_px = c.best_px;
@@ -214,10 +225,11 @@ bool record_epoch(Run& r, const EpochReport& e) {
   r.result.curve.push_back(e);
   const bool improved = e.val_loss < r.best_loss;
   if (improved) {
-    r.best_loss = e.val_loss, r.best = r.m.net, r.since_best = 0;
+    r.best_loss = e.val_loss, r.best = judged_weights(r), r.since_best = 0;
     r.result.best_epoch = e.epoch, r.result.best_val_loss = e.val_loss, r.result.best_val_px = e.val_px;
     if (!r.o.output.empty()) {
       Model ck = r.m;
+      ck.net = r.best;
       set_metadata(r, e, ck);
       save_model(r.o.output, ck);
     }
@@ -242,7 +254,7 @@ void epoch_loop(Run& r) {
   for (int epoch = first_epoch; epoch <= o.max_epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     EpochReport e = train_epoch(r, epoch);
-    e.val_loss = validate(r, r.m.net, &e.val_px);
+    e.val_loss = validate(r, judged_weights(r), &e.val_px);
     e.seconds = seconds_since(t0);
     const bool improved = record_epoch(r, e);
     const int left = std::min(o.max_epochs - epoch, o.patience - r.since_best);
@@ -309,6 +321,7 @@ TrainResult train(const Dataset& data, TrainOptions options) {
                 {"clip", fmt("%.17g", o.clip)}};
   if (o.bidirectional) r.identity["bidirectional"] = "true";  // absent: the causal runs' checkpoints stay valid
   if (o.velocity_weight > 0) r.identity["velocity_weight"] = fmt("%.17g", o.velocity_weight);
+  if (o.ema_decay > 0) r.identity["ema_decay"] = fmt("%.17g", o.ema_decay);
   // The schedule reads the epoch count: a cosine run resumes only with the same --epochs.
   if (o.cosine_lr) r.identity["lr_schedule"] = "cosine " + std::to_string(o.max_epochs);
   r.result.train_chunks = static_cast<int>(r.chunks.train.size());

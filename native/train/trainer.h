@@ -41,6 +41,11 @@ struct TrainOptions {
   // step-to-step change beside the error of the pose; 0 = the paper's loss.
   // The validation loss that picks the best epoch includes it.
   double velocity_weight = 0;
+  // β of an exponential moving average of the weights over the optimiser's
+  // steps (lstm_train.h update_weight_average); 0 = off. When on, the average
+  // is what is validated, kept as the best and written: the weights' noise
+  // from step to step is averaged out over about 1 / (1 − β) steps.
+  double ema_decay = 0;
   int pca_k = 0;                     // > 0: this many components, else by pca_variance
   double pca_variance = 0.9;         // smallest k explaining this fraction of the variance
   double val_fraction = 0.2;         // of the chunks, chosen by a seeded shuffle

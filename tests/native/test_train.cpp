@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 
+#include "common/error.h"
 #include "model/model.h"
 #include "train/lstm_train.h"
 #include "train/plot.h"
@@ -186,6 +187,43 @@ TEST(Train, CosineLearningRateFallsFromLrTowardZero) {
   EXPECT_NE(constant.curve[1].val_loss, cosine.curve[1].val_loss);  // epoch 2: half of it
   EXPECT_NE(cosine.model.metadata.at("hyperparameters").find("lr_schedule=cosine"), std::string::npos);
   EXPECT_EQ(constant.model.metadata.at("hyperparameters").find("lr_schedule"), std::string::npos);
+}
+
+// The moving average of the weights: β_t = min(β, (1 + t) / (10 + t)), so the
+// first updates move it most; then about 1 / (1 − β) steps are averaged.
+TEST(Train, WeightAverageFollowsTheWeightsWithAWarmUp) {
+  Network avg = Network::random(3, 2, 2, 1), net = avg;
+  for (NetworkTensor& t : avg.tensors()) std::fill(t.values->begin(), t.values->end(), 0.f);
+  for (NetworkTensor& t : net.tensors()) std::fill(t.values->begin(), t.values->end(), 1.f);
+  update_weight_average(avg, net, 0.99, 0);  // β_0 = 0.1
+  EXPECT_FLOAT_EQ(avg.w_hh[0], 0.9f);
+  update_weight_average(avg, net, 0.99, 1000);  // β = 0.99
+  EXPECT_FLOAT_EQ(avg.fc_b[1], 0.9f + 0.01f * 0.1f);
+}
+
+// With --ema-decay the optimiser takes the same steps (the training loss is
+// the same, bit for bit), but what is validated and kept is the average: the
+// validation losses differ, the model file names the decay, and the average
+// still learns the task.
+TEST(Train, WeightAverageIsWhatIsValidatedAndKept) {
+  const Dataset data = synthetic_task(7);
+  TrainOptions o;
+  o.hidden = 32, o.batch = 16, o.lr = 1e-2, o.dropout = 0, o.pca_k = 4, o.max_epochs = 25, o.patience = 25;
+  o.verbose = false;
+  const TrainResult plain = train(data, o);
+  o.ema_decay = 0.9;
+  const TrainResult averaged = train(data, o);
+  ASSERT_EQ(plain.curve.size(), averaged.curve.size());
+  for (size_t e = 0; e < plain.curve.size(); ++e) {
+    EXPECT_EQ(plain.curve[e].train_loss, averaged.curve[e].train_loss) << "epoch " << e + 1;
+    EXPECT_NE(plain.curve[e].val_loss, averaged.curve[e].val_loss) << "epoch " << e + 1;
+  }
+  EXPECT_NE(plain.model.net.w_hh, averaged.model.net.w_hh);
+  EXPECT_NE(averaged.model.metadata.at("hyperparameters").find("ema_decay=0.9"), std::string::npos);
+  EXPECT_LT(averaged.best_val_loss * 10, averaged.constant_val_loss);
+  std::printf("validation loss %.6g plain, %.6g averaged (β 0.9)\n", plain.best_val_loss, averaged.best_val_loss);
+  o.ema_decay = 1;
+  EXPECT_THROW(train(data, o), InvalidInput);
 }
 
 TEST(Train, DelayRoundsToNearestStep) {

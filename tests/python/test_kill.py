@@ -93,7 +93,8 @@ def dataset(a2b_module, tmp_path_factory):
     return write_dataset(tmp_path_factory.mktemp("kill") / "data", a2b_module, steps=3000)
 
 
-@pytest.mark.parametrize("network", [[], ["--bidirectional"]], ids=["causal", "bidirectional"])
+@pytest.mark.parametrize("network", [[], ["--bidirectional"], ["--ema-decay", "0.99"]],
+                         ids=["causal", "bidirectional", "weight-average"])
 def test_train_killed_after_a_checkpoint_resumes_to_the_same_weights(dataset, tmp_path, network):
     """Uninterrupted run vs. a run killed after its first checkpoint and
     started again with the same command: identical tensors, curve and

@@ -8,6 +8,12 @@ Each REPORT_DIR holds the report.md that `a2b eval` wrote with that row's model
 as the final one (scripts/eval_report.sh runs them); the table takes every
 number from those reports' summary and test-error tables, so it says nothing
 a2b eval did not measure. Written through a temporary file and a rename.
+
+--keep-rows-of TABLE keeps the rows of an earlier table (the committed one)
+whose reports are not at hand: every row of it but its final model's and
+those named again here follows this run's rows, in its order. Why: a row's
+report lives in the work folder of the machine that trained it, and a table
+regenerated elsewhere would otherwise drop every earlier session's rows.
 """
 import argparse
 import os
@@ -47,11 +53,31 @@ def read_report(path):
     return values
 
 
+def kept_rows(table, header, names):
+    """The rows of an earlier table but its final model's and those in names;
+    it must have this table's columns."""
+    with open(table, encoding="utf-8") as f:
+        text = f.read().splitlines()
+    if header not in text:
+        sys.exit(f"ablation_table.py: {table}: its columns are not this table's ({header}); "
+                 "merge it by hand or leave out --keep-rows-of")
+    rows = text[text.index(header) + 2:]
+    kept = []
+    for line in rows:
+        if not line.startswith("| "):
+            break
+        name = line[2:].split(" | ", 1)[0]
+        if not name.startswith("final") and name not in names:
+            kept.append(line)
+    return kept
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--instrument", required=True, choices=["piano", "violin"])
     ap.add_argument("--out", required=True)
     ap.add_argument("--intro", default="")
+    ap.add_argument("--keep-rows-of", metavar="TABLE", help="an earlier table whose other rows are kept")
     ap.add_argument("rows", nargs="+", metavar="NAME=REPORT_DIR")
     a = ap.parse_args()
     score_columns = ["onsets within 1 key"] if a.instrument == "piano" else ["bow-change F1", "planned bow F1"]
@@ -68,6 +94,8 @@ def main():
             sys.exit(f"ablation_table.py: {report}: no such file")
         v = read_report(report)
         lines.append(f"| {name} | " + " | ".join(v.get(c, "n/a") for c in columns) + " |")
+    if a.keep_rows_of:
+        lines += kept_rows(a.keep_rows_of, lines[4], {spec.partition("=")[0] for spec in a.rows})
     tmp = a.out + ".tmp"
     with open(tmp, "w", encoding="utf-8") as f:
         f.write("\n".join(lines) + "\n")

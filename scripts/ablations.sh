@@ -170,6 +170,7 @@ ROUND2=(
   "piano_seq_800_batch_8_velocity_weight_5 piano PIANO_VELOCITY_WEIGHT=5 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_ema_0.998 piano PIANO_EMA_DECAY=0.998 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_ema_0.998_seed_2 piano PIANO_EMA_DECAY=0.998 SEED=2 EPOCHS=60 PIANO_PATIENCE=15"
+  "violin_ema_0.998 violin VIOLIN_EMA_DECAY=0.998"
 )
 round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1

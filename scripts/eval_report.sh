@@ -19,7 +19,9 @@
 # once into $A2B_WORK/row-evals/<name>, no video), plus the rows of
 # A2B_ROW_EVALS ("LABEL=DIR ...": folders of such row reports kept from
 # another A2B_WORK, e.g. takes of an earlier synthetic performer; LABEL says
-# which in the table).
+# which in the table). The rows of the table already in $REPORTS whose reports
+# are not among these (earlier sessions' work folders, gone with their
+# machines) are kept as they are (ablation_table.py --keep-rows-of).
 #
 # Real music: the committed test set of scripts/real_scores.py (compositions
 # from the music21 corpus that no training piece shares a 12-note run with,
@@ -125,7 +127,10 @@ for inst in "${insts[@]}"; do
       [ -f "$out/report.md" ] && ablation+=("$(basename "$out") ($label)=$out")
     done
   done
-  /usr/bin/python3 scripts/ablation_table.py --instrument "$inst" --out "$REPORTS/$inst/ablation.md" \
+  # The rows of the table already there whose reports are not at hand (earlier sessions' work folders) stay.
+  keep=()
+  [ -f "$REPORTS/$inst/ablation.md" ] && keep=(--keep-rows-of "$REPORTS/$inst/ablation.md")
+  /usr/bin/python3 scripts/ablation_table.py --instrument "$inst" --out "$REPORTS/$inst/ablation.md" "${keep[@]}" \
     --intro "Features x look-ahead x data on the real-music test set of [report.md](report.md), each row one change (models/README.md says which). Every number is a2b eval's (docs/metrics.md), read from each row's own report by scripts/ablation_table.py." \
     "${ablation[@]}"
 

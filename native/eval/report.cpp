@@ -42,8 +42,8 @@ std::string pct(double v) { return std::isfinite(v) ? f2(100 * v) + " %" : "n/a"
 std::string verdict(bool met) { return met ? "met" : "**not met**"; }
 
 // What a model was trained with, from its metadata: "k 15, seq_len 60, lr
-// 0.002, dropout 0.15, delay_ms 24[, velocity_weight 10][, bidirectional];
-// data DATASET; epoch 9".
+// 0.002, dropout 0.15, delay_ms 24[, velocity_weight 10][, ema_decay 0.998]
+// [, lr_schedule cosine][, bidirectional]; data DATASET; epoch 9".
 std::string setting_of(const Model& m) {
   auto meta = [&](const std::string& key) {
     const auto it = m.metadata.find(key);
@@ -51,7 +51,7 @@ std::string setting_of(const Model& m) {
   };
   std::string out = "k " + std::to_string(m.k());
   const std::string hp = meta("hyperparameters");  // "hidden=200 seq_len=60 batch=100 lr=… dropout=… … delay_ms=24"
-  for (const char* key : {"seq_len", "batch", "lr", "dropout", "delay_ms", "velocity_weight"}) {
+  for (const char* key : {"seq_len", "batch", "lr", "dropout", "delay_ms", "velocity_weight", "ema_decay", "lr_schedule"}) {
     const size_t at = hp.find(std::string(key) + "=");
     if (at == std::string::npos) continue;
     const size_t from = at + std::strlen(key) + 1;

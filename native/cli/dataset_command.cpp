@@ -82,7 +82,7 @@ int run_dataset(const std::vector<std::string>& argv) {
 const Command dataset_command{
     "dataset",
     "TAKE... -o DATASET [--reference TAKE] [--no-filter] [--min-confidence X] [--max-jump F] [--min-segment S] "
-    "[--upsample 4|2] [--split train|test] [--fraction F] [--threads N] [--features mfcc28|semitone|semitone-relative] [--quiet]",
+    "[--upsample 4|2] [--split train|test] [--fraction F] [--threads N] [--features mfcc28|semitone|semitone-relative|mfcc28+semitone] [--quiet]",
     "OpenPose JSON takes (with their take.json sidecars and audio) -> the dataset a2b train reads: frame filtering, "
     "similarity alignment to a reference, 24 -> 96 Hz upsampling, features; writes ingest_report.json",
     &run_dataset};

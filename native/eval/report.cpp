@@ -213,7 +213,7 @@ void accumulate(Piece& p, const train::Sequence& q, const std::vector<float>& pr
   } else {
     const F1 b = bow_change_f1(pred.data(), g, T);
     p.bow.truth += b.truth, p.bow.predicted += b.predicted, p.bow.matched += b.matched;
-    if (m.features.kind == features::Kind::semitone) {  // its last two columns: onset strength, loudness
+    if (m.features.ends_with_semitone()) {  // its last two columns: onset strength, loudness
       const int d = m.features.dim();
       const float* f = q.features.data();
       const auto strokes = motion::strokes_from_sound(f + d - 2, f + d - 1, T, d, kStepRate);

@@ -1,27 +1,45 @@
 #include "features/feature_set.h"
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
 
 namespace a2b::features {
 
+namespace {
+constexpr const char* kBoth = "mfcc28+semitone";
+}
+
 std::string FeatureSpec::name() const {
   if (kind == Kind::mfcc28) return "mfcc28";
+  if (kind == Kind::mfcc28_semitone) return kBoth;
   return semitone.relative ? "semitone-relative" : "semitone";
 }
 
-int FeatureSpec::dim() const { return kind == Kind::semitone ? semitone.dim() : 2 * mfcc.num_ceps; }
+int FeatureSpec::dim() const {
+  const int mfcc_dim = 2 * mfcc.num_ceps;
+  if (kind == Kind::mfcc28) return mfcc_dim;
+  return kind == Kind::semitone ? semitone.dim() : mfcc_dim + semitone.dim();
+}
 
-std::string FeatureSpec::to_json() const { return kind == Kind::semitone ? semitone.to_json() : mfcc.to_json(); }
+std::string FeatureSpec::to_json() const {
+  if (kind == Kind::mfcc28) return mfcc.to_json();
+  if (kind == Kind::semitone) return semitone.to_json();
+  nlohmann::json j;
+  j["algorithm"] = "concatenation";
+  j["parts"] = {nlohmann::json::parse(mfcc.to_json()), nlohmann::json::parse(semitone.to_json())};
+  return j.dump();
+}
 
-std::string feature_names() { return "mfcc28, semitone, semitone-relative"; }
+std::string feature_names() { return std::string("mfcc28, semitone, semitone-relative, ") + kBoth; }
 
 FeatureSpec named(const std::string& name, const std::string& instrument, const std::string& option) {
   FeatureSpec s;
   if (name == "mfcc28") return s;
-  if (name == "semitone" || name == "semitone-relative") {
-    s.kind = Kind::semitone;
+  if (name == "semitone" || name == "semitone-relative" || name == kBoth) {
+    s.kind = name == kBoth ? Kind::mfcc28_semitone : Kind::semitone;
     s.semitone = SemitoneOptions::for_instrument(instrument);
     s.semitone.relative = name == "semitone-relative";
     return s;
@@ -40,6 +58,18 @@ FeatureSpec from_json(const std::string& text, const std::string& where) {
                                     ? j["algorithm"].get<std::string>()
                                     : "";
   FeatureSpec s;
+  if (algorithm == "concatenation") {
+    // MFCC-28, then a plain semitone set: the one concatenation named() makes.
+    if (!j.contains("parts") || !j["parts"].is_array() || j["parts"].size() != 2)
+      throw InvalidInput(where + ": the concatenated feature record does not have two parts");
+    const FeatureSpec first = from_json(j["parts"][0].dump(), where);
+    const FeatureSpec second = from_json(j["parts"][1].dump(), where);
+    if (first.kind != Kind::mfcc28 || second.kind != Kind::semitone || second.semitone.relative)
+      throw InvalidInput(where + ": the concatenated feature record is not MFCC-28 then the semitone set");
+    s.kind = Kind::mfcc28_semitone;
+    s.semitone = second.semitone;
+    return s;
+  }
   if (algorithm == "kaldi-mfcc") {
     if (j != nlohmann::json::parse(MfccOptions{}.to_json()))
       throw InvalidInput(where + ": its MFCC parameters differ from this a2b's MFCC-28");
@@ -76,7 +106,17 @@ FeatureSpec from_json(const std::string& text, const std::string& where) {
 
 std::vector<float> compute(const FeatureSpec& spec, const float* samples, int64_t num_samples, int threads) {
   if (spec.kind == Kind::semitone) return SemitoneSpectrum(spec.semitone).compute(samples, num_samples, threads);
-  return Mfcc(spec.mfcc).compute(samples, num_samples, threads);
+  if (spec.kind == Kind::mfcc28) return Mfcc(spec.mfcc).compute(samples, num_samples, threads);
+  const std::vector<float> mfcc = Mfcc(spec.mfcc).compute(samples, num_samples, threads);
+  const std::vector<float> tones = SemitoneSpectrum(spec.semitone).compute(samples, num_samples, threads);
+  const size_t a = 2 * spec.mfcc.num_ceps, b = spec.semitone.dim(), frames = mfcc.size() / a;
+  if (tones.size() != frames * b) throw Error("the MFCC and semitone frame counts differ");  // both are ceil(samples / hop)
+  std::vector<float> out(frames * (a + b));
+  for (size_t t = 0; t < frames; ++t) {
+    std::copy_n(mfcc.begin() + t * a, a, out.begin() + t * (a + b));
+    std::copy_n(tones.begin() + t * b, b, out.begin() + t * (a + b) + a);
+  }
+  return out;
 }
 
 }  // namespace a2b::features

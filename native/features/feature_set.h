@@ -1,8 +1,9 @@
 // The feature sets a model can name (DESIGN.md "Other feature sets") and the
 // one function that computes the set a model names: MFCC-28 (the paper's,
-// features/mfcc.h) or the semitone spectrum (features/semitone.h). Both have
-// frame t centred at t / 96 s. A model file or dataset without a feature
-// record is MFCC-28.
+// features/mfcc.h), the semitone spectrum (features/semitone.h), or both side
+// by side (MFCC-28's 28 columns, then the semitone set's: timbre and pitch in
+// one row). All have frame t centred at t / 96 s. A model file or dataset
+// without a feature record is MFCC-28.
 #pragma once
 
 #include <cstdint>
@@ -14,20 +15,23 @@
 
 namespace a2b::features {
 
-enum class Kind { mfcc28, semitone };
+enum class Kind { mfcc28, semitone, mfcc28_semitone };
 
 struct FeatureSpec {
   Kind kind = Kind::mfcc28;
-  MfccOptions mfcc;          // when kind == mfcc28
-  SemitoneOptions semitone;  // when kind == semitone
+  MfccOptions mfcc;          // when kind is mfcc28 or mfcc28_semitone
+  SemitoneOptions semitone;  // when kind is semitone or mfcc28_semitone
 
-  std::string name() const;  // "mfcc28" | "semitone" | "semitone-relative"
+  std::string name() const;  // "mfcc28" | "semitone" | "semitone-relative" | "mfcc28+semitone"
   int dim() const;
+  // Whether a row's last two columns are the semitone set's onset strength
+  // and loudness (what the violin's bow is planned from).
+  bool ends_with_semitone() const { return kind != Kind::mfcc28; }
   // The parameters as a JSON object, as model files and datasets record them.
   std::string to_json() const;
 };
 
-// The names `--features` takes, in one sentence for messages: "mfcc28, semitone, semitone-relative".
+// The names `--features` takes, in one sentence for messages: "mfcc28, semitone, semitone-relative, mfcc28+semitone".
 std::string feature_names();
 
 // The set called `name` with its defaults for the instrument (the semitone

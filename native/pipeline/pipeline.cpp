@@ -64,7 +64,7 @@ KeypointStream predict_decoded(const Model& model, Audio&& audio, KeypointStream
   report(progress, 0.05, "features");
   Features features = compute_features(model.features, audio.samples, threads, source);
   if (plan_bow)
-    stream.bow = planned_bow(model.features.kind == features::Kind::semitone ? &features : nullptr, audio.samples,
+    stream.bow = planned_bow(model.features.ends_with_semitone() ? &features : nullptr, audio.samples,
                              threads, source);
   // The samples (600 MB for an hour) are released as soon as the features are
   // known, so that the stages after reuse their memory.

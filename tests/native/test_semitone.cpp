@@ -205,6 +205,37 @@ TEST(FeatureSet, ComputeRunsTheNamedSet) {
   EXPECT_THROW(features::from_json(changed, "t"), InvalidInput);
 }
 
+// MFCC-28 and the semitone set side by side: each row is MFCC-28's row, then
+// the semitone set's, exactly; the record names both and reads back; its last
+// two columns are the onset strength and loudness the bow is planned from.
+TEST(FeatureSet, BothSetsSideBySide) {
+  const std::vector<float> x = noisy_chord(0.5, 7);
+  const features::FeatureSpec both = features::named("mfcc28+semitone", "piano");
+  const features::FeatureSpec semi = features::named("semitone", "piano");
+  EXPECT_EQ(both.name(), "mfcc28+semitone");
+  EXPECT_EQ(both.dim(), 28 + semi.dim());
+  EXPECT_TRUE(both.ends_with_semitone());
+  EXPECT_FALSE(features::named("mfcc28", "piano").ends_with_semitone());
+  const std::vector<float> m = Mfcc().compute(x.data(), int64_t(x.size())),
+                           s = features::compute(semi, x.data(), int64_t(x.size())),
+                           b = features::compute(both, x.data(), int64_t(x.size()));
+  const size_t frames = m.size() / 28, d = both.dim(), ds = semi.dim();
+  ASSERT_EQ(b.size(), frames * d);
+  for (size_t t = 0; t < frames; ++t) {
+    for (size_t j = 0; j < 28; ++j) ASSERT_EQ(b[t * d + j], m[t * 28 + j]);
+    for (size_t j = 0; j < ds; ++j) ASSERT_EQ(b[t * d + 28 + j], s[t * ds + j]);
+  }
+  const features::FeatureSpec read = features::from_json(both.to_json(), "t");
+  EXPECT_EQ(read.name(), "mfcc28+semitone");
+  EXPECT_EQ(read.semitone.lowest_midi, semi.semitone.lowest_midi);
+  EXPECT_EQ(read.to_json(), both.to_json());
+  const std::string mfcc_twice = "{\"algorithm\": \"concatenation\", \"parts\": [" +
+                                 features::named("mfcc28", "piano").to_json() + ", " +
+                                 features::named("mfcc28", "piano").to_json() + "]}";
+  EXPECT_THROW(features::from_json(mfcc_twice, "t"), InvalidInput);
+  EXPECT_THROW(features::from_json("{\"algorithm\": \"concatenation\"}", "t"), InvalidInput);
+}
+
 Model small_model(const features::FeatureSpec& spec) {
   Model m;
   const int I = spec.dim();

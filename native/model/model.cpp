@@ -275,8 +275,8 @@ std::string meta(const SafeTensors& f, const std::string& path, const std::strin
   return it->second;
 }
 
-// The feature set a model's record names: a semitone record through
-// features::from_json, anything else checked key by key against MFCC-28.
+// The feature set a model's record names: a semitone or concatenated record
+// through features::from_json, anything else checked key by key against MFCC-28.
 features::FeatureSpec check_features(const std::string& path, const std::string& recorded) {
   nlohmann::json have, want = nlohmann::json::parse(current_feature_json());
   const std::string breach = json_limit_breach(recorded, limits::kMaxSafetensorsHeaderBytes, "metadata 'features'");
@@ -287,7 +287,8 @@ features::FeatureSpec check_features(const std::string& path, const std::string&
     fail(path, "metadata 'features' is not JSON");
   }
   if (!have.is_object()) fail(path, "metadata 'features' is not a JSON object");
-  if (have.value("algorithm", nlohmann::json("")) == "semitone-spectrum") {
+  const nlohmann::json algorithm = have.value("algorithm", nlohmann::json(""));
+  if (algorithm == "semitone-spectrum" || algorithm == "concatenation") {
     try {
       return features::from_json(recorded, "metadata 'features'");
     } catch (const InvalidInput& e) {

@@ -262,6 +262,11 @@ TEST(FeatureSet, ModelFilesRecordTheirSet) {
   const Model old = small_model(features::FeatureSpec{});
   save_model(path, old);
   EXPECT_EQ(load_model(path).features.name(), "mfcc28");
+  // Both sets side by side load back as what they are.
+  save_model(path, small_model(features::named("mfcc28+semitone", "piano")));
+  const Model both = load_model(path);
+  EXPECT_EQ(both.features.name(), "mfcc28+semitone");
+  EXPECT_EQ(both.net.input, 28 + 90);
 }
 
 TEST(FeatureSet, DatasetsRecordTheirSetAndCheckTheWidth) {

@@ -101,12 +101,9 @@ VIOLIN_SEQ_LEN=${VIOLIN_SEQ_LEN:-60}
 VIOLIN_BATCH=${VIOLIN_BATCH:-100}
 # Epochs at most, and the patience: epochs without a better validation loss
 # before training stops. EPOCHS sets both instruments' epochs (ablations.sh).
-# The piano's 15 is what its rows and the shipped model were trained with
-# since session 10 (the shipped run went 11 epochs without a better loss
-# before its best, epoch 49: with 10 it would have stopped early).
 PIANO_EPOCHS=${EPOCHS:-${PIANO_EPOCHS:-60}}
 VIOLIN_EPOCHS=${EPOCHS:-${VIOLIN_EPOCHS:-30}}
-PIANO_PATIENCE=${PIANO_PATIENCE:-15}
+PIANO_PATIENCE=${PIANO_PATIENCE:-10}
 VIOLIN_PATIENCE=${VIOLIN_PATIENCE:-10}
 # Dropout on the LSTM's output (the paper's 0.1 piano, 0.15 violin).
 PIANO_DROPOUT=${PIANO_DROPOUT:-0.1}

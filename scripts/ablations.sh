@@ -128,7 +128,10 @@ all_variants() {  # instrument
 # the arrangement now plays the accompaniment under the melody.
 # Session 13's rows vary the delay (600, 800 ms) and the velocity weight (5).
 # Session 14's validate and keep a moving average of the weights (β 0.998,
-# about 500 of the piano's 143 steps an epoch), seeds 1 and 2.
+# about 500 of the piano's 143 steps an epoch; seeds 1 and 2, and the violin),
+# hear MFCC-28 beside the semitone set (stopped by hand after 31 epochs), and
+# retrain the violin with its defaults on takes made again that session (the
+# synthetic violinist had changed since the shipped model's takes).
 ROUND2=(
   "piano_real48_lstm_400ms piano RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
   "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
@@ -170,6 +173,8 @@ ROUND2=(
   "piano_seq_800_batch_8_velocity_weight_5 piano PIANO_VELOCITY_WEIGHT=5 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_ema_0.998 piano PIANO_EMA_DECAY=0.998 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_ema_0.998_seed_2 piano PIANO_EMA_DECAY=0.998 SEED=2 EPOCHS=60 PIANO_PATIENCE=15"
+  "piano_seq_800_batch_8_mfcc28+semitone piano PIANO_FEATURES=mfcc28+semitone EPOCHS=60 PIANO_PATIENCE=15"
+  "violin_session_14_takes violin"
   "violin_ema_0.998 violin VIOLIN_EMA_DECAY=0.998"
 )
 round2_row() {  # name instrument settings...

@@ -131,11 +131,17 @@ Dataset synthetic_task(uint64_t seed) {
   return data;
 }
 
-TEST(Train, LearnsADelayedLowPassTaskReproducibly) {
-  const Dataset data = synthetic_task(7);
+// A network and a schedule that learn synthetic_task in a second.
+TrainOptions options_for_the_task() {
   TrainOptions o;
   o.hidden = 32, o.batch = 16, o.lr = 1e-2, o.dropout = 0, o.pca_k = 4, o.max_epochs = 25, o.patience = 25;
   o.verbose = false;
+  return o;
+}
+
+TEST(Train, LearnsADelayedLowPassTaskReproducibly) {
+  const Dataset data = synthetic_task(7);
+  TrainOptions o = options_for_the_task();
   const TrainResult a = train(data, o);
   EXPECT_EQ(a.model.delay_steps, 2);
   EXPECT_EQ(a.model.k(), 4);
@@ -207,9 +213,7 @@ TEST(Train, WeightAverageFollowsTheWeightsWithAWarmUp) {
 // still learns the task.
 TEST(Train, WeightAverageIsWhatIsValidatedAndKept) {
   const Dataset data = synthetic_task(7);
-  TrainOptions o;
-  o.hidden = 32, o.batch = 16, o.lr = 1e-2, o.dropout = 0, o.pca_k = 4, o.max_epochs = 25, o.patience = 25;
-  o.verbose = false;
+  TrainOptions o = options_for_the_task();
   const TrainResult plain = train(data, o);
   o.ema_decay = 0.9;
   const TrainResult averaged = train(data, o);

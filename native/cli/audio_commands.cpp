@@ -77,7 +77,8 @@ int run_features(const std::vector<std::string>& argv) {
 const Command info_command{"info", "IN", "format, sample rate, channels and duration of an audio file", &run_info};
 const Command features_command{
     "features", "IN -o OUT.npy [--features mfcc28|semitone|semitone-relative|mfcc28+semitone] [--instrument piano|violin] [--threads N]",
-    "MFCC-28 (or the semitone set of the instrument's range) at 96 Hz as float32 [T, D]; the parameters go to "
+    "MFCC-28 (or the semitone set of the instrument's range, or both side by side) at 96 Hz as float32 [T, D]; "
+    "the parameters go to "
     "OUT.npy.json", &run_features};
 
 }  // namespace

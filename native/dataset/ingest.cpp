@@ -299,6 +299,7 @@ Sidecar parse_sidecar(const std::string& text, const std::string& take_dir) {
   if (s.scale != "pixels" && s.scale != "unit" && s.scale != "signed")
     throw InvalidInput(p + ": keypoint_scale '" + s.scale + "' is not one of pixels, unit, signed");
   s.split = optional_string("split", "train");
+  s.piece = optional_string("piece", optional_string("source", s.dir.lexically_normal().string().c_str()).c_str());
   return s;
 }
 
@@ -482,6 +483,7 @@ train::Dataset ingest(const std::vector<std::string>& inputs, const std::array<f
           }
         }
         q.test = (o.split.empty() ? side.split : o.split) == "test";
+        q.piece = valid_utf8(side.piece);
         tr.seconds_kept += q.steps / 96.0;
         data.sequences.push_back(std::move(q));
         ++tr.sequences;

@@ -44,6 +44,9 @@ struct Sidecar {
   double fps = 24;
   std::filesystem::path audio, keypoints;
   std::string instrument, scale = "pixels", split = "train";
+  // The piece the take plays: "piece", else "source" (takes written before
+  // "piece" was), else the folder's path; one piece's sequences validate together.
+  std::string piece;
 };
 
 // Parses and checks the text of `take_dir`/take.json (the files it names are

@@ -186,7 +186,7 @@ Score generate_score(const GeneratorOptions& o) {
   Rng rng(o.seed);
   Score score;
   score.instrument = o.instrument;
-  score.source = "generator seed " + std::to_string(o.seed);
+  score.source = score.piece = "generator seed " + std::to_string(o.seed);
   const bool violin = o.instrument == Instrument::violin;
   Key key{rng.integer(0, 11), rng.chance(0.4)};
   double t = 0.25, spb = 60.0 / rng.uniform(70, 140), vel = rng.uniform(50, 95);

@@ -245,7 +245,7 @@ Score parse_midi(const std::string& bytes, const std::string& name, Instrument i
   };
   Score score;
   score.instrument = instrument;
-  score.source = name;
+  score.source = score.piece = name;
   std::map<std::tuple<int, int, int>, std::deque<size_t>> open;  // (track, channel, pitch) → notes
   std::set<std::pair<int, int>> found;                              // (track, channel) with notes
   for (const RawEvent& e : events) {

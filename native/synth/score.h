@@ -36,7 +36,11 @@ struct Score {
   Instrument instrument = Instrument::piano;
   std::vector<Note> notes;       // sorted by start, then pitch
   std::vector<Control> controls; // sorted by time
-  std::string source;            // file name, or "generator seed N"
+  std::string source;            // file name, or "generator seed N", then what was changed
+  // What the notes were taken from, kept through transposition and arrangement
+  // (the file name, or "generator seed N"): a take's renders of one piece are
+  // held out together when training validates (train/chunks.h).
+  std::string piece;
   double duration() const;       // end of the last note (0 for none)
   double first_onset() const;    // start of the first note (0 for none)
   void sort();

@@ -108,6 +108,7 @@ Performance write_take(const std::string& out, const Score& played, const TakeOp
                       {"split", o.split},
                       {"score", "score.mid"},
                       {"source", score.source},
+                      {"piece", score.piece},
                       {"notes", score.notes.size()},
                       {"duration_seconds", score.duration()},
                       {"lead_seconds", o.lead_seconds},

@@ -11,7 +11,9 @@
 //   DIR/score.mid          the score that was played (synth only)
 //
 // "keypoint_scale" is "pixels" (OpenPose's default), "unit" (--keypoint_scale 3:
-// [0, 1]) or "signed" (--keypoint_scale 4: [−1, 1]).
+// [0, 1]) or "signed" (--keypoint_scale 4: [−1, 1]). "piece" (optional) names
+// what the take plays; takes of one piece validate together in training
+// (train/chunks.h). The synth writes the score's file name or "generator seed N".
 #pragma once
 
 #include <string>

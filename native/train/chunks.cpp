@@ -2,25 +2,47 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
 
 #include "common/error.h"
 
 namespace a2b::train {
 
+// Validation holds out whole pieces, not chunks: a chunk of a piece whose other
+// chunks (or other renders) are trained on measures how well the model recalls
+// that piece, and a bake plays music the model has never heard.
 ChunkSplit split_chunks(const Dataset& data, int steps, double val_fraction, uint64_t seed) {
-  std::vector<ChunkRef> chunks;
-  for (int s = 0; s < static_cast<int>(data.sequences.size()); ++s)
-    if (!data.sequences[s].test)
-      for (int64_t a = 0; a + steps <= data.sequences[s].steps; a += steps) chunks.push_back({s, a});
-  if (chunks.size() < 2)
-    throw InvalidInput(data.path + ": the training sequences give " + std::to_string(chunks.size()) +
-                       " chunks of " + std::to_string(steps) + " steps; at least 2 are needed");
-  shuffle(chunks, seed);
-  const size_t n_val = std::max<size_t>(1, static_cast<size_t>(std::lround(chunks.size() * val_fraction)));
+  std::map<std::string, std::vector<ChunkRef>> by_piece;
+  size_t total = 0;
+  for (int s = 0; s < static_cast<int>(data.sequences.size()); ++s) {
+    const Sequence& q = data.sequences[s];
+    if (q.test) continue;
+    std::vector<ChunkRef>& piece = by_piece[q.piece.empty() ? q.name : q.piece];
+    for (int64_t a = 0; a + steps <= q.steps; a += steps) piece.push_back({s, a}), ++total;
+  }
+  std::vector<std::vector<ChunkRef>> pieces;
+  for (auto& [name, chunks] : by_piece)
+    if (!chunks.empty()) pieces.push_back(std::move(chunks));
+  if (total < 2)
+    throw InvalidInput(data.path + ": the training sequences give " + std::to_string(total) + " chunks of " +
+                       std::to_string(steps) + " steps; at least 2 are needed");
+  if (pieces.size() == 1) {  // one recording: its chunks are the pieces (validation then measures recall)
+    std::vector<std::vector<ChunkRef>> chunks;
+    for (const ChunkRef& c : pieces[0]) chunks.push_back({c});
+    pieces.swap(chunks);
+  }
+  shuffle(pieces, seed);
+  // Pieces from the end of the shuffle validate until they hold round(n · val_fraction)
+  // chunks (at least one piece; never all of them).
+  const size_t wanted = std::max<size_t>(1, static_cast<size_t>(std::lround(total * val_fraction)));
   ChunkSplit split;
-  split.validation.assign(chunks.end() - n_val, chunks.end());
-  split.train.assign(chunks.begin(), chunks.end() - n_val);
+  size_t p = pieces.size();
+  while (p > 1 && split.validation.size() < wanted) {
+    --p;
+    split.validation.insert(split.validation.end(), pieces[p].begin(), pieces[p].end());
+  }
+  for (size_t i = 0; i < p; ++i) split.train.insert(split.train.end(), pieces[i].begin(), pieces[i].end());
   return split;
 }
 

@@ -1,5 +1,5 @@
 // Training chunks (paper §3.3): the training sequences cut into chunks of
-// seq_len steps, split 80/20 by a seeded shuffle, and the mini-batches
+// seq_len steps, split 80/20 by a seeded shuffle of whole pieces, and the mini-batches
 // assembled from them with the delay applied to the targets.
 #pragma once
 
@@ -29,9 +29,11 @@ struct ChunkSplit {
   std::vector<ChunkRef> train, validation;
 };
 
-// Every whole chunk of `steps` steps of the non-test sequences, shuffled by
-// `seed`; the last round(n · val_fraction) (at least 1) validate. Throws
-// InvalidInput naming the dataset when fewer than 2 chunks exist.
+// Every whole chunk of `steps` steps of the non-test sequences, grouped by piece
+// (Sequence::piece): the pieces shuffled by `seed`, and pieces validate until
+// they hold round(n · val_fraction) chunks (at least one piece, never all); a
+// piece is on one side only. A dataset of one piece splits its chunks instead.
+// Throws InvalidInput naming the dataset when fewer than 2 chunks exist.
 ChunkSplit split_chunks(const Dataset& data, int steps, double val_fraction, uint64_t seed);
 
 // Normalised inputs and targets of every sequence, as the batches read them.

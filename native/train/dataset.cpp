@@ -67,6 +67,7 @@ Dataset read_dataset(const std::string& folder) {
       if (split != "train" && split != "test")
         throw InvalidInput(index + ": sequence '" + q.name + "' has split '" + split + "', expected train or test");
       q.test = split == "test";
+      q.piece = s.value("piece", q.name);
       const std::string fp = (fs::path(folder) / s.value("features", "")).string();
       const std::string kp = (fs::path(folder) / s.value("keypoints", "")).string();
       NpyArray f = read_npy(fp), k = read_npy(kp);
@@ -110,6 +111,7 @@ void write_dataset(const std::string& folder, const Dataset& d) {
     write_npy((fs::path(folder) / f).string(), s.features.data(), {size_t(s.steps), size_t(d.features.dim())});
     write_npy((fs::path(folder) / k).string(), s.keypoints.data(), {size_t(s.steps), 50, 2});
     j["sequences"].push_back({{"name", s.name}, {"features", f}, {"keypoints", k}, {"split", s.test ? "test" : "train"}});
+    if (!s.piece.empty() && s.piece != s.name) j["sequences"].back()["piece"] = s.piece;
   }
   AtomicFile out((fs::path(folder) / "index.json").string());
   out.write(j.dump(2) + "\n");

@@ -5,14 +5,17 @@
 //    "instrument": "piano",                  // optional
 //    "features": {…FeatureSpec::to_json()…},  // optional (absent: MFCC-28); a set this a2b computes
 //    "sequences": [{"name": "take1", "features": "take1.features.npy",
-//                   "keypoints": "take1.keypoints.npy", "split": "train"}, …]}
+//                   "keypoints": "take1.keypoints.npy", "split": "train",
+//                   "piece": "scores/bach_bwv126_6.mid"}, …]}       // piece: optional
 //
 // Each sequence is one continuous recording at 96 Hz: features float32
 // [T, D] (the set "features" names, D = 28 for MFCC-28) and keypoints float32 [T, 50, 2] in pixels of the
 // 1920 × 1080 reference frame (DESIGN.md "Keypoints"), the same T. Paths are
 // relative to the folder. "split" is "train" (default: used for training and
-// validation, split 80/20 by chunks) or "test" (held out; its error goes to
-// the model's metadata).
+// validation, 80/20 by chunks, whole pieces on one side: train/chunks.h) or
+// "test" (held out; its error goes to the model's metadata). "piece" names
+// what the sequence plays (default: its own name): sequences of one piece (its
+// renders, the segments of one take) are validated together.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +28,7 @@ namespace a2b::train {
 
 struct Sequence {
   std::string name;
+  std::string piece;  // empty: the sequence's own name
   int64_t steps = 0;
   std::vector<float> features;   // [steps × Dataset::features.dim()]
   std::vector<float> keypoints;  // [steps × 100]

@@ -318,7 +318,7 @@ TrainResult train(const Dataset& data, TrainOptions options) {
                 {"seq_len", std::to_string(L)}, {"batch", std::to_string(o.batch)}, {"lr", fmt("%.17g", o.lr)},
                 {"dropout", fmt("%.17g", o.dropout)}, {"delay_steps", std::to_string(d)}, {"pca_k", std::to_string(K)},
                 {"val_fraction", fmt("%.17g", o.val_fraction)}, {"seed", std::to_string(o.seed)},
-                {"clip", fmt("%.17g", o.clip)}};
+                {"clip", fmt("%.17g", o.clip)}, {"validation", "whole pieces"}};
   if (o.bidirectional) r.identity["bidirectional"] = "true";  // absent: the causal runs' checkpoints stay valid
   if (o.velocity_weight > 0) r.identity["velocity_weight"] = fmt("%.17g", o.velocity_weight);
   if (o.ema_decay > 0) r.identity["ema_decay"] = fmt("%.17g", o.ema_decay);

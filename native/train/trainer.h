@@ -1,6 +1,6 @@
 // `a2b train`, paper §3.3–3.4: PCA of the keypoints (90 % of the variance or
 // k components), z-normalised features, chunks of 60 steps split 80/20 with a
-// fixed seed, targets delayed by d steps (the first d steps of each chunk
+// fixed seed (whole pieces on one side), targets delayed by d steps (the first d steps of each chunk
 // masked out of the loss, as in the original code), Adam on mini-batches of
 // 100, dropout on the LSTM output, gradient-norm clipping, early stopping on
 // the validation loss, and the best-on-validation model written atomically;

@@ -293,7 +293,8 @@ TEST(BiLstm, CheckpointRoundTripAndRunIdentity) {
 
 // The task: the pose follows a low-pass filter of the features run backwards
 // in time (an anticipation: it moves before the sound), so with a delay of 0
-// a causal network cannot know it and a bidirectional one can.
+// a causal network cannot know it and a bidirectional one can. Five training
+// sequences, each its own piece, so that one validates (train/chunks.h).
 train::Dataset anticipation_task(uint64_t seed) {
   std::mt19937 rng(static_cast<unsigned>(seed));
   std::normal_distribution<float> n(0, 1);
@@ -301,10 +302,10 @@ train::Dataset anticipation_task(uint64_t seed) {
   for (float& v : mix) v = 30 * n(rng);
   train::Dataset data;
   data.path = "anticipation";
-  for (int s = 0; s < 3; ++s) {
+  for (int s = 0; s < 6; ++s) {
     train::Sequence q;
     q.name = "seq" + std::to_string(s);
-    q.steps = 1800;
+    q.steps = 900;
     q.features.resize(size_t(q.steps) * 28);
     for (float& v : q.features) v = n(rng);
     std::vector<double> ema(4, 0.0);
@@ -317,7 +318,7 @@ train::Dataset anticipation_task(uint64_t seed) {
         q.keypoints[t * 100 + j] = static_cast<float>(v);
       }
     }
-    q.test = s == 2;
+    q.test = s == 5;
     data.sequences.push_back(std::move(q));
   }
   return data;

@@ -82,6 +82,9 @@ TEST(Ingest, AlignmentUndoesTheCameraAndUpsamplingHitsFrames) {
       worst = std::max(worst, double(std::abs(da.sequences[q].keypoints[i] - db.sequences[q].keypoints[i])));
   EXPECT_LT(worst, 0.5);
   EXPECT_NEAR(rb.takes[0].alignment[0], 1 / pb.camera[0], 1e-3);
+  // Two takes of one score are one piece, for training's validation.
+  EXPECT_EQ(da.sequences[0].piece, "generator seed 3");
+  EXPECT_EQ(db.sequences[0].piece, da.sequences[0].piece);
   EXPECT_NEAR(rb.takes[0].alignment[1], -pb.camera[1], 1e-3);
   // Step 4k is frame k exactly; step 4k + 2 halfway to frame k + 1 (clean take: one sequence from frame 0,
   // unless the 10 % jump rule cut it, which the report would show).
@@ -133,6 +136,16 @@ TEST(Ingest, CorruptFramesAreDroppedAndCountedByReason) {
   dataset::ingest({dir.string()}, ref, raw, rr);
   EXPECT_EQ(rr.dropped.count("jump") + rr.dropped.count("missing"), 0u);
   fs::remove_all(dir.parent_path());
+}
+
+// A take's piece: its "piece", else its "source" (takes written before "piece"), else its folder.
+TEST(Ingest, SidecarNamesThePieceOrFallsBackToSourceThenFolder) {
+  const std::string base = R"({"image_width": 1920, "image_height": 1080, "fps": 24, "audio": "a.wav")";
+  EXPECT_EQ(dataset::parse_sidecar(base + R"(, "piece": "p.mid", "source": "p.mid, transposed +2"})", "t/x").piece,
+            "p.mid");
+  EXPECT_EQ(dataset::parse_sidecar(base + R"(, "source": "s.mid"})", "t/x").piece, "s.mid");
+  EXPECT_EQ(dataset::parse_sidecar(base + "}", "t/./x").piece, "t/x");
+  EXPECT_THROW(dataset::parse_sidecar(base + R"(, "piece": 3})", "t/x"), InvalidInput);
 }
 
 TEST(Ingest, RefusesNormalisedCoordinatesTheSidecarDoesNotDeclare) {

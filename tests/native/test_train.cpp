@@ -4,10 +4,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <random>
+#include <set>
 
 #include "common/error.h"
 #include "model/model.h"
+#include "train/chunks.h"
+#include "train/dataset.h"
 #include "train/lstm_train.h"
 #include "train/plot.h"
 #include "train/trainer.h"
@@ -228,6 +232,66 @@ TEST(Train, WeightAverageIsWhatIsValidatedAndKept) {
   std::printf("validation loss %.6g plain, %.6g averaged (β 0.9)\n", plain.best_val_loss, averaged.best_val_loss);
   o.ema_decay = 1;
   EXPECT_THROW(train(data, o), InvalidInput);
+}
+
+// Validation holds out whole pieces: 12 pieces of two renders each (4 and 5
+// chunks), each piece's chunks on one side only, a fifth of them validating.
+TEST(Chunks, ValidationHoldsOutWholePieces) {
+  Dataset data;
+  data.path = "pieces";
+  for (int p = 0; p < 12; ++p)
+    for (int r = 0; r < 2; ++r) {
+      Sequence q;
+      q.name = "piece" + std::to_string(p) + "_" + std::to_string(r);
+      q.piece = "piece" + std::to_string(p);
+      q.steps = r == 0 ? 240 : 300 + 59;  // 4 and 5 whole chunks of 60
+      data.sequences.push_back(q);
+    }
+  data.sequences.push_back(Sequence{"held_out_test", "piece0", 600, {}, {}, true});
+  const ChunkSplit split = split_chunks(data, 60, 0.2, 1);
+  std::map<std::string, int> side;  // piece → 1 train, 2 validation (3: both)
+  for (const ChunkRef& c : split.train) side[data.sequences[c.seq].piece] |= 1;
+  for (const ChunkRef& c : split.validation) side[data.sequences[c.seq].piece] |= 2;
+  for (const auto& [piece, s] : side) EXPECT_NE(s, 3) << piece << " is on both sides";
+  for (const ChunkRef& c : split.validation) EXPECT_FALSE(data.sequences[c.seq].test);
+  EXPECT_EQ(split.train.size() + split.validation.size(), 12u * 9);
+  EXPECT_EQ(split.validation.size(), 3u * 9);  // round(108 · 0.2) = 22 chunks: three pieces
+  EXPECT_NE(split_chunks(data, 60, 0.2, 2).validation[0].seq, split.validation[0].seq);  // the seed chooses
+
+  // Without pieces each sequence is its own; one piece splits its chunks.
+  for (Sequence& q : data.sequences) q.piece.clear();
+  std::map<int, int> seq_side;
+  const ChunkSplit by_sequence = split_chunks(data, 60, 0.2, 1);
+  for (const ChunkRef& c : by_sequence.train) seq_side[c.seq] |= 1;
+  for (const ChunkRef& c : by_sequence.validation) seq_side[c.seq] |= 2;
+  for (const auto& [seq, s] : seq_side) EXPECT_NE(s, 3) << data.sequences[seq].name;
+  Dataset one;
+  one.path = "one-piece";
+  one.sequences = {Sequence{"a", "same", 600, {}, {}, false}, Sequence{"b", "same", 600, {}, {}, false}};
+  const ChunkSplit chunks = split_chunks(one, 60, 0.2, 1);
+  EXPECT_EQ(chunks.train.size(), 16u);
+  EXPECT_EQ(chunks.validation.size(), 4u);
+  std::set<int> validating;
+  for (const ChunkRef& c : chunks.validation) validating.insert(c.seq);
+  EXPECT_EQ(validating.size(), 2u);  // chunks of both sequences: a shuffle of chunks, not of sequences
+  one.sequences = {Sequence{"a", "same", 119, {}, {}, false}};
+  EXPECT_THROW(split_chunks(one, 60, 0.2, 1), InvalidInput);  // one whole chunk
+}
+
+// index.json carries a sequence's piece when it is not the sequence's own name.
+TEST(Chunks, DatasetsKeepEachSequencesPiece) {
+  const std::string folder = ::testing::TempDir() + "pieces-dataset";
+  Dataset d;
+  for (const char* piece : {"bach.mid", ""}) {
+    Sequence q;
+    q.name = std::string("take") + (*piece ? "1" : "2"), q.piece = piece, q.steps = 3;
+    q.features.assign(3 * 28, 1.f), q.keypoints.assign(3 * 100, 2.f);
+    d.sequences.push_back(q);
+  }
+  write_dataset(folder, d);
+  const Dataset back = read_dataset(folder);
+  EXPECT_EQ(back.sequences[0].piece, "bach.mid");
+  EXPECT_EQ(back.sequences[1].piece, "take2");
 }
 
 TEST(Train, DelayRoundsToNearestStep) {

@@ -43,7 +43,8 @@ std::string verdict(bool met) { return met ? "met" : "**not met**"; }
 
 // What a model was trained with, from its metadata: "k 15, seq_len 60, lr
 // 0.002, dropout 0.15, delay_ms 24[, velocity_weight 10][, ema_decay 0.998]
-// [, lr_schedule cosine][, bidirectional]; data DATASET; epoch 9".
+// [, lr_schedule cosine][, validation pieces][, bidirectional]; data DATASET;
+// epoch 9". Models trained before whole pieces validated have no "validation".
 std::string setting_of(const Model& m) {
   auto meta = [&](const std::string& key) {
     const auto it = m.metadata.find(key);
@@ -51,7 +52,8 @@ std::string setting_of(const Model& m) {
   };
   std::string out = "k " + std::to_string(m.k());
   const std::string hp = meta("hyperparameters");  // "hidden=200 seq_len=60 batch=100 lr=… dropout=… … delay_ms=24"
-  for (const char* key : {"seq_len", "batch", "lr", "dropout", "delay_ms", "velocity_weight", "ema_decay", "lr_schedule"}) {
+  for (const char* key : {"seq_len", "batch", "lr", "dropout", "delay_ms", "velocity_weight", "ema_decay", "lr_schedule",
+                          "validation"}) {
     const size_t at = hp.find(std::string(key) + "=");
     if (at == std::string::npos) continue;
     const size_t from = at + std::strlen(key) + 1;

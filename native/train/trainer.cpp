@@ -168,7 +168,8 @@ void set_metadata(const Run& r, const EpochReport& e, Model& mm) {
                                    std::to_string(o.seed) + " delay_ms=" + fmt("%g", o.delay_ms) +
                                    (o.bidirectional ? " bidirectional" : "") +
                                    (o.velocity_weight > 0 ? " velocity_weight=" + fmt("%g", o.velocity_weight) : "") +
-                                   (o.ema_decay > 0 ? " ema_decay=" + fmt("%g", o.ema_decay) : "");
+                                   (o.ema_decay > 0 ? " ema_decay=" + fmt("%g", o.ema_decay) : "") +
+                                   " validation=pieces";  // whole pieces held out (train/chunks.h); older files: chunks
   mm.metadata["epoch"] = std::to_string(e.epoch);
   mm.metadata["validation_loss"] = fmt("%.6g", e.val_loss);
   mm.metadata["validation_error_px"] = fmt("%.4f", e.val_px);

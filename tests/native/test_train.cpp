@@ -149,6 +149,7 @@ TEST(Train, LearnsADelayedLowPassTaskReproducibly) {
   const TrainResult a = train(data, o);
   EXPECT_EQ(a.model.delay_steps, 2);
   EXPECT_EQ(a.model.k(), 4);
+  EXPECT_NE(a.model.metadata.at("hyperparameters").find(" validation=pieces"), std::string::npos);
   EXPECT_LT(a.best_val_loss * 10, a.constant_val_loss)
       << "validation " << a.best_val_loss << " vs constant-mean " << a.constant_val_loss;
   std::printf("validation loss %.6g, constant-mean %.6g (%.0fx lower), %.2f px\n", a.best_val_loss,

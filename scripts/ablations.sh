@@ -134,11 +134,11 @@ all_variants() {  # instrument
 # synthetic violinist had changed since the shipped model's takes).
 # Session 15's validate on whole pieces (a2b train since session 15; the
 # datasets must be made by that session's a2b dataset, which records each
-# take's piece): the piano with its patience of 10 and with 60 (every epoch,
-# seeds 1 and 2), the violin with the moving average (seeds 1 and 2). The
-# violin's moving average is build_models.sh's default since then, so the
-# earlier violin rows set VIOLIN_EMA_DECAY=0; every row reruns with whole-piece
-# validation (the trainer has no other).
+# take's piece): the piano with its patience of 10 and, seed 2, with 60 (every
+# epoch; seed 1 with 60 kept the same epoch 25 as with 10), the violin with the
+# moving average (seeds 1 and 2). Both are
+# the violin's defaults since then, so its earlier rows set VIOLIN_EMA_DECAY=0
+# VIOLIN_VALIDATION=chunks; the piano's default stays chunks.
 ROUND2=(
   "piano_real48_lstm_400ms piano RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
   "piano_real48_bilstm piano PIANO_NETWORK=bilstm RENDERS=1 REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
@@ -148,16 +148,16 @@ ROUND2=(
   "piano_real48x2_lstm_400ms piano REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
   "piano_real48x2_bilstm piano PIANO_NETWORK=bilstm REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
   "piano_real48x2_semitone_400ms piano PIANO_FEATURES=semitone REAL_PIECES=48 PIANO_SEQ_LEN=60 PIANO_BATCH=100 PIANO_VELOCITY_WEIGHT=0"
-  "violin_real48_bilstm violin RENDERS=1 VIOLIN_EMA_DECAY=0"
-  "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24 RENDERS=1 VIOLIN_EMA_DECAY=0"
-  "violin_real96x2_bilstm violin REAL_PIECES=96 VIOLIN_EMA_DECAY=0"
+  "violin_real48_bilstm violin RENDERS=1 VIOLIN_EMA_DECAY=0 VIOLIN_VALIDATION=chunks"
+  "violin_real48_lstm_24ms violin VIOLIN_NETWORK=lstm VIOLIN_DELAY_MS=24 RENDERS=1 VIOLIN_EMA_DECAY=0 VIOLIN_VALIDATION=chunks"
+  "violin_real96x2_bilstm violin REAL_PIECES=96 VIOLIN_EMA_DECAY=0 VIOLIN_VALIDATION=chunks"
   "piano_velocity_weight_0 piano PIANO_VELOCITY_WEIGHT=0 PIANO_SEQ_LEN=60 PIANO_BATCH=100 EPOCHS=45"
   "piano_velocity_weight_3 piano PIANO_VELOCITY_WEIGHT=3 PIANO_SEQ_LEN=60 PIANO_BATCH=100 EPOCHS=45"
   "piano_velocity_weight_6 piano PIANO_VELOCITY_WEIGHT=6 PIANO_SEQ_LEN=60 PIANO_BATCH=100 EPOCHS=45"
   "piano_velocity_weight_10 piano PIANO_SEQ_LEN=60 PIANO_BATCH=100 EPOCHS=45"
   "piano_velocity_weight_30 piano PIANO_VELOCITY_WEIGHT=30 PIANO_SEQ_LEN=60 PIANO_BATCH=100 EPOCHS=45"
-  "violin_velocity_weight_3 violin VIOLIN_VELOCITY_WEIGHT=3 VIOLIN_EMA_DECAY=0"
-  "violin_seq_200 violin VIOLIN_SEQ_LEN=200 VIOLIN_EMA_DECAY=0"
+  "violin_velocity_weight_3 violin VIOLIN_VELOCITY_WEIGHT=3 VIOLIN_EMA_DECAY=0 VIOLIN_VALIDATION=chunks"
+  "violin_seq_200 violin VIOLIN_SEQ_LEN=200 VIOLIN_EMA_DECAY=0 VIOLIN_VALIDATION=chunks"
   "piano_velocity_weight_10_seq_200_batch_100 piano PIANO_SEQ_LEN=200 PIANO_BATCH=100 EPOCHS=45"
   "piano_velocity_weight_10_seq_200_batch_30 piano PIANO_SEQ_LEN=200 PIANO_BATCH=30 EPOCHS=45"
   "piano_velocity_weight_0_seq_200_batch_30 piano PIANO_VELOCITY_WEIGHT=0 PIANO_SEQ_LEN=200 PIANO_BATCH=30 EPOCHS=45"
@@ -172,7 +172,7 @@ ROUND2=(
   "piano_seq_800_batch_8_real170x2 piano PIANO_REAL_PIECES=170 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_real170x2_transposed piano PIANO_REAL_PIECES=170 PIANO_TRANSPOSE=1 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_real170x2_transposed_seed_2 piano PIANO_REAL_PIECES=170 PIANO_TRANSPOSE=1 SEED=2 EPOCHS=60 PIANO_PATIENCE=15"
-  "violin_seq_800_batch_8 violin VIOLIN_SEQ_LEN=800 VIOLIN_BATCH=8 EPOCHS=40 VIOLIN_EMA_DECAY=0"
+  "violin_seq_800_batch_8 violin VIOLIN_SEQ_LEN=800 VIOLIN_BATCH=8 EPOCHS=40 VIOLIN_EMA_DECAY=0 VIOLIN_VALIDATION=chunks"
   "piano_seq_800_batch_8_arranged piano PIANO_ARRANGE=1 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_real96x3_arranged piano PIANO_ARRANGE=1 RENDERS=3 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_delay_600 piano PIANO_DELAY_MS=600 EPOCHS=60 PIANO_PATIENCE=15"
@@ -181,11 +181,10 @@ ROUND2=(
   "piano_seq_800_batch_8_ema_0.998 piano PIANO_EMA_DECAY=0.998 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_ema_0.998_seed_2 piano PIANO_EMA_DECAY=0.998 SEED=2 EPOCHS=60 PIANO_PATIENCE=15"
   "piano_seq_800_batch_8_mfcc28+semitone piano PIANO_FEATURES=mfcc28+semitone EPOCHS=60 PIANO_PATIENCE=15"
-  "violin_session_14_takes violin VIOLIN_EMA_DECAY=0"
-  "violin_ema_0.998 violin VIOLIN_EMA_DECAY=0.998"
-  "piano_seq_800_batch_8_validated_on_whole_pieces piano"
-  "piano_seq_800_batch_8_validated_on_whole_pieces_patience_60 piano PIANO_PATIENCE=60"
-  "piano_seq_800_batch_8_validated_on_whole_pieces_patience_60_seed_2 piano PIANO_PATIENCE=60 SEED=2"
+  "violin_session_14_takes violin VIOLIN_EMA_DECAY=0 VIOLIN_VALIDATION=chunks"
+  "violin_ema_0.998 violin VIOLIN_EMA_DECAY=0.998 VIOLIN_VALIDATION=chunks"
+  "piano_seq_800_batch_8_validated_on_whole_pieces piano PIANO_VALIDATION=pieces"
+  "piano_seq_800_batch_8_validated_on_whole_pieces_patience_60_seed_2 piano PIANO_VALIDATION=pieces PIANO_PATIENCE=60 SEED=2"
   "violin_ema_0.998_validated_on_whole_pieces violin VIOLIN_EMA_DECAY=0.998"
   "violin_ema_0.998_validated_on_whole_pieces_seed_2 violin VIOLIN_EMA_DECAY=0.998 SEED=2"
 )

@@ -93,7 +93,15 @@ VIOLIN_VELOCITY_WEIGHT=${VIOLIN_VELOCITY_WEIGHT:-0}
 # β of the moving average of the weights that is validated and kept (a2b
 # train --ema-decay; 0 = off, the optimiser's own weights).
 PIANO_EMA_DECAY=${PIANO_EMA_DECAY:-0}
-VIOLIN_EMA_DECAY=${VIOLIN_EMA_DECAY:-0}
+VIOLIN_EMA_DECAY=${VIOLIN_EMA_DECAY:-0.998}
+# What validates (a2b train --validation): whole pieces the run does not train
+# on, or a random fifth of all chunks. The piano keeps chunks: validated on whole
+# pieces (about a fifth of its 108), seed 1 kept epoch 25, unbeaten in the 35 after it,
+# and on real music two seeds scored 0.85x and 0.79x against chunks' 0.77x and
+# 0.76x (models/README.md, session 15). Whole pieces need a dataset made by
+# a2b dataset since session 15 (it records each take's piece).
+PIANO_VALIDATION=${PIANO_VALIDATION:-chunks}
+VIOLIN_VALIDATION=${VIOLIN_VALIDATION:-pieces}
 # Training chunks: steps per chunk (truncated BPTT) and chunks per batch.
 PIANO_SEQ_LEN=${PIANO_SEQ_LEN:-800}
 PIANO_BATCH=${PIANO_BATCH:-8}
@@ -187,14 +195,14 @@ make_dataset() {  # instrument features
   "$A2B" dataset "${takes[@]}" --reference "$WORK/$inst/reference" -o "$out" --features "$f" --threads 2 --quiet
 }
 
-train_model() {  # instrument features delay_ms network epochs velocity_weight seq_len batch patience lr_schedule dropout ema_decay
+train_model() {  # instrument features delay_ms network epochs velocity_weight seq_len batch patience lr_schedule dropout ema_decay validation
   local inst=$1 f=$2 ms=$3 look=(--delay-ms "$3") velocity=() average=()
   [ "$4" = bilstm ] && look=(--bidirectional)
   [ "$6" != 0 ] && velocity=(--velocity-weight "$6")
   [ "${12}" != 0 ] && average=(--ema-decay "${12}")
   nice -n 10 "$A2B" train "$WORK/$inst/$(dataset_name "$f")" -o "$MODELS/$inst.safetensors" --instrument "$inst" \
     --features "$f" "${look[@]}" "${velocity[@]}" "${average[@]}" --epochs "$5" --seq-len "$7" --batch "$8" --patience "$9" \
-    --lr-schedule "${10}" --dropout "${11}" --seed "$SEED" --pca-k 15 \
+    --lr-schedule "${10}" --dropout "${11}" --validation "${13}" --seed "$SEED" --pca-k 15 \
     --curve "$MODELS/$inst.curve" --quiet
 }
 
@@ -211,16 +219,17 @@ for inst in $INSTRUMENTS; do
   make_real "$inst" "$base"
   if [ "$inst" = violin ]; then
     f=$VIOLIN_FEATURES ms=$VIOLIN_DELAY_MS net=$VIOLIN_NETWORK epochs=$VIOLIN_EPOCHS vw=$VIOLIN_VELOCITY_WEIGHT seq_len=$VIOLIN_SEQ_LEN batch=$VIOLIN_BATCH
-    patience=$VIOLIN_PATIENCE schedule=$VIOLIN_LR_SCHEDULE dropout=$VIOLIN_DROPOUT ema=$VIOLIN_EMA_DECAY
+    patience=$VIOLIN_PATIENCE schedule=$VIOLIN_LR_SCHEDULE dropout=$VIOLIN_DROPOUT ema=$VIOLIN_EMA_DECAY validation=$VIOLIN_VALIDATION
   else
     f=$PIANO_FEATURES ms=$PIANO_DELAY_MS net=$PIANO_NETWORK epochs=$PIANO_EPOCHS vw=$PIANO_VELOCITY_WEIGHT seq_len=$PIANO_SEQ_LEN batch=$PIANO_BATCH
-    patience=$PIANO_PATIENCE schedule=$PIANO_LR_SCHEDULE dropout=$PIANO_DROPOUT ema=$PIANO_EMA_DECAY
+    patience=$PIANO_PATIENCE schedule=$PIANO_LR_SCHEDULE dropout=$PIANO_DROPOUT ema=$PIANO_EMA_DECAY validation=$PIANO_VALIDATION
   fi
   make_dataset "$inst" "$f"
   echo "== $inst data ready after $(( $(date +%s) - start )) s"
   [ -n "${DATA_ONLY:-}" ] && continue
   logs+=("$WORK/$inst.train.${MODELS//\//_}.log")  # one per output folder: rows may train side by side
-  train_model "$inst" "$f" "$ms" "$net" "$epochs" "$vw" "$seq_len" "$batch" "$patience" "$schedule" "$dropout" "$ema" > "${logs[-1]}" 2>&1 &
+  train_model "$inst" "$f" "$ms" "$net" "$epochs" "$vw" "$seq_len" "$batch" "$patience" "$schedule" "$dropout" "$ema" \
+    "$validation" > "${logs[-1]}" 2>&1 &
   pids+=($!)
 done
 for p in "${pids[@]}"; do wait "$p"; done

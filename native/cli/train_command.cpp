@@ -19,7 +19,7 @@ int run_train(const std::vector<std::string>& argv) {
   Args args(argv, {"--quiet", "--restart", "--bidirectional"},
             {"-o", "--output", "--instrument", "--hidden", "--seq-len", "--batch", "--lr", "--dropout", "--delay-ms",
              "--pca-k", "--pca-variance", "--seed", "--clip", "--patience", "--epochs", "--curve", "--val-fraction",
-             "--features", "--velocity-weight", "--lr-schedule", "--ema-decay"});
+             "--features", "--velocity-weight", "--lr-schedule", "--ema-decay", "--validation"});
   if (args.positional().size() != 1)
     throw InvalidInput("a2b train takes one dataset folder, got " + std::to_string(args.positional().size()));
   train::TrainOptions o;
@@ -37,6 +37,7 @@ int run_train(const std::vector<std::string>& argv) {
   o.bidirectional = args.has("--bidirectional");
   o.velocity_weight = args.number("--velocity-weight", 0, 0, 1000);
   o.ema_decay = args.number("--ema-decay", 0, 0, 0.999999);
+  o.validate_whole_pieces = args.choice("--validation", "pieces", {"pieces", "chunks"}) == "pieces";
   o.delay_ms = args.number("--delay-ms", -1, 0, 5000);  // -1: 24 ms causal, 0 bidirectional
   o.pca_k = static_cast<int>(args.number("--pca-k", 0, 1, 100));
   o.pca_variance = args.number("--pca-variance", 0.9, 0.01, 1);
@@ -71,7 +72,7 @@ int run_train(const std::vector<std::string>& argv) {
 const Command train_command{
     "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--features mfcc28|semitone|semitone-relative|mfcc28+semitone] [--epochs N] [--patience N] [--pca-k K | "
              "--pca-variance F] [--hidden N] [--seq-len N] [--batch N] [--lr X] [--lr-schedule constant|cosine] [--dropout X] [--delay-ms X] "
-             "[--bidirectional] [--velocity-weight X] [--ema-decay B] "
+             "[--bidirectional] [--velocity-weight X] [--ema-decay B] [--validation pieces|chunks] "
              "[--seed N] [--clip X] [--curve PREFIX] [--restart] [--quiet]",
     "trains the LSTM on a dataset folder (index.json + .npy pairs); writes the best-on-validation model and the "
     "loss curve (CSV, PNG); a checkpoint after every epoch (MODEL.checkpoint.safetensors) lets the same command "
@@ -80,7 +81,9 @@ const Command train_command{
     "--velocity-weight adds the error of the step-to-step change to the loss (0, the paper's, by default); "
     "--lr-schedule cosine lowers the learning rate from --lr toward 0 over --epochs (constant, the paper's, by default); "
     "--ema-decay B validates, keeps and writes a moving average of the weights over the optimiser's steps "
-    "(B = 0.999 averages about 1000 steps; 0, off, by default)",
+    "(B = 0.999 averages about 1000 steps; 0, off, by default); --validation pieces (the default) validates on "
+    "whole pieces the run does not train on (a take's \"piece\"), chunks on a random fifth of all chunks (before "
+    "session 15, and the shipped piano model's)",
     &run_train};
 
 }  // namespace

@@ -32,9 +32,11 @@ struct ChunkSplit {
 // Every whole chunk of `steps` steps of the non-test sequences, grouped by piece
 // (Sequence::piece): the pieces shuffled by `seed`, and pieces validate until
 // they hold round(n · val_fraction) chunks (at least one piece, never all); a
-// piece is on one side only. A dataset of one piece splits its chunks instead.
-// Throws InvalidInput naming the dataset when fewer than 2 chunks exist.
-ChunkSplit split_chunks(const Dataset& data, int steps, double val_fraction, uint64_t seed);
+// piece is on one side only. A dataset of one piece splits its chunks instead,
+// as every dataset does with `whole_pieces` false: the chunks shuffled by
+// `seed`, the last round(n · val_fraction) validating. Throws InvalidInput
+// naming the dataset when fewer than 2 chunks exist.
+ChunkSplit split_chunks(const Dataset& data, int steps, double val_fraction, uint64_t seed, bool whole_pieces = true);
 
 // Normalised inputs and targets of every sequence, as the batches read them.
 struct Prepared {

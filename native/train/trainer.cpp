@@ -169,7 +169,7 @@ void set_metadata(const Run& r, const EpochReport& e, Model& mm) {
                                    (o.bidirectional ? " bidirectional" : "") +
                                    (o.velocity_weight > 0 ? " velocity_weight=" + fmt("%g", o.velocity_weight) : "") +
                                    (o.ema_decay > 0 ? " ema_decay=" + fmt("%g", o.ema_decay) : "") +
-                                   " validation=pieces";  // whole pieces held out (train/chunks.h); older files: chunks
+                                   (o.validate_whole_pieces ? " validation=pieces" : " validation=chunks");  // older files: chunks, unnamed
   mm.metadata["epoch"] = std::to_string(e.epoch);
   mm.metadata["validation_loss"] = fmt("%.6g", e.val_loss);
   mm.metadata["validation_error_px"] = fmt("%.4f", e.val_px);
@@ -300,7 +300,7 @@ TrainResult train(const Dataset& data, TrainOptions options) {
     throw InvalidInput("option --features: the dataset " + data.path + " holds " + data.features.name() +
                        " features, not " + o.features + "; make it with a2b dataset --features " + o.features);
   const int I = data.features.dim(), H = o.hidden, L = o.seq_len, d = delay_steps(o.delay_ms);
-  ChunkSplit chunks = split_chunks(data, L, o.val_fraction, o.seed);
+  ChunkSplit chunks = split_chunks(data, L, o.val_fraction, o.seed, o.validate_whole_pieces);
   const FrameSums sums = sum_training_frames(data, chunks.train, L, I);
   Model m;
   m.features = data.features;
@@ -319,7 +319,9 @@ TrainResult train(const Dataset& data, TrainOptions options) {
                 {"seq_len", std::to_string(L)}, {"batch", std::to_string(o.batch)}, {"lr", fmt("%.17g", o.lr)},
                 {"dropout", fmt("%.17g", o.dropout)}, {"delay_steps", std::to_string(d)}, {"pca_k", std::to_string(K)},
                 {"val_fraction", fmt("%.17g", o.val_fraction)}, {"seed", std::to_string(o.seed)},
-                {"clip", fmt("%.17g", o.clip)}, {"validation", "whole pieces"}};
+                {"clip", fmt("%.17g", o.clip)}};
+  // Absent for chunks: the checkpoints of runs from before session 15 stay valid.
+  if (o.validate_whole_pieces) r.identity["validation"] = "whole pieces";
   if (o.bidirectional) r.identity["bidirectional"] = "true";  // absent: the causal runs' checkpoints stay valid
   if (o.velocity_weight > 0) r.identity["velocity_weight"] = fmt("%.17g", o.velocity_weight);
   if (o.ema_decay > 0) r.identity["ema_decay"] = fmt("%.17g", o.ema_decay);

@@ -49,6 +49,9 @@ struct TrainOptions {
   int pca_k = 0;                     // > 0: this many components, else by pca_variance
   double pca_variance = 0.9;         // smallest k explaining this fraction of the variance
   double val_fraction = 0.2;         // of the chunks, chosen by a seeded shuffle
+  // Whole pieces validate (train/chunks.h); false: a random fraction of all
+  // chunks, pieces on both sides (the trainer's only split before session 15).
+  bool validate_whole_pieces = true;
   uint64_t seed = 1;                 // split, initialisation, batch order and dropout
   double clip = 5;                   // gradient-norm clipping (L2 over all tensors); 0 = off
   int patience = 10;                 // stop after this many epochs without a better validation loss

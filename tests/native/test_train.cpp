@@ -2,6 +2,7 @@
 // synthetic task with a known answer (DESIGN.md, issue 3 "Must show").
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -275,6 +276,13 @@ TEST(Chunks, ValidationHoldsOutWholePieces) {
   std::set<int> validating;
   for (const ChunkRef& c : chunks.validation) validating.insert(c.seq);
   EXPECT_EQ(validating.size(), 2u);  // chunks of both sequences: a shuffle of chunks, not of sequences
+  // Chunks asked for: the pieces are ignored, and a piece's chunks validate beside its trained ones.
+  const ChunkSplit mixed = split_chunks(data, 60, 0.2, 1, false);
+  EXPECT_EQ(mixed.validation.size(), 22u);  // round(108 · 0.2)
+  std::map<int, int> mixed_side;
+  for (const ChunkRef& c : mixed.train) mixed_side[c.seq] |= 1;
+  for (const ChunkRef& c : mixed.validation) mixed_side[c.seq] |= 2;
+  EXPECT_TRUE(std::any_of(mixed_side.begin(), mixed_side.end(), [](const auto& kv) { return kv.second == 3; }));
   one.sequences = {Sequence{"a", "same", 119, {}, {}, false}};
   EXPECT_THROW(split_chunks(one, 60, 0.2, 1), InvalidInput);  // one whole chunk
 }

@@ -220,6 +220,7 @@ def train(c):
     c.option("--pca-variance", c.number(["0.9", "0.5"]), p=0.15)
     c.option("--curve", c.output("curve"), p=0.3)
     c.option("--val-fraction", c.number(["0.2", "0.5"]))
+    c.option("--validation", c.rng.choice(["pieces", "chunks", "takes"]), p=0.2)
     c.option("--restart", p=0.2)
 
 

@@ -186,7 +186,7 @@ def test_resume_refuses_a_checkpoint_of_another_run(dataset, tmp_path):
     assert "seed = 3, this run has seed = 4" in lines[0] and "--restart" in lines[0]
     r = subprocess.run([str(CLI), *map(str, other), "--restart", "--epochs", "2"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert read_safetensors(tmp_path / "m.safetensors")[1]["hyperparameters"].endswith("seed=4 delay_ms=24")
+    assert read_safetensors(tmp_path / "m.safetensors")[1]["hyperparameters"].endswith("seed=4 delay_ms=24 validation=pieces")
     assert not checkpoint.exists()
 
 

@@ -6,7 +6,8 @@
 # played twice (RENDERS=2); piano MFCC-28, causal LSTM with a 400 ms delay and
 # the velocity term in its loss (weight 10), trained on chunks of 800 steps
 # (8.3 s) in batches of 8, 60 epochs at most;
-# violin the semitone set, bidirectional LSTM.
+# violin the semitone set, bidirectional LSTM, a moving average of its weights
+# (β 0.998), validated on whole pieces.
 # PIANO_FEATURES / PIANO_DELAY_MS / PIANO_NETWORK / PIANO_VELOCITY_WEIGHT and the VIOLIN_ ones,
 # REAL_PIECES and RENDERS choose others (the rows of scripts/ablations.sh):
 #

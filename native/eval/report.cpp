@@ -43,8 +43,8 @@ std::string verdict(bool met) { return met ? "met" : "**not met**"; }
 
 // What a model was trained with, from its metadata: "k 15, seq_len 60, lr
 // 0.002, dropout 0.15, delay_ms 24[, velocity_weight 10][, ema_decay 0.998]
-// [, lr_schedule cosine][, validation pieces][, bidirectional]; data DATASET;
-// epoch 9". Models trained before whole pieces validated have no "validation".
+// [, lr_schedule cosine][, validation pieces|chunks][, bidirectional]; data
+// DATASET; epoch 9". Models trained before session 15 have no "validation" (chunks).
 std::string setting_of(const Model& m) {
   auto meta = [&](const std::string& key) {
     const auto it = m.metadata.find(key);

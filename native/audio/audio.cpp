@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <regex>
 
 #include "common/error.h"
@@ -88,12 +89,26 @@ std::string unsupported_codec(const unsigned char* head, size_t n) {
   return "";
 }
 
-[[noreturn]] void not_audio(const std::string& name, const unsigned char* head, size_t n) {
+[[noreturn]] void not_audio(const std::string& name, const unsigned char* head, size_t n, const std::string& why) {
   const std::string codec = unsupported_codec(head, n);
   if (!codec.empty())
     throw InvalidInput(name + ": is " + codec + ", which a2b cannot decode; convert it to PCM WAV or FLAC first "
                        "(for example: ffmpeg -i IN OUT.flac)");
-  throw InvalidInput(name + ": not an audio file a2b can read (libsndfile: " + sf_strerror(nullptr) + ")");
+  throw InvalidInput(name + ": not an audio file a2b can read (libsndfile: " + why + ")");
+}
+
+// libsndfile keeps a failed open's reason in one process-wide error that every
+// open resets: a batch bake opening files on several threads read another
+// thread's "No Error." in place of its own. Opens are therefore serialised,
+// the reason copied while the lock is held (`why`, when the open failed).
+std::mutex sndfile_open_mutex;
+
+template <class Open>
+SndfilePtr open_serialised(Open open, std::string& why) {
+  std::lock_guard<std::mutex> lock(sndfile_open_mutex);
+  SndfilePtr file(open());
+  if (!file) why = sf_strerror(nullptr);
+  return file;
 }
 
 SndfilePtr open_path(const std::string& path, SF_INFO& sfinfo, int64_t& bytes) {
@@ -106,7 +121,8 @@ SndfilePtr open_path(const std::string& path, SF_INFO& sfinfo, int64_t& bytes) {
   if (st.st_size == 0) throw InvalidInput(path + ": file is empty (0 bytes)");
   bytes = st.st_size;
   sfinfo = SF_INFO{};
-  SndfilePtr file(sf_open(path.c_str(), SFM_READ, &sfinfo));
+  std::string why;
+  SndfilePtr file = open_serialised([&] { return sf_open(path.c_str(), SFM_READ, &sfinfo); }, why);
   if (!file) {
     unsigned char head[64] = {0};
     size_t n = 0;
@@ -114,7 +130,7 @@ SndfilePtr open_path(const std::string& path, SF_INFO& sfinfo, int64_t& bytes) {
       n = std::fread(head, 1, sizeof head, f);
       std::fclose(f);
     }
-    not_audio(path, head, n);
+    not_audio(path, head, n, why);
   }
   return file;
 }
@@ -123,8 +139,9 @@ SndfilePtr open_memory(MemoryFile& memory, const std::string& name, SF_INFO& sfi
   if (memory.size == 0) throw InvalidInput(name + ": file is empty (0 bytes)");
   static SF_VIRTUAL_IO io = {memory_length, memory_seek, memory_read, memory_write, memory_tell};
   sfinfo = SF_INFO{};
-  SndfilePtr file(sf_open_virtual(&io, SFM_READ, &sfinfo, &memory));
-  if (!file) not_audio(name, memory.data, static_cast<size_t>(std::min<sf_count_t>(memory.size, 64)));
+  std::string why;
+  SndfilePtr file = open_serialised([&] { return sf_open_virtual(&io, SFM_READ, &sfinfo, &memory); }, why);
+  if (!file) not_audio(name, memory.data, static_cast<size_t>(std::min<sf_count_t>(memory.size, 64)), why);
   return file;
 }
 

@@ -4,12 +4,14 @@
 #include <sndfile.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "audio/audio.h"
@@ -209,3 +211,23 @@ TEST_F(AudioFiles, NpyRoundTripAndNoPartialFile) {
 }
 
 }  // namespace
+
+// A file that is not audio says why, even while other threads open good files
+// (libsndfile's reason is process-wide and every open resets it: a batch bake
+// once reported "No Error." for its broken input).
+TEST_F(AudioFiles, ABrokenFileSaysWhyWhileOtherThreadsOpenGoodOnes) {
+  const std::string good = write("good.wav", SF_FORMAT_WAV | SF_FORMAT_PCM_16, 44100, 1, tone(44100, 0.05, 1));
+  const std::string broken = (dir_ / "broken.flac").string();
+  std::ofstream(broken) << std::string(4096, 'x');
+  std::atomic<bool> done{false};
+  std::vector<std::thread> openers;
+  for (int t = 0; t < 3; ++t)
+    openers.emplace_back([&] {
+      while (!done) a2b::load_audio(good);
+    });
+  int wrong = 0;
+  for (int i = 0; i < 300; ++i) wrong += message_of(broken).find("No Error") != std::string::npos;
+  done = true;
+  for (std::thread& t : openers) t.join();
+  EXPECT_EQ(wrong, 0) << message_of(broken);
+}

@@ -283,6 +283,22 @@ TEST(Chunks, ValidationHoldsOutWholePieces) {
   for (const ChunkRef& c : mixed.train) mixed_side[c.seq] |= 1;
   for (const ChunkRef& c : mixed.validation) mixed_side[c.seq] |= 2;
   EXPECT_TRUE(std::any_of(mixed_side.begin(), mixed_side.end(), [](const auto& kv) { return kv.second == 3; }));
+  // …and it is the split before session 15, chunk for chunk (the shipped piano model was trained on it):
+  // every chunk in sequence order, shuffled by the seed, the last round(n · 0.2) validating.
+  std::vector<ChunkRef> old;
+  for (int s = 0; s < static_cast<int>(data.sequences.size()); ++s)
+    if (!data.sequences[s].test)
+      for (int64_t a = 0; a + 60 <= data.sequences[s].steps; a += 60) old.push_back({s, a});
+  shuffle(old, 1);
+  auto same = [](const std::vector<ChunkRef>& x, std::vector<ChunkRef>::const_iterator from) {
+    for (const ChunkRef& c : x) {
+      if (c.seq != from->seq || c.start != from->start) return false;
+      ++from;
+    }
+    return true;
+  };
+  EXPECT_TRUE(same(mixed.train, old.cbegin()));
+  EXPECT_TRUE(same(mixed.validation, old.cbegin() + static_cast<long>(mixed.train.size())));
   one.sequences = {Sequence{"a", "same", 119, {}, {}, false}};
   EXPECT_THROW(split_chunks(one, 60, 0.2, 1), InvalidInput);  // one whole chunk
 }

@@ -1,0 +1,77 @@
+"""scripts/feature_probe.py, the probes behind models/README.md's session 16: the
+score's piano roll lines up with the sound of the take it was played in (also
+for the segments of a take with dropped frames), and the whitened semitone set
+ignores the gain it is meant to ignore."""
+import importlib.util
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+from a2b_paths import CLI, ROOT
+
+SCRIPT = os.path.join(ROOT, "scripts", "feature_probe.py")
+spec = importlib.util.spec_from_file_location("feature_probe", SCRIPT)
+probe = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(probe)
+
+
+def probe_cli(*args):
+    return subprocess.run([sys.executable, SCRIPT, *map(str, args)], capture_output=True, text=True,
+                          env=dict(os.environ, A2B=str(CLI)))
+
+
+def test_the_piano_roll_sounds_where_the_take_does(cli, tmp_path):
+    take = tmp_path / "takes" / "phrase"
+    # Missing hands drop frames, so the take is cut into segments that start after its first step.
+    r = cli("synth", "--instrument", "piano", "--score", os.path.join(ROOT, "examples", "piano_phrase.mid"),
+            "--lead", "2", "--missing-hands", "0.05", "--seed", "3", "--out", take)
+    assert r.returncode == 0, r.stderr
+    data = tmp_path / "data"
+    r = cli("dataset", take, "-o", data, "--features", "semitone", "--min-segment", "0.5", "--quiet")
+    assert r.returncode == 0, r.stderr
+    index = json.loads((data / "index.json").read_text())
+    assert len(index["sequences"]) >= 2, "the test needs a take cut into segments"
+
+    notes = probe.read_notes(take / "score.mid")
+    assert len(notes) == json.loads((take / "take.json").read_text())["notes"]
+    assert min(n[0] for n in notes) >= 2.0  # the lead-in is silence
+
+    r = probe_cli("roll", data, tmp_path / "roll")
+    assert r.returncode == 0, r.stderr
+    onsets, checked = 0, 0
+    for seq in index["sequences"]:
+        sound = np.load(data / seq["features"])
+        roll = np.load(tmp_path / "roll" / seq["features"])
+        assert roll.shape == sound.shape
+        at = roll[:, probe.BANDS] > 0
+        onsets += int(roll[:, probe.BANDS].sum())
+        # Each segment: the sound's onset strength (the semitone set's flux) is high within 30 ms of
+        # the score's onsets, and low elsewhere.
+        near = np.convolve(at, np.ones(7), mode="same") > 0
+        if at.any():
+            assert sound[near, probe.BANDS].mean() > 3 * sound[~near, probe.BANDS].mean(), seq["name"]
+            checked += 1
+    assert checked >= 2 and onsets <= len(notes)
+
+
+def test_whitening_ignores_the_gain_and_keeps_the_peaks():
+    rng = np.random.default_rng(1)
+    bands = rng.uniform(2, 4, size=(50, probe.BANDS))
+    bands[:, 40] += 6  # one key sounding
+    white = probe.whiten(bands)
+    assert np.allclose(probe.whiten(bands + 5.0), white)  # a louder recording: every ln-band up by the same
+    assert (white >= 0).all() and (white.argmax(axis=1) == 40).all()
+    rel = probe.relclip(bands + 5.0)
+    assert np.allclose(rel, probe.relclip(bands)) and (rel[:, 40] == 1).all()
+
+
+def test_refuses_what_is_not_a_piano_semitone_dataset(cli, tmp_path):
+    (tmp_path / "d").mkdir()
+    (tmp_path / "d" / "index.json").write_text(json.dumps(
+        {"format": "a2b-dataset", "version": 1, "features": {"algorithm": "mfcc"}, "sequences": []}))
+    r = probe_cli("whiten", tmp_path / "d", tmp_path / "out")
+    assert r.returncode != 0 and "not a piano dataset of the semitone set" in r.stderr
+    assert not (tmp_path / "out").exists()

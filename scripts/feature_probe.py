@@ -188,14 +188,18 @@ def read_index(dataset):
 def write_probe(dataset, out, features_of):
     """OUT: the dataset with each sequence's features replaced by features_of(sequence, features)."""
     index = read_index(dataset)
-    tmp = out + ".partial"
+    tmp = out.rstrip("/") + ".partial"
     shutil.rmtree(tmp, ignore_errors=True)
     os.makedirs(tmp)
-    for seq in index["sequences"]:
-        features = np.load(os.path.join(dataset, seq["features"]))
-        np.save(os.path.join(tmp, seq["features"]), features_of(seq, features))
-        os.symlink(os.path.abspath(os.path.join(dataset, seq["keypoints"])), os.path.join(tmp, seq["keypoints"]))
-    shutil.copy(os.path.join(dataset, "index.json"), os.path.join(tmp, "index.json"))
+    try:
+        for seq in index["sequences"]:
+            features = np.load(os.path.join(dataset, seq["features"]))
+            np.save(os.path.join(tmp, seq["features"]), features_of(seq, features))
+            os.symlink(os.path.abspath(os.path.join(dataset, seq["keypoints"])), os.path.join(tmp, seq["keypoints"]))
+        shutil.copy(os.path.join(dataset, "index.json"), os.path.join(tmp, "index.json"))
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)  # nothing half-written is left behind
+        raise
     shutil.rmtree(out, ignore_errors=True)
     os.rename(tmp, out)
 
@@ -249,6 +253,8 @@ def main(argv):
     command, dataset, out = argv[1:]
     try:
         run(command, dataset, out)
+    except KeyError as e:
+        sys.exit("feature_probe.py: %s: not an a2b dataset as a2b dataset writes it (no %s)" % (dataset, e))
     except (OSError, ValueError, RuntimeError) as e:
         sys.exit("feature_probe.py: %s" % e)
 

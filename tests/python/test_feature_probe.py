@@ -75,3 +75,19 @@ def test_refuses_what_is_not_a_piano_semitone_dataset(cli, tmp_path):
     r = probe_cli("whiten", tmp_path / "d", tmp_path / "out")
     assert r.returncode != 0 and "not a piano dataset of the semitone set" in r.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_a_take_that_is_gone_is_named_and_leaves_nothing_behind(cli, tmp_path):
+    take = tmp_path / "takes" / "phrase"
+    assert cli("synth", "--instrument", "piano", "--score", os.path.join(ROOT, "examples", "piano_phrase.mid"),
+               "--out", take).returncode == 0
+    data = tmp_path / "data"
+    assert cli("dataset", take, "-o", data, "--features", "semitone", "--quiet").returncode == 0
+    (take / "audio.wav").unlink()  # fails while the copy is being written
+    r = probe_cli("roll", data, tmp_path / "roll")
+    assert r.returncode != 0 and "audio.wav" in r.stderr, r.stderr
+    assert r.stderr.count("\n") == 1  # one sentence, no traceback
+    assert not (tmp_path / "roll").exists() and not (tmp_path / "roll.partial").exists()
+    (take / "take.json").unlink()
+    r = probe_cli("roll", data, tmp_path / "roll")
+    assert r.returncode != 0 and "is not here" in r.stderr and r.stderr.count("\n") == 1, r.stderr

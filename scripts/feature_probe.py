@@ -11,7 +11,7 @@ run on them unchanged, and a measure of what no model of the sound can know.
   feature_probe.py floor   DATASET OTHER the truth against another performance of the same scores
 
 DATASET is a piano dataset of `a2b dataset --features semitone` (90 columns: 88
-bands A0–C8, flux, loudness; docs of native/features/semitone.h). OUT keeps its
+bands A0–C8, flux, loudness: native/features/semitone.h). OUT keeps its
 index.json (the set still reads "semitone") and links its keypoints, so a model
 trained on OUT is a probe, not a model to bake with: a bake computes the real
 semitone set. The score probes find each sequence's first step in its take by

@@ -7,7 +7,9 @@ run on them unchanged, and a measure of what no model of the sound can know.
   feature_probe.py relclip DATASET OUT   the semitone set within 30 dB of the frame's loudest band
   feature_probe.py roll    DATASET OUT   the take's own score as a piano roll: a perfect transcription
   feature_probe.py hands   DATASET OUT   the same with each hand's notes apart (what the sound does not say)
-  feature_probe.py split   DATASET OUT   the same, the hands guessed from the notes alone (the split rule below)
+  feature_probe.py split   DATASET OUT   the same, the hands guessed from the notes alone (guessed_hands)
+  feature_probe.py heard   DATASET OUT   the notes a simple transcription hears, hands by the same rule: the sound alone
+  feature_probe.py heard-hands DATASET OUT  the same, each heard note given the hand of its score note (to train on)
   feature_probe.py floor   DATASET OTHER the truth against another performance of the same scores
 
 DATASET is a piano dataset of `a2b dataset --features semitone` (90 columns: 88
@@ -155,6 +157,49 @@ def guessed_hands(notes):
     return out
 
 
+# Semitones above a note's where its partials fall (harmonics 2–8, rounded).
+HARMONICS = (12, 19, 24, 28, 31, 34, 36)
+
+
+def transcribed(features, floor_db=30.0, min_peak=1.0, min_steps=4):
+    """The notes a simple transcription hears in a sequence's semitone set (times in the sequence):
+    per step, the bands that are a local maximum, stand min_peak above their whitened envelope and
+    lie within floor_db of the loudest band, less those no louder than 1 (ln units) above a lower
+    note they are a harmonic of; each key held by a majority of 5 steps; a run of min_steps or more
+    steps is a note (velocity 76, channel 0)."""
+    bands = features[:, :BANDS].astype(np.float64)
+    white = whiten(bands)
+    # dB to the bands' ln units: 10 / ln 10 ≈ 4.343
+    peak = (white > min_peak) & (bands > bands.max(axis=1, keepdims=True) - floor_db / 4.343)
+    peak[:, 1:-1] &= (bands[:, 1:-1] >= bands[:, :-2]) & (bands[:, 1:-1] >= bands[:, 2:])
+    sounding = np.zeros_like(peak)
+    for t in range(len(bands)):
+        kept = []
+        for m in np.flatnonzero(peak[t]):
+            if not any(m - h in kept and bands[t, m] < bands[t, m - h] + 1.0 for h in HARMONICS):
+                kept.append(m)
+        sounding[t, kept] = True
+    votes = np.cumsum(np.pad(sounding.astype(int), ((3, 2), (0, 0))), axis=0)
+    held = (votes[5:] - votes[:-5]) >= 3
+    notes = []
+    for m in range(BANDS):
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], held[:, m].astype(int), [0]])))
+        for a, b in zip(edges[::2], edges[1::2]):
+            if b - a >= min_steps:
+                notes.append((a / RATE, b / RATE, m + LOWEST, 76, 0))
+    return sorted(notes)
+
+
+def matched_hands(notes, score):
+    """Each note the hand of a score note of its pitch sounding at its onset (from 50 ms before),
+    else the one guessed_hands gives it."""
+    out = []
+    for (onset, offset, pitch, velocity, _), (_, _, _, _, rule) in zip(notes, guessed_hands(notes)):
+        hand = [n[4] for n in score if n[2] == pitch and n[0] - 0.05 <= onset < n[1]]
+        out.append((onset, offset, pitch, velocity, hand[0] if hand else rule))
+    return out
+
+
 def first_step(take_features, features):
     """The step of the take at which a sequence's features begin (exactly: the same a2b computed both)."""
     n = len(features)
@@ -165,13 +210,15 @@ def first_step(take_features, features):
     raise ValueError("no step of the take's audio matches the sequence's features")
 
 
-def take_features(take, scratch):
-    out = os.path.join(scratch, "take.npy")
-    run = subprocess.run([A2B, "features", os.path.join(take, "audio.wav"), "-o", out,
-                          "--features", "semitone", "--instrument", "piano"], capture_output=True, text=True)
-    if run.returncode:
-        raise RuntimeError(run.stderr.strip())
-    return np.load(out)
+def take_features(take):
+    """The semitone set of a take's whole audio, as a2b dataset computed it for the take's segments."""
+    with tempfile.TemporaryDirectory(prefix="feature_probe.") as scratch:
+        out = os.path.join(scratch, "take.npy")
+        run = subprocess.run([A2B, "features", os.path.join(take, "audio.wav"), "-o", out,
+                              "--features", "semitone", "--instrument", "piano"], capture_output=True, text=True)
+        if run.returncode:
+            raise RuntimeError(run.stderr.strip())
+        return np.load(out)
 
 
 # --- datasets --------------------------------------------------------------------
@@ -212,23 +259,30 @@ def take_folder(path, dataset):
     raise ValueError("%s: the take %s of its ingest_report.json is not here" % (dataset, path))
 
 
-def score_features(dataset, hands):
-    """hands: None (pitch only), "score" (the score's own hands) or "guessed" (guessed_hands)."""
-    """features_of for the score probes: each sequence's piano roll from its take's score.mid."""
+def probe_features(dataset, notes, hands):
+    """features_of for the note probes: each sequence's piano roll.
+    notes: "score" (the take's score.mid, a perfect transcription) or "heard" (transcribed(), the sound alone);
+    hands: None (88 keys), "score" (the score's; a heard note takes the hand of a score note of its pitch
+    sounding at its onset, else the rule's) or "rule" (guessed_hands)."""
+    if notes == "heard" and hands == "rule":  # the sound alone: no take, no score
+        return lambda seq, features: piano_roll(guessed_hands(transcribed(features)), len(features), by_hand=True)
     report = json.load(open(os.path.join(dataset, "ingest_report.json")))
     takes = {os.path.basename(t["path"]): take_folder(t["path"], dataset) for t in report["takes"]}
     cache = {}
-    scratch = tempfile.mkdtemp(prefix="feature_probe.")
 
     def features_of(seq, features):
         take = takes[seq["name"].rsplit("_", 1)[0]]  # sequence "<take>_<segment>"
         if take not in cache:
             cache.clear()
-            notes = read_notes(os.path.join(take, "score.mid"))
-            cache[take] = (take_features(take, scratch), guessed_hands(notes) if hands == "guessed" else notes)
-        audio, notes = cache[take]
+            cache[take] = (take_features(take), read_notes(os.path.join(take, "score.mid")))
+        audio, score = cache[take]
         start = first_step(audio, features)
-        return piano_roll(notes, start + len(features), by_hand=hands is not None)[start:]
+        if notes == "score":
+            played = guessed_hands(score) if hands == "rule" else score
+            return piano_roll(played, start + len(features), by_hand=hands is not None)[start:]
+        shift = start / RATE  # the score's times are the take's
+        heard = matched_hands(transcribed(features), [(a - shift, b - shift, p, v, h) for a, b, p, v, h in score])
+        return piano_roll(heard, len(features), by_hand=True)
     return features_of
 
 
@@ -248,7 +302,7 @@ def truth_floor(dataset, other):
 
 
 def main(argv):
-    if len(argv) != 4 or argv[1] not in ("whiten", "relclip", "roll", "hands", "split", "floor"):
+    if len(argv) != 4 or argv[1] not in ("whiten", "relclip", "roll", "hands", "split", "heard", "heard-hands", "floor"):
         sys.exit(__doc__)
     command, dataset, out = argv[1:]
     try:
@@ -266,8 +320,9 @@ def run(command, dataset, out):
         transform = whiten if command == "whiten" else relclip
         write_probe(dataset, out, lambda seq, features: transformed(features, transform))
     else:
-        hands = {"roll": None, "hands": "score", "split": "guessed"}[command]
-        write_probe(dataset, out, score_features(dataset, hands))
+        notes, hands = {"roll": ("score", None), "hands": ("score", "score"), "split": ("score", "rule"),
+                        "heard": ("heard", "rule"), "heard-hands": ("heard", "score")}[command]
+        write_probe(dataset, out, probe_features(dataset, notes, hands))
 
 
 if __name__ == "__main__":

@@ -91,3 +91,35 @@ def test_a_take_that_is_gone_is_named_and_leaves_nothing_behind(cli, tmp_path):
     (take / "take.json").unlink()
     r = probe_cli("roll", data, tmp_path / "roll")
     assert r.returncode != 0 and "is not here" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+
+
+def test_the_transcription_hears_the_score_and_the_hands_follow_it(cli, tmp_path):
+    take = tmp_path / "takes" / "phrase"
+    assert cli("synth", "--instrument", "piano", "--score", os.path.join(ROOT, "examples", "piano_phrase.mid"),
+               "--lead", "2", "--out", take).returncode == 0
+    data = tmp_path / "data"
+    assert cli("dataset", take, "-o", data, "--features", "semitone", "--quiet").returncode == 0
+    for command in ("hands", "heard", "heard-hands"):
+        r = probe_cli(command, data, tmp_path / command)
+        assert r.returncode == 0, r.stderr
+    (seq,) = json.loads((data / "index.json").read_text())["sequences"]
+    truth, heard, heard_hands = (np.load(tmp_path / c / seq["features"]) for c in ("hands", "heard", "heard-hands"))
+    keys = slice(0, probe.BANDS)
+    # A simple transcription (models/README.md, session 16: about 0.55 precision and 0.6 recall of the steps
+    # on real music): by hand, in two-semitone bins, given the score's hands (what the probe trains on).
+    hit = ((heard_hands[:, keys] > 0) & (truth[:, keys] > 0)).sum()
+    print("precision %.2f recall %.2f" % (hit / (heard_hands[:, keys] > 0).sum(), hit / (truth[:, keys] > 0).sum()))
+    assert hit > 0.45 * (heard_hands[:, keys] > 0).sum() and hit > 0.5 * (truth[:, keys] > 0).sum()
+    # The same notes with the rule's hands: the same onsets at the same steps.
+    assert np.array_equal(heard[:, probe.BANDS], heard_hands[:, probe.BANDS]) and heard[:, probe.BANDS].sum() > 10
+    # Silence is not heard: nothing in the lead-in.
+    assert not heard_hands[:int(1.5 * probe.RATE), keys].any()
+
+
+def test_matched_hands_take_the_score_notes_hand_and_fall_back_to_the_rule():
+    score = [(0.0, 1.0, 48, 80, 1), (0.0, 1.0, 72, 80, 0), (1.0, 2.0, 62, 80, 1)]
+    heard = [(0.02, 0.9, 48, 76, 0), (0.0, 0.9, 72, 76, 0), (1.01, 1.9, 62, 76, 0), (1.01, 1.9, 90, 76, 1)]
+    hands = [n[4] for n in probe.matched_hands(heard, score)]
+    # 62 is the left hand's in the score, though the rule would split it to the right of 62..90's midpoint;
+    # 90 is in no score note: the rule's right hand.
+    assert hands == [1, 0, 1, 0]

@@ -16,7 +16,8 @@ DATASET is a piano dataset of `a2b dataset --features semitone` (90 columns: 88
 bands A0–C8, flux, loudness: native/features/semitone.h). OUT keeps its
 index.json (the set still reads "semitone") and links its keypoints, so a model
 trained on OUT is a probe, not a model to bake with: a bake computes the real
-semitone set. The score probes find each sequence's first step in its take by
+semitone set. A feature_probe.json marks OUT: an OUT that exists is replaced
+only if it carries one. The score probes find each sequence's first step in its take by
 matching the sequence's features against `a2b features` of the take's audio
 (segments of a take with dropped frames start later than its first frame), and
 read the take's score.mid (one track per hand: channel 0 right, 1 left).
@@ -232,18 +233,31 @@ def read_index(dataset):
     return index
 
 
-def write_probe(dataset, out, features_of):
-    """OUT: the dataset with each sequence's features replaced by features_of(sequence, features)."""
+PROBE_MARK = "feature_probe.json"  # in every copy this script writes: only such a copy is ever replaced
+
+
+def is_probe(folder):
+    return os.path.isfile(os.path.join(folder, PROBE_MARK))
+
+
+def write_probe(dataset, out, features_of, command):
+    """OUT: the dataset with each sequence's features replaced by features_of(sequence, features).
+    An OUT that exists is replaced only if it is a copy this script wrote (a dataset of its own is not)."""
     index = read_index(dataset)
-    tmp = out.rstrip("/") + ".partial"
-    shutil.rmtree(tmp, ignore_errors=True)
-    os.makedirs(tmp)
+    if os.path.realpath(out) == os.path.realpath(dataset):
+        raise ValueError("%s: the copy cannot replace the dataset it is made from" % out)
+    if os.path.exists(out) and not is_probe(out):
+        raise ValueError("%s exists and is not a copy feature_probe.py wrote: not overwritten" % out)
+    out = out.rstrip("/")
+    tmp = tempfile.mkdtemp(prefix=os.path.basename(out) + ".partial.", dir=os.path.dirname(os.path.abspath(out)))
     try:
         for seq in index["sequences"]:
             features = np.load(os.path.join(dataset, seq["features"]))
             np.save(os.path.join(tmp, seq["features"]), features_of(seq, features))
             os.symlink(os.path.abspath(os.path.join(dataset, seq["keypoints"])), os.path.join(tmp, seq["keypoints"]))
         shutil.copy(os.path.join(dataset, "index.json"), os.path.join(tmp, "index.json"))
+        with open(os.path.join(tmp, PROBE_MARK), "w") as mark:
+            json.dump({"probe": command, "dataset": os.path.abspath(dataset)}, mark)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)  # nothing half-written is left behind
         raise
@@ -318,11 +332,11 @@ def run(command, dataset, out):
         truth_floor(dataset, out)
     elif command in ("whiten", "relclip"):
         transform = whiten if command == "whiten" else relclip
-        write_probe(dataset, out, lambda seq, features: transformed(features, transform))
+        write_probe(dataset, out, lambda seq, features: transformed(features, transform), command)
     else:
         notes, hands = {"roll": ("score", None), "hands": ("score", "score"), "split": ("score", "rule"),
                         "heard": ("heard", "rule"), "heard-hands": ("heard", "score")}[command]
-        write_probe(dataset, out, probe_features(dataset, notes, hands))
+        write_probe(dataset, out, probe_features(dataset, notes, hands), command)
 
 
 if __name__ == "__main__":

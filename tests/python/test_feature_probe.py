@@ -5,6 +5,7 @@ ignores the gain it is meant to ignore."""
 import importlib.util
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -23,15 +24,21 @@ def probe_cli(*args):
                           env=dict(os.environ, A2B=str(CLI)))
 
 
-def test_the_piano_roll_sounds_where_the_take_does(cli, tmp_path):
-    take = tmp_path / "takes" / "phrase"
-    # Missing hands drop frames, so the take is cut into segments that start after its first step.
+def phrase_dataset(cli, tmp_path, *synth_options, min_segment="1.0"):
+    """The bundled piano phrase played by the synthetic pianist (takes/phrase) and its semitone dataset (data)."""
+    take, data = tmp_path / "takes" / "phrase", tmp_path / "data"
     r = cli("synth", "--instrument", "piano", "--score", os.path.join(ROOT, "examples", "piano_phrase.mid"),
-            "--lead", "2", "--missing-hands", "0.05", "--seed", "3", "--out", take)
+            *synth_options, "--out", take)
     assert r.returncode == 0, r.stderr
-    data = tmp_path / "data"
-    r = cli("dataset", take, "-o", data, "--features", "semitone", "--min-segment", "0.5", "--quiet")
+    r = cli("dataset", take, "-o", data, "--features", "semitone", "--min-segment", min_segment, "--quiet")
     assert r.returncode == 0, r.stderr
+    return take, data
+
+
+def test_the_piano_roll_sounds_where_the_take_does(cli, tmp_path):
+    # Missing hands drop frames, so the take is cut into segments that start after its first step.
+    take, data = phrase_dataset(cli, tmp_path, "--lead", "2", "--missing-hands", "0.05", "--seed", "3",
+                                min_segment="0.5")
     index = json.loads((data / "index.json").read_text())
     assert len(index["sequences"]) >= 2, "the test needs a take cut into segments"
 
@@ -77,28 +84,38 @@ def test_refuses_what_is_not_a_piano_semitone_dataset(cli, tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+def test_never_overwrites_what_it_did_not_write(cli, tmp_path):
+    take, data = phrase_dataset(cli, tmp_path)
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "notes.txt").write_text("mine")
+    r = probe_cli("whiten", data, work)
+    assert r.returncode != 0 and "not overwritten" in r.stderr and (work / "notes.txt").read_text() == "mine"
+    own = tmp_path / "own"
+    shutil.copytree(data, own)  # a dataset of one's own, not a probe's copy
+    r = probe_cli("whiten", data, own)
+    assert r.returncode != 0 and "not overwritten" in r.stderr and sorted(os.listdir(own)) == sorted(os.listdir(data))
+    before = sorted(p.name for p in data.iterdir())
+    r = probe_cli("whiten", data, data)
+    assert r.returncode != 0 and "cannot replace" in r.stderr and sorted(p.name for p in data.iterdir()) == before
+    assert probe_cli("whiten", data, tmp_path / "white").returncode == 0
+    assert probe_cli("relclip", data, tmp_path / "white").returncode == 0  # a probe's copy is replaced
+
+
 def test_a_take_that_is_gone_is_named_and_leaves_nothing_behind(cli, tmp_path):
-    take = tmp_path / "takes" / "phrase"
-    assert cli("synth", "--instrument", "piano", "--score", os.path.join(ROOT, "examples", "piano_phrase.mid"),
-               "--out", take).returncode == 0
-    data = tmp_path / "data"
-    assert cli("dataset", take, "-o", data, "--features", "semitone", "--quiet").returncode == 0
+    take, data = phrase_dataset(cli, tmp_path)
     (take / "audio.wav").unlink()  # fails while the copy is being written
     r = probe_cli("roll", data, tmp_path / "roll")
     assert r.returncode != 0 and "audio.wav" in r.stderr, r.stderr
     assert r.stderr.count("\n") == 1  # one sentence, no traceback
-    assert not (tmp_path / "roll").exists() and not (tmp_path / "roll.partial").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["data", "takes"]  # no copy, whole or partial
     (take / "take.json").unlink()
     r = probe_cli("roll", data, tmp_path / "roll")
     assert r.returncode != 0 and "is not here" in r.stderr and r.stderr.count("\n") == 1, r.stderr
 
 
 def test_the_transcription_hears_the_score_and_the_hands_follow_it(cli, tmp_path):
-    take = tmp_path / "takes" / "phrase"
-    assert cli("synth", "--instrument", "piano", "--score", os.path.join(ROOT, "examples", "piano_phrase.mid"),
-               "--lead", "2", "--out", take).returncode == 0
-    data = tmp_path / "data"
-    assert cli("dataset", take, "-o", data, "--features", "semitone", "--quiet").returncode == 0
+    take, data = phrase_dataset(cli, tmp_path, "--lead", "2")
     for command in ("hands", "heard", "heard-hands"):
         r = probe_cli(command, data, tmp_path / command)
         assert r.returncode == 0, r.stderr

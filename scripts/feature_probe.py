@@ -158,6 +158,28 @@ def guessed_hands(notes):
     return out
 
 
+def hands_in_context(notes, seconds=1.0, tail=0.05, min_span=10):
+    """The notes with a hand from their pitches, robust to a transcription's stray notes: for each note,
+    the notes sounding within ±seconds of its onset, each weighted by how long it sounds there; the
+    split is the midpoint of their weighted tail and 1 − tail quantiles of pitch (a stray note or two
+    at either end moves neither), a note at or above it the right hand's; spans under min_span
+    semitones (one hand's reach) split at middle C. Chosen on heard notes of training takes
+    (models/README.md, session 17): the score's hand for 82.7 % of them, guessed_hands 77.6 %."""
+    onsets = np.array([n[0] for n in notes])
+    offsets = np.array([n[1] for n in notes])
+    pitches = np.array([n[2] for n in notes], float)
+    out = []
+    for i, (onset, offset, pitch, velocity, _) in enumerate(notes):
+        weight = np.clip(np.minimum(offsets, onset + seconds) - np.maximum(onsets, onset - seconds), 0.0, None)
+        weight[i] = max(weight[i], 1e-3)  # the note itself always counts
+        order = np.argsort(pitches)
+        cumulative = np.cumsum(weight[order]) / weight.sum()
+        lo, hi = (pitches[order][min(np.searchsorted(cumulative, q), len(notes) - 1)] for q in (tail, 1.0 - tail))
+        split = (lo + hi) / 2.0 if hi - lo >= min_span else 60
+        out.append((onset, offset, pitch, velocity, 0 if pitch >= split else 1))
+    return out
+
+
 # Semitones above a note's where its partials fall (harmonics 2–8, rounded).
 HARMONICS = (12, 19, 24, 28, 31, 34, 36)
 

@@ -1,7 +1,8 @@
-"""scripts/feature_probe.py, the probes behind models/README.md's session 16: the
-score's piano roll lines up with the sound of the take it was played in (also
-for the segments of a take with dropped frames), and the whitened semitone set
-ignores the gain it is meant to ignore."""
+"""scripts/feature_probe.py and scripts/nmf_probe.py, the probes behind
+models/README.md's sessions 16 and 17: the score's piano roll lines up with the
+sound of the take it was played in (also for the segments of a take with dropped
+frames), the whitened semitone set ignores the gain it is meant to ignore, the
+factorisation hears the notes it learnt, and the hand rules split the notes."""
 import importlib.util
 import json
 import os
@@ -13,15 +14,18 @@ import numpy as np
 
 from a2b_paths import CLI, ROOT
 
-SCRIPT = os.path.join(ROOT, "scripts", "feature_probe.py")
-spec = importlib.util.spec_from_file_location("feature_probe", SCRIPT)
-probe = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(probe)
+def script(name):
+    """scripts/NAME.py as a module, and a function that runs it as a command (with the built a2b)."""
+    path = os.path.join(ROOT, "scripts", name + ".py")
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module, lambda *args: subprocess.run([sys.executable, path, *map(str, args)], capture_output=True,
+                                                text=True, env=dict(os.environ, A2B=str(CLI)))
 
 
-def probe_cli(*args):
-    return subprocess.run([sys.executable, SCRIPT, *map(str, args)], capture_output=True, text=True,
-                          env=dict(os.environ, A2B=str(CLI)))
+probe, probe_cli = script("feature_probe")
+nmf, nmf_cli = script("nmf_probe")
 
 
 def phrase_dataset(cli, tmp_path, *synth_options, min_segment="1.0"):
@@ -140,3 +144,49 @@ def test_matched_hands_take_the_score_notes_hand_and_fall_back_to_the_rule():
     # 62 is the left hand's in the score, though the rule would split it to the right of 62..90's midpoint;
     # 90 is in no score note: the rule's right hand.
     assert hands == [1, 0, 1, 0]
+
+
+def test_the_factorisation_hears_the_notes_of_its_templates(cli, tmp_path):
+    take, data = phrase_dataset(cli, tmp_path, "--lead", "2")
+    templates = tmp_path / "templates.npy"
+    r = nmf_cli("learn", data, templates)
+    assert r.returncode == 0, r.stderr
+    W = np.load(templates)
+    assert W.shape == (probe.BANDS, probe.BANDS + nmf.NOISE) and W.min() >= 0
+    nmf.fp.A2B = str(CLI)
+    (seq, features, truth), = nmf.score_rolls(str(data))
+    heard = nmf.sounding(nmf.activations(features, W))
+    hit = (heard & truth).sum()
+    precision, recall = hit / heard.sum(), hit / truth.sum()
+    assert precision > 0.8 and recall > 0.6, (precision, recall)
+    # Harmonic templates alone, not learnt, hear the phrase worse: learning is what the templates add.
+    start = nmf.sounding(nmf.activations(features, nmf.harmonic_templates()))
+    assert (start & truth).sum() / start.sum() < precision
+    r = nmf_cli("copy", data, templates, tmp_path / "heard")
+    assert r.returncode == 0, r.stderr
+    copied = np.load(tmp_path / "heard" / seq["features"])
+    assert copied.shape == (len(features), probe.BANDS + 2) and copied[:, :probe.BANDS].max() > 0
+
+
+def test_the_factorisation_refuses_what_are_not_its_templates(cli, tmp_path):
+    take, data = phrase_dataset(cli, tmp_path)
+    np.save(tmp_path / "bad.npy", np.ones((3, 3)))
+    r = nmf_cli("copy", data, tmp_path / "bad.npy", tmp_path / "heard")
+    assert r.returncode != 0 and "bad.npy" in r.stderr and "not templates" in r.stderr, r.stderr
+    assert r.stderr.count("\n") == 1 and not (tmp_path / "heard").exists()
+    r = nmf_cli("learn", data)
+    assert r.returncode != 0 and "nmf_probe.py learn" in r.stderr
+
+
+def test_hands_in_context_are_not_moved_by_a_stray_note_or_a_rest():
+    melody = [(0.5 * i, 0.5 * i + 0.5, 76 + i % 3, 80, 0) for i in range(4)]  # the right hand, to 2 s
+    bass = [(0.0, 2.0, 40, 70, 1), (2.0, 2.5, 48, 70, 1), (2.0, 2.5, 52, 70, 1), (2.0, 2.5, 55, 70, 1)]
+    stray = [(1.0, 1.05, 100, 76, 0)]  # a partial heard as a note, for a moment
+    notes = sorted(melody + bass + stray)
+    # The left hand's chord after the melody ended: alone, the rule splits the chord between the hands.
+    rule = {n[:3]: n[4] for n in probe.guessed_hands(notes)}
+    assert rule[(2.0, 2.5, 52)] == 0 and rule[(2.0, 2.5, 55)] == 0
+    hands = {n[:3]: n[4] for n in probe.hands_in_context(notes)}
+    assert all(hands[n[:3]] == n[4] for n in melody + bass), hands
+    # A hand's reach alone (under 10 semitones) goes by middle C.
+    assert [n[4] for n in probe.hands_in_context([(0, 1, 62, 80, 1), (0, 1, 67, 80, 1), (1, 2, 55, 80, 0)])] == [0, 0, 1]

@@ -202,14 +202,21 @@ def transcribed(features, floor_db=30.0, min_peak=1.0, min_steps=4):
             if not any(m - h in kept and bands[t, m] < bands[t, m - h] + 1.0 for h in HARMONICS):
                 kept.append(m)
         sounding[t, kept] = True
-    votes = np.cumsum(np.pad(sounding.astype(int), ((3, 2), (0, 0))), axis=0)
-    held = (votes[5:] - votes[:-5]) >= 3
+    return key_runs(held_by_majority(sounding), min_steps)
+
+
+def held_by_majority(keys):
+    """[steps × keys] a key held at a step where it is heard in 3 of the 5 steps around it."""
+    votes = np.cumsum(np.pad(keys.astype(int), ((3, 2), (0, 0))), axis=0)
+    return (votes[5:] - votes[:-5]) >= 3
+
+
+def key_runs(keys, min_steps=4):
+    """The runs of min_steps or more steps of each key held, as notes (velocity 76, channel 0)."""
     notes = []
-    for m in range(BANDS):
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], held[:, m].astype(int), [0]])))
-        for a, b in zip(edges[::2], edges[1::2]):
-            if b - a >= min_steps:
-                notes.append((a / RATE, b / RATE, m + LOWEST, 76, 0))
+    for m in range(keys.shape[1]):
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], keys[:, m].astype(int), [0]])))
+        notes += [(a / RATE, b / RATE, m + LOWEST, 76, 0) for a, b in zip(edges[::2], edges[1::2]) if b - a >= min_steps]
     return sorted(notes)
 
 

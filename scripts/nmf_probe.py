@@ -99,19 +99,7 @@ def activations(features, W, iterations=80):
 
 def sounding(activation, absolute=ABSOLUTE, relative=RELATIVE):
     """Keys heard at each step: above both thresholds, then held by a majority of 5 steps."""
-    heard = (activation > absolute) & (activation > relative * activation.max(axis=1, keepdims=True))
-    votes = np.cumsum(np.pad(heard.astype(int), ((3, 2), (0, 0))), axis=0)
-    return (votes[5:] - votes[:-5]) >= 3
-
-
-def notes(keys, min_steps=4):
-    """The runs of min_steps or more steps of each key, as feature_probe.py's notes (velocity 76, channel 0)."""
-    out = []
-    for k in range(KEYS):
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], keys[:, k].astype(int), [0]])))
-        out += [(a / fp.RATE, b / fp.RATE, k + fp.LOWEST, 76, 0) for a, b in zip(edges[::2], edges[1::2])
-                if b - a >= min_steps]
-    return sorted(out)
+    return fp.held_by_majority((activation > absolute) & (activation > relative * activation.max(axis=1, keepdims=True)))
 
 
 def score(dataset, W):
@@ -129,7 +117,7 @@ def score(dataset, W):
 
 def copy(dataset, W, out, absolute, relative):
     def features_of(seq, features):
-        heard = notes(sounding(activations(features, W), absolute, relative))
+        heard = fp.key_runs(sounding(activations(features, W), absolute, relative))
         return fp.piano_roll(fp.hands_in_context(heard), len(features), by_hand=True)
     fp.write_probe(dataset, out, features_of, "nmf_probe copy %g %g" % (absolute, relative))
 
@@ -150,8 +138,13 @@ def main(argv):
     try:
         if command == "learn":
             W = learn(dataset)
-            np.save(path + ".partial.npy", W)
-            os.replace(path + ".partial.npy", path)
+            partial = path + ".partial.npy"
+            np.save(partial, W)
+            try:
+                os.replace(partial, path)
+            except OSError:
+                os.remove(partial)  # nothing half-written is left behind
+                raise
         elif command == "score":
             score(dataset, templates(path))
         else:

@@ -179,12 +179,15 @@ def test_the_factorisation_refuses_what_are_not_its_templates(cli, tmp_path):
 
 
 def test_hands_in_context_are_not_moved_by_a_stray_note_or_a_rest():
-    melody = [(0.5 * i, 0.5 * i + 0.5, 76 + i % 3, 80, 0) for i in range(4)]  # the right hand, to 2 s
-    bass = [(0.0, 2.0, 40, 70, 1), (2.0, 2.5, 48, 70, 1), (2.0, 2.5, 52, 70, 1), (2.0, 2.5, 55, 70, 1)]
+    melody = [(0.5 * i, 0.5 * i + 0.5, 64 + 2 * i, 80, 0) for i in range(4)]  # the right hand, to 2 s
+    bass = [(0.0, 2.0, 55, 70, 1), (0.0, 2.0, 60, 70, 1),
+            (2.0, 2.5, 48, 70, 1), (2.0, 2.5, 52, 70, 1), (2.0, 2.5, 55, 70, 1)]
     stray = [(1.0, 1.05, 100, 76, 0)]  # a partial heard as a note, for a moment
     notes = sorted(melody + bass + stray)
-    # The left hand's chord after the melody ended: alone, the rule splits the chord between the hands.
     rule = {n[:3]: n[4] for n in probe.guessed_hands(notes)}
+    # The stray moves the rule's split above the melody note sounding with it ...
+    assert rule[(1.0, 1.5, 68)] == 1
+    # ... and the left hand's chord after the melody ended, alone, is split between the hands.
     assert rule[(2.0, 2.5, 52)] == 0 and rule[(2.0, 2.5, 55)] == 0
     hands = {n[:3]: n[4] for n in probe.hands_in_context(notes)}
     assert all(hands[n[:3]] == n[4] for n in melody + bass), hands

@@ -3,7 +3,9 @@
 // (no shipped values) for the rig's instrument (its feature set's range, so
 // the violinist's semitone model hears 48 values as the shipped one does, the
 // pianist's 90), one thread unless told; prints the best of three runs' real-time factor and each stage's share.
-// Usage: bake_bench [RIG.json] [MINUTES] [mfcc28|semitone] [causal|bidirectional] [THREADS]
+// `pair` (the pianist): the shipped piano model's kind (model/model.h, "A pair"), two such LSTMs, the second
+// hearing notes through key templates of harmonics (scripts/nmf_probe.py's starting templates).
+// Usage: bake_bench [RIG.json] [MINUTES] [mfcc28|semitone|pair] [causal|bidirectional] [THREADS]
 //        (the model's feature set, default mfcc28; its LSTM, default causal; a2b bake --threads, default 1)
 #include <malloc.h>
 
@@ -31,7 +33,8 @@ int main(int argc, char** argv) {
   const std::string rig = argc > 1 ? argv[1] : root + "/rigs/pianist.json";
   const double minutes = argc > 2 ? std::atof(argv[2]) : 10.0;
   const std::string instrument = a2b::rig::load_rig(rig).instrument;
-  const a2b::features::FeatureSpec spec = a2b::features::named(argc > 3 ? argv[3] : "mfcc28", instrument);
+  const bool pair = argc > 3 && std::string(argv[3]) == "pair";
+  const a2b::features::FeatureSpec spec = a2b::features::named(pair ? "mfcc28" : argc > 3 ? argv[3] : "mfcc28", instrument);
   const int I = spec.dim();
   const bool bidirectional = argc > 4 && std::string(argv[4]) == "bidirectional";
   const int threads = argc > 5 ? std::max(1, std::atoi(argv[5])) : 1;
@@ -57,15 +60,17 @@ int main(int argc, char** argv) {
     f.write(pcm.data(), bytes);
     f.commit();
   }
-  {  // a seeded model with the paper's sizes
+  // A seeded model with the paper's sizes, of features `f` (seed `seed`).
+  auto seeded = [&](const a2b::features::FeatureSpec& f, uint64_t seed) {
+    const int inputs = f.dim();
     a2b::Model m;
-    m.features = spec;
-    m.net = a2b::Network::random(I, 200, 15, 7, bidirectional);
-    m.input_mean.assign(I, 0.0f);
-    m.input_std.assign(I, 5.0f);
+    m.features = f;
+    m.net = a2b::Network::random(inputs, 200, 15, seed, bidirectional);
+    m.input_mean.assign(inputs, 0.0f);
+    m.input_std.assign(inputs, 5.0f);
     m.output_mean.assign(15, 0.0f);
     m.output_std.assign(15, 30.0f);
-    std::mt19937 g(2);
+    std::mt19937 g(seed - 5);
     std::normal_distribution<float> nd(0, 0.1f);
     m.pca_mean.resize(100);
     for (int i = 0; i < 50; ++i) m.pca_mean[2 * i] = 960 + 200 * std::sin(i), m.pca_mean[2 * i + 1] = 540 + 150 * std::cos(i);
@@ -73,7 +78,23 @@ int main(int argc, char** argv) {
     for (float& c : m.pca_components) c = nd(g);
     m.delay_steps = bidirectional ? 0 : 2;
     m.metadata["instrument"] = instrument;
-    a2b::save_model(model_path, m);
+    m.prepare();
+    return m;
+  };
+  if (pair) {
+    a2b::features::KeyTemplates w;  // key k: 1 at its band, 1 / 2i at its i-th partial; 4 flat noise components
+    w.bands = 88, w.components = 92;
+    w.w.assign(88 * 92, 0.001f);
+    const int partials[] = {12, 19, 24, 28, 31, 34, 36};
+    for (int k = 0; k < 88; ++k) {
+      w.w[k * 92 + k] += 1.0f;
+      for (int i = 0; i < 7; ++i)
+        if (k + partials[i] < 88) w.w[(k + partials[i]) * 92 + k] += 1.0f / (2 * (i + 1));
+      for (int c = 88; c < 92; ++c) w.w[k * 92 + c] += 0.1f;
+    }
+    a2b::save_model(model_path, a2b::make_pair(seeded(spec, 7), seeded(a2b::features::named("notes-by-hand", instrument), 9), w));
+  } else {
+    a2b::save_model(model_path, seeded(spec, 7));
   }
   a2b::BakeOptions o;
   o.audio = wav;
@@ -98,7 +119,7 @@ int main(int argc, char** argv) {
   std::printf("a2b bake benchmark: %.1f s of audio (%lld steps at 96 Hz, %lld frames at 24 fps), rig %s, %s features, "
               "%s LSTM, --threads %d\n",
               r.audio_seconds, static_cast<long long>(r.steps), static_cast<long long>(r.frames), rig.c_str(),
-              spec.name().c_str(), bidirectional ? "bidirectional" : "causal", threads);
+              pair ? "a pair of networks on mfcc28+semitone" : spec.name().c_str(), bidirectional ? "bidirectional" : "causal", threads);
   std::printf("total %.3f s, best of 3 (incl. rig and model loading) = %.0fx real time (target >= 500x)\n", total,
               r.audio_seconds / total);
   for (const auto& s : r.stages)

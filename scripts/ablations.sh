@@ -192,7 +192,8 @@ round2_row() {  # name instrument settings...
   local name=$1 inst=$2 dir=$WORK/rows/$1
   shift 2
   [ -f "$dir/$inst.safetensors" ] && return
-  env EPOCHS="$EPOCHS" "$@" INSTRUMENTS="$inst" A2B_MODELS="$dir" scripts/build_models.sh
+  # Rows are single networks, as before session 18's pair (a row may set PIANO_PAIR=1).
+  env EPOCHS="$EPOCHS" PIANO_PAIR=0 "$@" INSTRUMENTS="$inst" A2B_MODELS="$dir" scripts/build_models.sh
 }
 for row in "${ROUND2[@]}"; do
   read -r -a r <<< "$row"

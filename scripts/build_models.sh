@@ -8,6 +8,13 @@
 # (8.3 s) in batches of 8, 60 epochs at most;
 # violin the semitone set, bidirectional LSTM, a moving average of its weights
 # (β 0.998), validated on whole pieces.
+# The piano model is a pair (PIANO_PAIR=1, session 18; model/model.h "A
+# pair"): the MFCC-28 network above and a second one of the same setting
+# trained on the takes' notes by hand (scripts/feature_probe.py hands), which
+# hears them at bake through key templates learnt from the training takes
+# (scripts/nmf_probe.py learn, about 15 min); `a2b model pair` writes both in
+# models/piano.safetensors, whose keypoints are their mean. The members and the
+# templates stay in $A2B_WORK/piano/pair/. PIANO_PAIR=0: the MFCC-28 model alone.
 # PIANO_FEATURES / PIANO_DELAY_MS / PIANO_NETWORK / PIANO_VELOCITY_WEIGHT and the VIOLIN_ ones,
 # REAL_PIECES and RENDERS choose others (the rows of scripts/ablations.sh):
 #
@@ -81,6 +88,7 @@ PIANO_ARRANGE=${PIANO_ARRANGE:-0}
 FIGURES=(alberti broken stride waltz block)
 # The winning setting per instrument (models/README.md).
 PIANO_FEATURES=${PIANO_FEATURES:-mfcc28}
+PIANO_PAIR=${PIANO_PAIR:-1}
 PIANO_DELAY_MS=${PIANO_DELAY_MS:-400}
 VIOLIN_FEATURES=${VIOLIN_FEATURES:-semitone}
 VIOLIN_DELAY_MS=${VIOLIN_DELAY_MS:-24}
@@ -196,15 +204,17 @@ make_dataset() {  # instrument features
   "$A2B" dataset "${takes[@]}" --reference "$WORK/$inst/reference" -o "$out" --features "$f" --threads 2 --quiet
 }
 
-train_model() {  # instrument features delay_ms network epochs velocity_weight seq_len batch patience lr_schedule dropout ema_decay validation
-  local inst=$1 f=$2 ms=$3 look=(--delay-ms "$3") velocity=() average=()
-  [ "$4" = bilstm ] && look=(--bidirectional)
-  [ "$6" != 0 ] && velocity=(--velocity-weight "$6")
-  [ "${12}" != 0 ] && average=(--ema-decay "${12}")
-  nice -n 10 "$A2B" train "$WORK/$inst/$(dataset_name "$f")" -o "$MODELS/$inst.safetensors" --instrument "$inst" \
-    --features "$f" "${look[@]}" "${velocity[@]}" "${average[@]}" --epochs "$5" --seq-len "$7" --batch "$8" --patience "$9" \
-    --lr-schedule "${10}" --dropout "${11}" --validation "${13}" --seed "$SEED" --pca-k 15 \
-    --curve "$MODELS/$inst.curve" --quiet
+train_model() {  # instrument features dataset output curve delay_ms network epochs velocity_weight seq_len batch patience lr_schedule dropout ema_decay validation
+  local inst=$1 f=$2 data=$3 out=$4 curve=$5
+  shift 5
+  local look=(--delay-ms "$1") velocity=() average=()
+  [ "$2" = bilstm ] && look=(--bidirectional)
+  [ "$4" != 0 ] && velocity=(--velocity-weight "$4")
+  [ "${10}" != 0 ] && average=(--ema-decay "${10}")
+  nice -n 10 "$A2B" train "$data" -o "$out" --instrument "$inst" \
+    --features "$f" "${look[@]}" "${velocity[@]}" "${average[@]}" --epochs "$3" --seq-len "$5" --batch "$6" --patience "$7" \
+    --lr-schedule "$8" --dropout "$9" --validation "${11}" --seed "$SEED" --pca-k 15 \
+    --curve "$curve" --quiet
 }
 
 mkdir -p "$MODELS"
@@ -226,12 +236,36 @@ for inst in $INSTRUMENTS; do
     patience=$PIANO_PATIENCE schedule=$PIANO_LR_SCHEDULE dropout=$PIANO_DROPOUT ema=$PIANO_EMA_DECAY validation=$PIANO_VALIDATION
   fi
   make_dataset "$inst" "$f"
+  pair=$([ "$inst" = piano ] && echo "$PIANO_PAIR" || echo 0)
+  if ((pair)); then
+    # The notes member's data: the semitone set of the same takes, and a copy holding their scores' notes by hand.
+    make_dataset "$inst" semitone
+    tones=$WORK/$inst/$(dataset_name semitone) pairs=$WORK/$inst/pair
+    mkdir -p "$pairs"
+    [ -f "$pairs/notes-by-hand/index.json" ] ||
+      A2B=$A2B /usr/bin/python3 scripts/feature_probe.py hands "$tones" "$pairs/notes-by-hand"
+  fi
   echo "== $inst data ready after $(( $(date +%s) - start )) s"
   [ -n "${DATA_ONLY:-}" ] && continue
+  setting=("$ms" "$net" "$epochs" "$vw" "$seq_len" "$batch" "$patience" "$schedule" "$dropout" "$ema" "$validation")
   logs+=("$WORK/$inst.train.${MODELS//\//_}.log")  # one per output folder: rows may train side by side
-  train_model "$inst" "$f" "$ms" "$net" "$epochs" "$vw" "$seq_len" "$batch" "$patience" "$schedule" "$dropout" "$ema" \
-    "$validation" > "${logs[-1]}" 2>&1 &
-  pids+=($!)
+  if ((pair)); then
+    train_model "$inst" "$f" "$WORK/$inst/$(dataset_name "$f")" "$pairs/mfcc.safetensors" "$MODELS/$inst.curve" \
+      "${setting[@]}" > "${logs[-1]}" 2>&1 &
+    pids+=($!)
+    logs+=("$WORK/$inst.notes.train.${MODELS//\//_}.log")
+    train_model "$inst" notes-by-hand "$pairs/notes-by-hand" "$pairs/notes.safetensors" "$MODELS/$inst.notes.curve" \
+      "${setting[@]}" > "${logs[-1]}" 2>&1 &
+    pids+=($!)
+    [ -f "$pairs/key-templates.npy" ] || A2B=$A2B nice -n 10 /usr/bin/python3 scripts/nmf_probe.py learn "$tones" "$pairs/key-templates.npy"
+    for p in "${pids[@]: -2}"; do wait "$p"; done
+    "$A2B" model pair "$pairs/mfcc.safetensors" "$pairs/notes.safetensors" --key-templates "$pairs/key-templates.npy" \
+      -o "$MODELS/$inst.safetensors"
+  else
+    train_model "$inst" "$f" "$WORK/$inst/$(dataset_name "$f")" "$MODELS/$inst.safetensors" "$MODELS/$inst.curve" \
+      "${setting[@]}" > "${logs[-1]}" 2>&1 &
+    pids+=($!)
+  fi
 done
 for p in "${pids[@]}"; do wait "$p"; done
 [ -n "${DATA_ONLY:-}" ] && exit 0

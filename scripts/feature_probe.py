@@ -13,10 +13,13 @@ run on them unchanged, and a measure of what no model of the sound can know.
   feature_probe.py floor   DATASET OTHER the truth against another performance of the same scores
 
 DATASET is a piano dataset of `a2b dataset --features semitone` (90 columns: 88
-bands A0–C8, flux, loudness: native/features/semitone.h). OUT keeps its
-index.json (the set still reads "semitone") and links its keypoints, so a model
-trained on OUT is a probe, not a model to bake with: a bake computes the real
-semitone set. A feature_probe.json marks OUT: an OUT that exists is replaced
+bands A0–C8, flux, loudness: native/features/semitone.h). OUT copies its
+index.json and links its keypoints. The by-hand probes (hands, split, heard,
+heard-hands) name their columns "notes-by-hand" (NOTES_BY_HAND): `hands` is what
+the second network of a piano pair trains on (a2b train --features notes-by-hand,
+then a2b model pair; scripts/build_models.sh). The others keep the set's record
+("semitone"), so a model trained on them is a probe, not a model to bake with: a
+bake computes the real semitone set. A feature_probe.json marks OUT: an OUT that exists is replaced
 only if it carries one. The score probes find each sequence's first step in its take by
 matching the sequence's features against `a2b features` of the take's audio
 (segments of a take with dropped frames start later than its first frame), and
@@ -269,8 +272,20 @@ def is_probe(folder):
     return os.path.isfile(os.path.join(folder, PROBE_MARK))
 
 
-def write_probe(dataset, out, features_of, command):
-    """OUT: the dataset with each sequence's features replaced by features_of(sequence, features).
+# The record a2b gives the piano's notes by hand (native/features/feature_set.cpp, "notes-by-hand"): the
+# copies of the by-hand probes name it, so a2b trains the second network of a pair on them
+# (a2b train --features notes-by-hand; a2b model pair).
+NOTES_BY_HAND = {
+    "algorithm": "notes-by-hand", "frame_rate": 96.0, "lowest_midi": LOWEST, "highest_midi": LOWEST + BANDS - 1,
+    "order": "per hand (right, then left) a bin of two semitones each, velocity / 127 where a note sounds; "
+             "onsets at the step; bins sounding",
+    "from": "a take's score (trained on); the sound, through a pair's key templates (baked)",
+}
+
+
+def write_probe(dataset, out, features_of, command, record=None):
+    """OUT: the dataset with each sequence's features replaced by features_of(sequence, features), its
+    index naming the feature record `record` (None: the dataset's own).
     An OUT that exists is replaced only if it is a copy this script wrote (a dataset of its own is not)."""
     index = read_index(dataset)
     if os.path.realpath(out) == os.path.realpath(dataset):
@@ -284,7 +299,9 @@ def write_probe(dataset, out, features_of, command):
             features = np.load(os.path.join(dataset, seq["features"]))
             np.save(os.path.join(tmp, seq["features"]), features_of(seq, features))
             os.symlink(os.path.abspath(os.path.join(dataset, seq["keypoints"])), os.path.join(tmp, seq["keypoints"]))
-        shutil.copy(os.path.join(dataset, "index.json"), os.path.join(tmp, "index.json"))
+        copied = dict(index, features=record) if record else index
+        with open(os.path.join(tmp, "index.json"), "w") as f:
+            json.dump(copied, f, indent=1)
         with open(os.path.join(tmp, PROBE_MARK), "w") as mark:
             json.dump({"probe": command, "dataset": os.path.abspath(dataset)}, mark)
     except BaseException:
@@ -365,7 +382,7 @@ def run(command, dataset, out):
     else:
         notes, hands = {"roll": ("score", None), "hands": ("score", "score"), "split": ("score", "rule"),
                         "heard": ("heard", "rule"), "heard-hands": ("heard", "score")}[command]
-        write_probe(dataset, out, probe_features(dataset, notes, hands), command)
+        write_probe(dataset, out, probe_features(dataset, notes, hands), command, NOTES_BY_HAND if hands else None)
 
 
 if __name__ == "__main__":

@@ -97,6 +97,23 @@ def activations(features, W, iterations=80):
     return H[:KEYS].T
 
 
+def warm_activations(features, W, iterations=10, first_iterations=80):
+    """[steps × 88 + NOISE] the activations as a2b hears them (native/features/heard_notes.h), the
+    oracle of its test: step by step, the first from its mean magnitude with first_iterations
+    updates, each later one from the step before plus 0.001 of its mean with `iterations`."""
+    V = magnitude(features)
+    H = np.empty((W.shape[1], V.shape[1]))
+    colsum = W.sum(axis=0)[:, None] + EPS
+    h = None
+    for t in range(V.shape[1]):
+        v = V[:, t:t + 1]
+        h = np.full((W.shape[1], 1), v.mean() + EPS) if h is None else h + (1e-3 * v.mean() + EPS)
+        for _ in range(first_iterations if t == 0 else iterations):
+            h *= (W.T @ (v / (W @ h + EPS))) / colsum
+        H[:, t:t + 1] = h
+    return H.T
+
+
 def sounding(activation, absolute=ABSOLUTE, relative=RELATIVE):
     """Keys heard at each step: above both thresholds, then held by a majority of 5 steps."""
     return fp.held_by_majority((activation > absolute) & (activation > relative * activation.max(axis=1, keepdims=True)))
@@ -119,7 +136,7 @@ def copy(dataset, W, out, absolute, relative):
     def features_of(seq, features):
         heard = fp.key_runs(sounding(activations(features, W), absolute, relative))
         return fp.piano_roll(fp.hands_in_context(heard), len(features), by_hand=True)
-    fp.write_probe(dataset, out, features_of, "nmf_probe copy %g %g" % (absolute, relative))
+    fp.write_probe(dataset, out, features_of, "nmf_probe copy %g %g" % (absolute, relative), fp.NOTES_BY_HAND)
 
 
 def templates(path):

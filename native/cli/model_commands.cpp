@@ -1,4 +1,4 @@
-// a2b predict and a2b model info: the model stage from the shell.
+// a2b predict, a2b model info and a2b model pair: the model stage from the shell.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -94,20 +94,60 @@ int run_predict(const std::vector<std::string>& argv) {
   return 0;
 }
 
-int run_model(const std::vector<std::string>& argv) {
-  Args args(argv, {}, {});
-  const auto& p = args.positional();
-  if (p.size() != 2 || p[0] != "info") throw InvalidInput("usage: a2b model info FILE.safetensors");
-  const Model m = load_model(p[1]);
-  std::printf("file              %s\n", m.path.c_str());
+void print_network(const char* label, const Model& m) {
   if (m.net.bidirectional)
-    std::printf("network           bidirectional LSTM %d -> 2 x %d -> Linear %d (PCA coefficients)\n", m.net.input,
+    std::printf("%-17s bidirectional LSTM %d -> 2 x %d -> Linear %d (PCA coefficients)\n", label, m.net.input,
                 m.net.hidden, m.k());
   else
-    std::printf("network           LSTM %d -> %d -> Linear %d (PCA coefficients; causal)\n", m.net.input, m.net.hidden,
+    std::printf("%-17s LSTM %d -> %d -> Linear %d (PCA coefficients; causal)\n", label, m.net.input, m.net.hidden,
                 m.k());
-  std::printf("delay             %d steps (%.1f ms at 96 Hz)\n", m.delay_steps, m.delay_steps * 1000.0 / 96);
+  std::printf("%-17s %d steps (%.1f ms at 96 Hz)\n", "delay", m.delay_steps, m.delay_steps * 1000.0 / 96);
+}
+
+// a2b model pair MFCC NOTES --key-templates W.npy -o OUT: the two networks of a pair in one file.
+int run_pair(const std::vector<std::string>& argv) {
+  Args args(argv, {}, {"--key-templates", "-o", "--output"});
+  const auto& p = args.positional();
+  const std::string templates_path = args.get("--key-templates"), out = args.get("-o", args.get("--output"));
+  if (p.size() != 2 || templates_path.empty() || out.empty())
+    throw InvalidInput("usage: a2b model pair MFCC.safetensors NOTES.safetensors --key-templates W.npy -o PAIR.safetensors");
+  check_extension("-o", out, {".safetensors"});
+  check_outputs({p[0], p[1], templates_path}, {{"-o", out, Output::kFile}});
+  const Model mfcc = load_model(p[0]), notes = load_model(p[1]);
+  const NpyArray w = read_npy(templates_path);
+  if (w.shape.size() != 2) throw InvalidInput(templates_path + ": key templates must be a 2-D array [keys, components]");
+  features::KeyTemplates templates;
+  templates.bands = int(w.shape[0]), templates.components = int(w.shape[1]), templates.w = w.data;
+  Model pair;
+  try {
+    pair = make_pair(mfcc, notes, templates);
+  } catch (const InvalidInput& e) {
+    const std::string what = e.what();
+    throw InvalidInput(what.rfind("key templates", 0) == 0 ? templates_path + ": " + what : what);
+  }
+  pair.metadata["listener_file"] = std::filesystem::path(p[1]).filename().string();
+  pair.metadata["key_templates_file"] = std::filesystem::path(templates_path).filename().string();
+  save_model(out, pair);
+  std::fprintf(stderr, "a2b: model pair: %s + %s (hearing through %s) -> %s\n", p[0].c_str(), p[1].c_str(),
+               templates_path.c_str(), out.c_str());
+  return 0;
+}
+
+int run_model(const std::vector<std::string>& argv) {
+  if (argv.size() >= 1 && argv[0] == "pair") return run_pair({argv.begin() + 1, argv.end()});
+  Args args(argv, {}, {});
+  const auto& p = args.positional();
+  if (p.size() != 2 || p[0] != "info")
+    throw InvalidInput("usage: a2b model info FILE.safetensors | a2b model pair MFCC NOTES --key-templates W.npy -o OUT");
+  const Model m = load_model(p[1]);
+  std::printf("file              %s\n", m.path.c_str());
+  print_network("network", m);
   std::printf("output scale      %s\n", m.shared_output_std ? "one shared std [1]" : "per coefficient [k]");
+  if (m.listener) {
+    print_network("listener", m.listener->model);
+    std::printf("%-17s %d keys x %d components\n", "key templates", m.listener->templates.bands,
+                m.listener->templates.components);
+  }
   for (const auto& [key, value] : m.metadata) std::printf("%-17s %s\n", key.c_str(), value.c_str());
   return 0;
 }
@@ -115,7 +155,11 @@ int run_model(const std::vector<std::string>& argv) {
 const Command predict_command{
     "predict", "AUDIO --model FILE -o OUT.npy | --format openpose -o DIR [--threads N]",
     "keypoints [T, 50, 2] at 96 Hz in pixels (1920x1080), or one OpenPose JSON per 24 fps frame", &run_predict};
-const Command model_command{"model", "info FILE", "the network size and metadata of a model file", &run_model};
+const Command model_command{"model", "info FILE | pair MFCC.safetensors NOTES.safetensors --key-templates W.npy -o PAIR.safetensors",
+                            "the network size and metadata of a model file; or a piano pair: the mean of an MFCC-28 "
+                            "model and a notes-by-hand model that hears notes through key templates "
+                            "(scripts/nmf_probe.py learn)",
+                            &run_model};
 
 }  // namespace
 }  // namespace a2b::cli

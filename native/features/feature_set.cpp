@@ -10,17 +10,20 @@ namespace a2b::features {
 
 namespace {
 constexpr const char* kBoth = "mfcc28+semitone";
+constexpr const char* kNotes = "notes-by-hand";
 }
 
 std::string FeatureSpec::name() const {
   if (kind == Kind::mfcc28) return "mfcc28";
   if (kind == Kind::mfcc28_semitone) return kBoth;
+  if (kind == Kind::notes_by_hand) return kNotes;
   return semitone.relative ? "semitone-relative" : "semitone";
 }
 
 int FeatureSpec::dim() const {
   const int mfcc_dim = 2 * mfcc.num_ceps;
   if (kind == Kind::mfcc28) return mfcc_dim;
+  if (kind == Kind::notes_by_hand) return semitone.num_bands() + 2;
   return kind == Kind::semitone ? semitone.dim() : mfcc_dim + semitone.dim();
 }
 
@@ -28,16 +31,32 @@ std::string FeatureSpec::to_json() const {
   if (kind == Kind::mfcc28) return mfcc.to_json();
   if (kind == Kind::semitone) return semitone.to_json();
   nlohmann::json j;
+  if (kind == Kind::notes_by_hand) {
+    j["algorithm"] = kNotes;
+    j["frame_rate"] = semitone.frame_rate;
+    j["lowest_midi"] = semitone.lowest_midi;
+    j["highest_midi"] = semitone.highest_midi;
+    j["order"] = "per hand (right, then left) a bin of two semitones each, velocity / 127 where a note sounds; "
+                 "onsets at the step; bins sounding";
+    j["from"] = "a take's score (trained on); the sound, through a pair's key templates (baked)";
+    return j.dump();
+  }
   j["algorithm"] = "concatenation";
   j["parts"] = {nlohmann::json::parse(mfcc.to_json()), nlohmann::json::parse(semitone.to_json())};
   return j.dump();
 }
 
-std::string feature_names() { return std::string("mfcc28, semitone, semitone-relative, ") + kBoth; }
+std::string feature_names() { return std::string("mfcc28, semitone, semitone-relative, ") + kBoth + ", " + kNotes; }
 
 FeatureSpec named(const std::string& name, const std::string& instrument, const std::string& option) {
   FeatureSpec s;
   if (name == "mfcc28") return s;
+  if (name == kNotes) {
+    if (instrument != "piano") throw InvalidInput("option " + option + ": " + kNotes + " is the piano's (two hands on keys)");
+    s.kind = Kind::notes_by_hand;
+    s.semitone = SemitoneOptions::for_instrument(instrument);
+    return s;
+  }
   if (name == "semitone" || name == "semitone-relative" || name == kBoth) {
     s.kind = name == kBoth ? Kind::mfcc28_semitone : Kind::semitone;
     s.semitone = SemitoneOptions::for_instrument(instrument);
@@ -68,6 +87,12 @@ FeatureSpec from_json(const std::string& text, const std::string& where) {
       throw InvalidInput(where + ": the concatenated feature record is not MFCC-28 then the semitone set");
     s.kind = Kind::mfcc28_semitone;
     s.semitone = second.semitone;
+    return s;
+  }
+  if (algorithm == kNotes) {
+    s = named(kNotes, "piano");
+    if (j != nlohmann::json::parse(s.to_json()))
+      throw InvalidInput(where + ": the notes-by-hand record names a variant this a2b does not read");
     return s;
   }
   if (algorithm == "kaldi-mfcc") {
@@ -105,6 +130,9 @@ FeatureSpec from_json(const std::string& text, const std::string& where) {
 }
 
 std::vector<float> compute(const FeatureSpec& spec, const float* samples, int64_t num_samples, int threads) {
+  if (spec.kind == Kind::notes_by_hand)
+    throw InvalidInput(std::string(kNotes) + " are heard only by a pair of networks (a2b model pair), not from the "
+                       "sound alone");
   if (spec.kind == Kind::semitone) return SemitoneSpectrum(spec.semitone).compute(samples, num_samples, threads);
   if (spec.kind == Kind::mfcc28) return Mfcc(spec.mfcc).compute(samples, num_samples, threads);
   const std::vector<float> mfcc = Mfcc(spec.mfcc).compute(samples, num_samples, threads);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "common/fast_exp.h"
+
 namespace a2b::kernels {
 
 // -Wpsabi warns that a 64-byte vector is passed and returned differently with
@@ -118,24 +120,6 @@ A2B_KERNEL void micro_kernel(int K, const float* a0, const float* a1, const floa
   store16(out + 160, c50), store16(out + 176, c51);
 }
 
-// Cephes' expf: x = n ln2 + r, |r| ≤ ln2/2, e^r by a degree-6 polynomial,
-// 2^n by building the exponent bits. Relative error ~1e-7 on [-87, 88].
-inline float exp_approx(float x) {
-  x = std::min(88.0f, std::max(-87.0f, x));
-  const float n = std::nearbyint(x * 1.44269504088896341f);
-  const float r = x - n * 0.693359375f + n * 2.12194440e-4f;
-  float p = 1.9875691500e-4f;
-  p = p * r + 1.3981999507e-3f;
-  p = p * r + 8.3334519073e-3f;
-  p = p * r + 4.1665795894e-2f;
-  p = p * r + 1.6666665459e-1f;
-  p = p * r + 5.0000001201e-1f;
-  const float e = p * r * r + r + 1.0f;
-  const int32_t bits = (static_cast<int32_t>(n) + 127) << 23;
-  float scale;
-  std::memcpy(&scale, &bits, 4);
-  return e * scale;
-}
 inline float sigmoid_approx(float x) { return 1.0f / (1.0f + exp_approx(-x)); }
 // tanh(x) = 1 − 2 / (e^{2x} + 1); absolute error ~1e-7.
 inline float tanh_approx(float x) { return 1.0f - 2.0f / (exp_approx(2.0f * x) + 1.0f); }

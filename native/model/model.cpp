@@ -213,11 +213,11 @@ std::vector<float> run_network(const Network& net, const PackedNetwork& packed, 
 
 void Model::prepare() { packed = std::make_shared<PackedNetwork>(net); }
 
-std::vector<float> Model::forward(const float* features, int64_t T, const InferenceOptions& options) const {
-  const int I = net.input;
+std::vector<float> Model::forward(const float* rows, int64_t T, const InferenceOptions& options) const {
+  const int I = net.input, D = features.dim();  // a pair's net reads the first 28 of its columns
   std::vector<float> x(static_cast<size_t>(T) * I);
   for (int64_t t = 0; t < T; ++t)
-    for (int j = 0; j < I; ++j) x[t * I + j] = (features[t * I + j] - input_mean[j]) / input_std[j];
+    for (int j = 0; j < I; ++j) x[t * I + j] = (rows[t * D + j] - input_mean[j]) / input_std[j];
   return run_network(net, *packed, x.data(), T, options);
 }
 
@@ -237,17 +237,71 @@ std::vector<float> Model::decode(const std::vector<float>& y, int64_t T) const {
   return out;
 }
 
-std::vector<float> Model::predict(const float* features, int64_t T, const InferenceOptions& options) const {
-  for (int64_t i = 0; i < T * net.input; ++i)
-    if (!std::isfinite(features[i]))
-      throw InvalidInput("features are not finite at step " + std::to_string(i / net.input) + ", column " +
-                         std::to_string(i % net.input));
-  std::vector<float> out = decode(forward(features, T, options), T);
+std::vector<float> Model::predict(const float* rows, int64_t T, const InferenceOptions& options) const {
+  const int D = features.dim();
+  for (int64_t i = 0; i < T * D; ++i)
+    if (!std::isfinite(rows[i]))
+      throw InvalidInput("features are not finite at step " + std::to_string(i / D) + ", column " +
+                         std::to_string(i % D));
+  std::vector<float> out;
+  if (listener) {
+    // The two members side by side when there are threads for both, each with half of them.
+    std::vector<float> heard;
+    InferenceOptions half = options;
+    half.threads = std::max(1, options.threads / 2);
+    auto mfcc = [&] { out = decode(forward(rows, T, half), T); };
+    auto notes = [&] {
+      const std::vector<float> roll = listener->hear(rows + net.input, T, D);
+      heard = listener->model.predict(roll.data(), T, half);
+    };
+    if (options.threads >= 2) side_by_side(notes, mfcc);
+    else mfcc(), notes();
+    for (size_t i = 0; i < out.size(); ++i) out[i] = 0.5f * (out[i] + heard[i]);
+  } else {
+    out = decode(forward(rows, T, options), T);
+  }
   for (size_t i = 0; i < out.size(); ++i)
     if (!std::isfinite(out[i]))
       throw Error(path + ": the prediction is not finite at step " + std::to_string(i / kKeypointDim) +
                   " (keypoint " + std::to_string(i % kKeypointDim / 2) + "); nothing was written");
   return out;
+}
+
+std::vector<float> NoteListener::hear(const float* semitone, int64_t T, int stride) const {
+  const int keys = templates.bands, lowest = model.features.semitone.lowest_midi;
+  const std::vector<float> h = features::key_activations(semitone, T, stride, templates, hearing);
+  std::vector<features::HeardNote> notes =
+      features::notes_from_activations(h, T, templates.components, keys, lowest, hearing);
+  features::hands_in_context(notes, hearing);
+  return features::notes_by_hand(notes, T, keys, lowest);
+}
+
+Model make_pair(const Model& mfcc, const Model& notes, const features::KeyTemplates& templates,
+                const features::HearingOptions& hearing) {
+  auto instrument = [](const Model& m) {
+    auto it = m.metadata.find("instrument");
+    return it == m.metadata.end() ? std::string() : it->second;
+  };
+  if (mfcc.features.kind != features::Kind::mfcc28 || mfcc.listener || instrument(mfcc) != "piano")
+    throw InvalidInput(mfcc.path + ": the first of a pair must be a piano model of MFCC-28 (a2b train --features mfcc28)");
+  if (notes.features.kind != features::Kind::notes_by_hand || notes.listener)
+    throw InvalidInput(notes.path + ": the second of a pair must be a model of the notes by hand "
+                       "(a2b train --features notes-by-hand)");
+  templates.check("key templates");
+  if (templates.bands != notes.features.semitone.num_bands())
+    throw InvalidInput("key templates: " + std::to_string(templates.bands) + " bands, but the piano has " +
+                       std::to_string(notes.features.semitone.num_bands()) + " keys");
+  hearing.check();
+  Model pair = mfcc;
+  pair.features = features::named("mfcc28+semitone", "piano");
+  auto listener = std::make_shared<NoteListener>();
+  listener->model = notes;
+  listener->templates = templates;
+  listener->hearing = hearing;
+  pair.listener = listener;
+  pair.metadata["pair"] = "the mean of two networks' keypoints: MFCC-28 (this file's own tensors) and the notes "
+                          "heard by hand (tensors 'listener.*'; models/README.md, session 18)";
+  return pair;
 }
 
 std::string current_feature_json() { return MfccOptions{}.to_json(); }
@@ -288,7 +342,7 @@ features::FeatureSpec check_features(const std::string& path, const std::string&
   }
   if (!have.is_object()) fail(path, "metadata 'features' is not a JSON object");
   const nlohmann::json algorithm = have.value("algorithm", nlohmann::json(""));
-  if (algorithm == "semitone-spectrum" || algorithm == "concatenation") {
+  if (algorithm == "semitone-spectrum" || algorithm == "concatenation" || algorithm == "notes-by-hand") {
     try {
       return features::from_json(recorded, "metadata 'features'");
     } catch (const InvalidInput& e) {
@@ -322,6 +376,39 @@ bool check_bidirectional(const SafeTensors& f, const std::string& path) {
   return value == "true";
 }
 
+Model model_from(const SafeTensors& f, const std::string& path);
+
+// A pair's second member: its tensors without their prefix, its own metadata, the key templates and the hearing.
+std::shared_ptr<const NoteListener> listener_from(const SafeTensors& f, const std::string& path) {
+  const std::string prefix = "listener.", where = path + " (its listener)";
+  SafeTensors own;
+  for (const auto& [name, tensor] : f.tensors)
+    if (name.rfind(prefix, 0) == 0 && name != "listener.key_templates") own.tensors[name.substr(prefix.size())] = tensor;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(meta(f, path, "listener"));
+    for (auto it = j.begin(); it != j.end(); ++it) own.metadata[it.key()] = it.value().get<std::string>();
+  } catch (const nlohmann::json::exception&) {
+    fail(path, "metadata 'listener' is not a JSON object of strings");
+  }
+  auto listener = std::make_shared<NoteListener>();
+  listener->model = model_from(own, where);
+  if (listener->model.features.kind != features::Kind::notes_by_hand)
+    fail(path, "its listener does not read notes-by-hand");
+  const Tensor& w = need(f, path, "listener.key_templates", {});
+  if (w.shape.size() != 2) fail(path, "tensor 'listener.key_templates' is not [keys, components]");
+  listener->templates.bands = int(w.shape[0]), listener->templates.components = int(w.shape[1]);
+  listener->templates.w = w.data;
+  try {
+    listener->templates.check("tensor 'listener.key_templates'");
+    if (listener->templates.bands != listener->model.features.semitone.num_bands())
+      throw InvalidInput("tensor 'listener.key_templates' does not have one row per key");
+    listener->hearing = features::HearingOptions::from_json(meta(f, path, "hearing"), "metadata 'hearing'");
+  } catch (const InvalidInput& e) {
+    fail(path, e.what());
+  }
+  return listener;
+}
+
 // The checks of load_model on a read container.
 Model model_from(const SafeTensors& f, const std::string& path) {
   Model m;
@@ -341,7 +428,11 @@ Model model_from(const SafeTensors& f, const std::string& path) {
   if (s[1] > limits::kMaxHidden)
     fail(path, "has an LSTM of " + std::to_string(s[1]) + " hidden units; a2b runs at most " +
                    std::to_string(limits::kMaxHidden));
-  const int64_t H = s[1], I = m.features.dim();
+  // A pair: MFCC-28 and the semitone set, whose net reads the MFCC columns and whose listener the rest.
+  const bool pair = f.tensors.count("listener.lstm.weight_hh_l0") > 0;
+  if (pair && m.features.kind != features::Kind::mfcc28_semitone)
+    fail(path, "has a listener's tensors ('listener.*') but its features are not mfcc28+semitone");
+  const int64_t H = s[1], I = pair ? 2 * m.features.mfcc.num_ceps : m.features.dim();
   m.net.bidirectional = check_bidirectional(f, path);
   const int64_t W = m.net.bidirectional ? 2 * H : H;
   const auto fcw = f.tensors.find("fc.weight");
@@ -383,6 +474,7 @@ Model model_from(const SafeTensors& f, const std::string& path) {
     fail(path, "metadata 'delay_steps' is '" + delay + "', expected a whole number of 96 Hz steps in [0, 960]");
   m.delay_steps = d;
   m.prepare();
+  if (pair) m.listener = listener_from(f, path);
   return m;
 }
 
@@ -394,7 +486,10 @@ Model parse_model(const std::string& bytes, const std::string& name) {
   return model_from(parse_safetensors(bytes, name), name);
 }
 
-void save_model(const std::string& path, const Model& m) {
+namespace {
+
+// The file's tensors and metadata of one model (a pair's own network; its listener is added by save_model).
+SafeTensors container_of(const Model& m) {
   const int64_t H = m.net.hidden, I = m.net.input, K = m.net.output;
   SafeTensors f;
   auto put = [&](const std::string& name, std::vector<int64_t> shape, const std::vector<float>& v) {
@@ -429,6 +524,23 @@ void save_model(const std::string& path, const Model& m) {
   f.metadata["normalisation"] =
       "network input = (features - norm.input_mean) / norm.input_std; coeffs = output * norm.output_std + "
       "norm.output_mean; keypoints = coeffs @ pca.components + pca.mean";
+  return f;
+}
+
+}  // namespace
+
+void save_model(const std::string& path, const Model& m) {
+  SafeTensors f = container_of(m);
+  if (m.listener) {
+    const SafeTensors own = container_of(m.listener->model);
+    for (const auto& [name, tensor] : own.tensors) f.tensors["listener." + name] = tensor;
+    f.tensors["listener.key_templates"] =
+        Tensor{{m.listener->templates.bands, m.listener->templates.components}, m.listener->templates.w};
+    f.metadata["listener"] = nlohmann::json(own.metadata).dump();
+    f.metadata["hearing"] = m.listener->hearing.to_json();
+  } else {
+    f.metadata.erase("listener"), f.metadata.erase("hearing"), f.metadata.erase("pair");
+  }
   write_safetensors(path, f);
 }
 

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "features/feature_set.h"
+#include "features/heard_notes.h"
 #include "model/kernels.h"
 
 namespace a2b {
@@ -118,6 +119,18 @@ struct InferenceOptions {
 std::vector<float> run_network(const Network& net, const PackedNetwork& packed, const float* x, int64_t T,
                                const InferenceOptions& options = {});
 
+struct NoteListener;
+
+// A pair (session 18, models/README.md): a piano model of two networks whose
+// keypoints are averaged. Its features are MFCC-28 and the semitone set side
+// by side (mfcc28+semitone); `net` reads the 28 MFCC columns, and the
+// listener, a second model of its own (network, normalisation, PCA, delay),
+// reads the notes it hears in the semitone columns (features/heard_notes.h)
+// by hand. Each alone follows the pianist about as well; their errors differ,
+// so the mean follows better than either. In the file the listener's tensors
+// carry the prefix "listener." beside its key templates
+// ("listener.key_templates", [88, components]); metadata 'listener' holds its
+// own metadata and 'hearing' the HearingOptions.
 struct Model {
   std::string path;  // where it was read from (for messages)
   Network net;
@@ -131,16 +144,18 @@ struct Model {
   // of the recording at every step, so d only shifts which step's output
   // decodes a pose; 0 is its natural value (a2b train --bidirectional).
   int delay_steps = 0;
-  features::FeatureSpec features;     // what the network hears (metadata 'features'); net.input == features.dim()
+  features::FeatureSpec features;     // what the model hears (metadata 'features'); net.input == features.dim(), or 28 in a pair
   std::map<std::string, std::string> metadata;
   std::shared_ptr<const PackedNetwork> packed;  // built by load_model / prepare()
+  std::shared_ptr<const NoteListener> listener;  // a pair's second member, or null
 
   int k() const { return net.output; }
   void prepare();  // (re)builds `packed` after the weights changed
 
-  // Features [T × 28] → normalised network outputs [T × k].
+  // Features [T × features.dim()] → normalised outputs [T × k] of `net` (in a pair, its first network's).
   std::vector<float> forward(const float* features, int64_t T, const InferenceOptions& options = {}) const;
-  // Features [T × 28] → keypoints [T × 100] (pixels). The pose at step s is
+  // Features [T × features.dim()] → keypoints [T × 100] (pixels); a pair's
+  // the mean of both networks'. The pose at step s is
   // decoded from output min(s + d, T − 1): the last d poses hold the last
   // output, for which no future audio exists. Throws Error naming the model
   // and the step when a prediction is not finite.
@@ -148,6 +163,20 @@ struct Model {
   // Normalised outputs [T × k] → keypoints [T × 100] with the delay applied.
   std::vector<float> decode(const std::vector<float>& y, int64_t T) const;
 };
+
+struct NoteListener {
+  Model model;  // features: notes by hand
+  features::KeyTemplates templates;
+  features::HearingOptions hearing;
+  // The notes heard in semitone rows [T × stride] (their first 88 columns), by hand: `model`'s input [T × 90].
+  std::vector<float> hear(const float* semitone, int64_t T, int stride) const;
+};
+
+// The pair of an MFCC-28 piano model and a notes-by-hand one (both as a2b
+// train writes them) with the key templates the second hears through. Throws
+// InvalidInput naming the file that is not what its place needs.
+Model make_pair(const Model& mfcc, const Model& notes, const features::KeyTemplates& templates,
+                const features::HearingOptions& hearing = {});
 
 // Reads and validates a model file: the container (read_safetensors), every
 // required tensor and its shape against the others, finite values, positive

@@ -1,10 +1,11 @@
-// _a2b.load_audio, _a2b.mfcc, _a2b.audio_info, _a2b.feature_options.
+// _a2b.load_audio, _a2b.mfcc, _a2b.audio_info, _a2b.feature_options, _a2b.hear_notes.
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "audio/audio.h"
 #include "common/error.h"
+#include "features/heard_notes.h"
 #include "features/mfcc.h"
 #include "python/bindings.h"
 
@@ -63,6 +64,35 @@ py::dict audio_info(const std::string& path) {
   return d;
 }
 
+// The piano's heard notes (features/heard_notes.h) of semitone rows [T, >= bands] with templates
+// [bands, components]: (activations [T, components], notes [(start, end, pitch, hand)], the by-hand roll).
+py::tuple hear_notes(FloatArray semitone, FloatArray templates, int lowest_midi, int iterations) {
+  if (semitone.ndim() != 2 || templates.ndim() != 2)
+    throw InvalidInput("hear_notes: semitone and templates must be 2-D arrays");
+  features::KeyTemplates w;
+  w.bands = int(templates.shape(0)), w.components = int(templates.shape(1));
+  w.w.assign(templates.data(), templates.data() + templates.size());
+  w.check("hear_notes");
+  if (semitone.shape(1) < w.bands) throw InvalidInput("hear_notes: semitone rows are narrower than the templates' bands");
+  features::HearingOptions options;
+  options.iterations = iterations;
+  options.check();
+  const int64_t T = semitone.shape(0);
+  std::vector<float> activations, roll;
+  std::vector<features::HeardNote> notes;
+  {
+    py::gil_scoped_release release;
+    activations = features::key_activations(semitone.data(), T, int(semitone.shape(1)), w, options);
+    notes = features::notes_from_activations(activations, T, w.components, w.bands, lowest_midi, options);
+    features::hands_in_context(notes, options);
+    roll = features::notes_by_hand(notes, T, w.bands, lowest_midi);
+  }
+  py::list heard;
+  for (const auto& n : notes) heard.append(py::make_tuple(n.start, n.end, n.pitch, n.hand));
+  return py::make_tuple(to_numpy(std::move(activations), {py::ssize_t(T), w.components}), heard,
+                        to_numpy(std::move(roll), {py::ssize_t(T), w.bands + 2}));
+}
+
 }  // namespace
 
 void bind_audio(py::module_& m) {
@@ -77,6 +107,11 @@ void bind_audio(py::module_& m) {
         "The MFCC parameters as a dict, as recorded with features and models.");
   m.def("audio_info", &audio_info, py::arg("path"),
         "Header facts of an audio file: format, subtype, sample_rate, channels, frames, seconds.");
+  m.def("hear_notes", &hear_notes, py::arg("semitone"), py::arg("templates"), py::arg("lowest_midi") = 21,
+        py::arg("iterations") = features::HearingOptions{}.iterations,
+        "The piano notes the semitone rows [T, >= bands] hold, by the key templates [bands, components] "
+        "(features/heard_notes.h): (activations [T, components], [(start step, end step, pitch, hand 0 "
+        "right / 1 left)], the by-hand roll [T, bands + 2]). Raises InvalidInput.");
 }
 
 }  // namespace a2b::python

@@ -38,7 +38,7 @@ InferenceOptions options(int threads, bool sequential, int warmup) {
 template <class Method>
 std::vector<float> run_without_gil(const Model& m, Method method, const FloatArray& features, int threads,
                                    bool sequential, int warmup, int64_t* T) {
-  std::vector<float> f = features_in(features, m.net.input, T);
+  std::vector<float> f = features_in(features, m.features.dim(), T);
   py::gil_scoped_release release;
   return (m.*method)(f.data(), *T, options(threads, sequential, warmup));
 }

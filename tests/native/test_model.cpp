@@ -188,5 +188,101 @@ TEST(Model, SaveLoadRoundTripKeepsPredictions) {
   EXPECT_EQ(n.metadata.at("delay_steps"), "2");
 }
 
+// A small model of `input` features, its metadata as a2b train writes the instrument.
+Model small_model(int input, uint64_t seed, const features::FeatureSpec& features) {
+  Model m;
+  m.net = Network::random(input, 8, 3, seed);
+  m.input_mean.assign(input, 0.1f), m.input_std.assign(input, 1.5f);
+  m.output_mean.assign(3, 0.f), m.output_std.assign(3, 30.f);
+  m.pca_mean.assign(100, 400.f), m.pca_components.assign(300, 0.2f);
+  m.delay_steps = 3;
+  m.features = features;
+  m.metadata["instrument"] = "piano";
+  m.prepare();
+  return m;
+}
+
+// Templates of a pair: key k sounds in band k, plus four flat noise components.
+features::KeyTemplates diagonal_templates() {
+  features::KeyTemplates w;
+  w.bands = 88, w.components = 92;
+  w.w.assign(88 * 92, 0.001f);
+  for (int k = 0; k < 88; ++k) w.w[k * 92 + k] = 1.0f;
+  for (int k = 0; k < 88; ++k)
+    for (int c = 88; c < 92; ++c) w.w[k * 92 + c] = 0.1f;
+  return w;
+}
+
+// A pair predicts the mean of its two members, each given what it reads (the MFCC
+// columns; the notes heard in the semitone columns), and keeps it through its file.
+TEST(Model, PairIsTheMeanOfItsMembersAndSurvivesItsFile) {
+  const Model mfcc = small_model(28, 3, features::named("mfcc28", "piano"));
+  const Model notes = small_model(90, 4, features::named("notes-by-hand", "piano"));
+  const Model pair = make_pair(mfcc, notes, diagonal_templates());
+  ASSERT_EQ(pair.features.dim(), 28 + 90);
+  const int64_t T = 200;
+  std::vector<float> rows(T * 118, 0.0f), mfcc_rows(T * 28), semitone(T * 90, 0.0f);
+  for (int64_t t = 0; t < T; ++t) {
+    for (int j = 0; j < 28; ++j) rows[t * 118 + j] = mfcc_rows[t * 28 + j] = std::sin(0.05f * (t + 7 * j));
+    for (int m = 0; m < 88; ++m) {
+      const bool sounding = (m == 20 || m == 60) && t >= 50;  // two keys from step 50
+      rows[t * 118 + 28 + m] = semitone[t * 90 + m] = sounding ? 14.0f : 1.0f;  // S = ln(1 + power)
+    }
+  }
+  const features::HearingOptions hearing;
+  const auto& listener = *pair.listener;
+  const std::vector<float> roll = listener.hear(semitone.data(), T, 90);
+  float sounding = 0;
+  for (int64_t t = 60; t < T; ++t) sounding += roll[t * 90 + 89];
+  EXPECT_EQ(sounding, 2.0f * (T - 60)) << "both keys heard, each in its own hand's bin";
+  const std::vector<float> a = mfcc.predict(mfcc_rows.data(), T), b = notes.predict(roll.data(), T);
+  const std::vector<float> p = pair.predict(rows.data(), T);
+  for (size_t i = 0; i < p.size(); ++i) ASSERT_FLOAT_EQ(p[i], 0.5f * (a[i] + b[i])) << i;
+
+  const std::string path = temp("pair.safetensors");
+  save_model(path, pair);
+  const Model back = load_model(path);
+  ASSERT_TRUE(back.listener);
+  EXPECT_EQ(back.listener->model.features.name(), "notes-by-hand");
+  EXPECT_EQ(back.listener->hearing.to_json(), hearing.to_json());
+  EXPECT_EQ(back.predict(rows.data(), T), p);
+  // Saved again without its listener, the file is a plain model of MFCC-28 and the semitone set's width.
+  Model plain = back;
+  plain.listener.reset();
+  plain.features = features::named("mfcc28", "piano");
+  save_model(path, plain);
+  EXPECT_FALSE(load_model(path).listener);
+  EXPECT_EQ(load_model(path).metadata.count("hearing"), 0u);
+}
+
+TEST(Model, PairRefusesMembersInTheWrongPlaceAndBadTemplates) {
+  const Model mfcc = small_model(28, 3, features::named("mfcc28", "piano"));
+  const Model notes = small_model(90, 4, features::named("notes-by-hand", "piano"));
+  EXPECT_THROW(make_pair(notes, mfcc, diagonal_templates()), InvalidInput);
+  EXPECT_THROW(make_pair(mfcc, mfcc, diagonal_templates()), InvalidInput);
+  Model violin = mfcc;
+  violin.metadata["instrument"] = "violin";
+  EXPECT_THROW(make_pair(violin, notes, diagonal_templates()), InvalidInput);
+  features::KeyTemplates bad = diagonal_templates();
+  bad.w[5] = -1;
+  EXPECT_THROW(make_pair(mfcc, notes, bad), InvalidInput);
+  bad = diagonal_templates();
+  bad.bands = 87, bad.w.resize(87 * 92);
+  EXPECT_THROW(make_pair(mfcc, notes, bad), InvalidInput);
+  // A file with a listener's tensors but another feature record is refused as it loads.
+  Model pair = make_pair(mfcc, notes, diagonal_templates());
+  const std::string path = temp("pair.safetensors");
+  save_model(path, pair);
+  SafeTensors f = read_safetensors(path);
+  f.metadata["features"] = features::named("mfcc28", "piano").to_json();
+  write_safetensors(path, f);
+  try {
+    load_model(path);
+    FAIL() << "loaded";
+  } catch (const ModelFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("listener"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace a2b

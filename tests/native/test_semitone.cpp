@@ -236,6 +236,23 @@ TEST(FeatureSet, BothSetsSideBySide) {
   EXPECT_THROW(features::from_json("{\"algorithm\": \"concatenation\"}", "t"), InvalidInput);
 }
 
+// The piano's notes by hand (a pair's second network reads them): 88 keys in 44 bins per hand, onsets,
+// bins sounding; the record reads back, names only the piano, and is never computed from the sound alone.
+TEST(FeatureSet, NotesByHandAreThePianosAndNotComputedFromSound) {
+  const features::FeatureSpec notes = features::named("notes-by-hand", "piano");
+  EXPECT_EQ(notes.name(), "notes-by-hand");
+  EXPECT_EQ(notes.dim(), 90);
+  EXPECT_FALSE(notes.ends_with_semitone());
+  EXPECT_EQ(features::from_json(notes.to_json(), "t").to_json(), notes.to_json());
+  EXPECT_THROW(features::named("notes-by-hand", "violin"), InvalidInput);
+  const std::vector<float> x = noisy_chord(0.5, 7);
+  EXPECT_THROW(features::compute(notes, x.data(), int64_t(x.size())), InvalidInput);
+  std::string changed = notes.to_json();
+  changed.replace(changed.find("\"lowest_midi\":21"), 16, "\"lowest_midi\":22");
+  EXPECT_THROW(features::from_json(changed, "t"), InvalidInput);
+  EXPECT_NE(features::feature_names().find("notes-by-hand"), std::string::npos);
+}
+
 Model small_model(const features::FeatureSpec& spec) {
   Model m;
   const int I = spec.dim();

@@ -1,7 +1,8 @@
 """The feature sets end to end (issue 13): a semitone dataset, a semitone model
 trained on it, and that model baked by the CLI and by `_a2b.bake_poses` (the
-add-on's path), beside an MFCC-28 model file, which keeps working; and the
-sentences that refuse a wrong set."""
+add-on's path), beside an MFCC-28 model file, which keeps working, and the
+shipped piano pair (MFCC-28 and the notes heard by hand); and the sentences
+that refuse a wrong set."""
 import json
 import pathlib
 
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 from a2b_paths import ROOT
+from model_tools import write_random_model
 
 
 @pytest.fixture(scope="module")
@@ -39,9 +41,11 @@ def test_semitone_dataset_and_model_record_their_set(semitone_run):
     assert json.loads(meta["features"]) == index["features"]
 
 
-def test_cli_and_blender_path_bake_a_semitone_and_an_mfcc_model(semitone_run, cli, a2b_module):
+def test_cli_and_blender_path_bake_a_semitone_an_mfcc_and_a_pair_model(semitone_run, cli, a2b_module):
     audio = semitone_run / "takes/t1/audio.wav"
-    for name, model in (("semi", semitone_run / "semi.safetensors"), ("mfcc", ROOT / "models/piano.safetensors")):
+    mfcc = write_random_model(semitone_run / "mfcc.safetensors", a2b_module, seed=4)
+    for name, model in (("semi", semitone_run / "semi.safetensors"), ("mfcc", mfcc),
+                        ("pair", ROOT / "models/piano.safetensors")):
         out = semitone_run / f"{name}.glb"
         r = cli("bake", audio, "--instrument", "piano", "--model", model, "-o", out)
         assert r.returncode == 0, r.stderr

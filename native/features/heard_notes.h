@@ -1,0 +1,78 @@
+// The notes a piano recording plays, heard from its semitone set, and the
+// hand that plays each (models/README.md, sessions 17 and 18): a pianist's
+// wrists follow where each hand's notes are, which the sound's spectrum
+// shows only after a transcription.
+//
+//   v_t[m] = √(exp S[t][m] − 1), S the semitone set's 88 bands (semitone.h): each band's magnitude;
+//   v_t ≈ W h_t, W ≥ 0 [88 bands × C] one template per key (then C − 88 noise components),
+//   learnt from training takes by scripts/nmf_probe.py learn; h_t ≥ 0 its activations,
+//   fitted with W fixed by the multiplicative updates that lower the generalised
+//   Kullback–Leibler divergence D(v ‖ Wh) (Lee & Seung 2001):
+//     h ← h ⊙ Wᵀ(v / Wh) / Wᵀ1,
+//   `first_iterations` of them at step 0 from h = mean(v_0), `iterations` at each later
+//   step from h_{t−1} + 0.001 · mean(v_t) (a warm start: the spectrum changes little in
+//   one step, and the floor lets a key silent until now come in);
+//   key k is heard at step t when h_t[k] > absolute and h_t[k] > relative · max_j h_t[j];
+//   held where heard in 3 of the 5 steps t − 2 .. t + 2; a run of min_steps or more is a note.
+//
+// Hands (hands_in_context): for each note, the notes sounding within ±context
+// seconds of its onset, weighted by how long they sound there, split at the
+// midpoint of their weighted tail and 1 − tail pitch quantiles (so a stray note
+// at either end moves neither); a span under min_span semitones (one hand's
+// reach) splits at middle C. A note at or above the split is the right hand's.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace a2b::features {
+
+struct HeardNote {
+  int64_t start = 0, end = 0;  // 96 Hz steps, [start, end)
+  int pitch = 60;              // MIDI note number
+  int hand = 0;                // 0 right, 1 left
+};
+
+struct HearingOptions {
+  double absolute = 256, relative = 0.4;  // chosen on training takes (session 17)
+  int first_iterations = 80, iterations = 10;
+  int min_steps = 4;
+  double context_seconds = 1.0, tail = 0.05;
+  int min_span = 10;
+  double step_rate = 96;
+
+  void check() const;  // throws InvalidInput naming the field out of range
+  std::string to_json() const;
+  // The options a to_json record names; throws InvalidInput starting with `where` for any other record.
+  static HearingOptions from_json(const std::string& text, const std::string& where);
+};
+
+// W, row-major [bands × components]: bands = the piano's 88 semitones, bands ≤ components ≤ 96
+// (one per key, then the noise's).
+struct KeyTemplates {
+  int bands = 0, components = 0;
+  std::vector<float> w;
+  // Throws InvalidInput starting with `where` unless the shape holds and every value is finite and ≥ 0.
+  void check(const std::string& where) const;
+};
+
+// h_t of every step, [T × components], from semitone rows [T × stride] whose first
+// `templates.bands` columns are S.
+std::vector<float> key_activations(const float* semitone, int64_t T, int stride, const KeyTemplates& templates,
+                                   const HearingOptions& options);
+
+// The notes the activations [T × components] hold (their first `keys` columns), sorted by
+// start, then pitch; hand 0 until hands_in_context. Key k is MIDI lowest_midi + k.
+std::vector<HeardNote> notes_from_activations(const std::vector<float>& activations, int64_t T, int components,
+                                              int keys, int lowest_midi, const HearingOptions& options);
+
+// Each note's hand from the notes around it (above).
+void hands_in_context(std::vector<HeardNote>& notes, const HearingOptions& options);
+
+// The notes as network input, [T × (keys + 2)]: each hand's notes in keys / 2 bins of two
+// semitones (the right hand's first), 0.6 (a velocity of 76 / 127) where one sounds; then the
+// count of onsets at the step; then the count of bins sounding.
+std::vector<float> notes_by_hand(const std::vector<HeardNote>& notes, int64_t T, int keys, int lowest_midi);
+
+}  // namespace a2b::features

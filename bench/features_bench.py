@@ -6,6 +6,9 @@ time, for a2b and its references in one run:
                     loudness, MFCC-28 with deltas, .npy write), one thread
   a2b CLI semitone  the same with --features semitone (the pitch-aware set,
                     88 piano / 46 violin semitone bands + flux + loudness)
+  a2b CLI mfcc28+semitone piano   both side by side: what the piano pair bakes from
+  a2b heard notes   _a2b.hear_notes on the piano semitone set (the pair's second
+                    network hears these; templates of harmonics, as learning starts)
   a2b _a2b          load_audio + mfcc in process, one thread (and two)
   torchaudio MFCC   torchaudio.load + mean downmix + transforms.MFCC
                     (n_fft 2048, window 1837, hop 459, 40 mels, 20-7600 Hz)
@@ -86,7 +89,8 @@ def main():
         # MFCC-28 and the pitch-aware set (features/semitone.h), end to end the same way.
         cli_rows = [("a2b CLI, 1 thread", [])] + [
             (f"a2b CLI semitone {instrument}, 1 thread", ["--features", "semitone", "--instrument", instrument])
-            for instrument in ("piano", "violin")]
+            for instrument in ("piano", "violin")] + [
+            ("a2b CLI mfcc28+semitone piano, 1 thread", ["--features", "mfcc28+semitone", "--instrument", "piano"])]
         builds = [("", BUILD)] + ([(" (before)", args.before)] if args.before else [])
         for name, flags in cli_rows:
             runs = [lambda build=build, flags=flags: subprocess.run(
@@ -94,6 +98,15 @@ def main():
                 for _, build in builds]
             for (tag, _), seconds in zip(builds, best_of_alternating(runs)):
                 rows.append((name + tag, seconds))
+
+        # The notes the piano pair's second network hears, from the semitone set just written.
+        subprocess.run([str(BUILD / "a2b"), "features", str(wav), "-o", str(out), "--features", "semitone",
+                        "--instrument", "piano"], check=True, capture_output=True)
+        semitone = np.load(out)
+        sys.path.insert(0, str(ROOT / "scripts"))
+        import nmf_probe
+        templates = nmf_probe.harmonic_templates().astype(np.float32)
+        rows.append(("a2b heard notes (hear_notes), 1 thread", best_of(lambda: _a2b.hear_notes(semitone, templates))))
 
         def a2b_in_process(threads):
             samples, rate = _a2b.load_audio(str(wav))
@@ -136,6 +149,10 @@ def main():
     for instrument in ("piano", "violin"):
         semi = dict(rows)[f"a2b CLI semitone {instrument}, 1 thread"]
         print(f"semitone {instrument}: {duration / semi:.0f}x real time (target >= 2000x; MFCC-28 {duration / one:.0f}x)")
+    both = dict(rows)["a2b CLI mfcc28+semitone piano, 1 thread"]
+    heard = dict(rows)["a2b heard notes (hear_notes), 1 thread"]
+    print(f"the piano pair: features {duration / both:.0f}x real time (target >= 2000x; MFCC-28 {duration / one:.0f}x), "
+          f"then its notes heard {duration / heard:.0f}x (inside the bake's model stage)")
     if args.before:
         before = dict(rows)
         print(f"before ({args.before}): MFCC-28 {duration / before['a2b CLI, 1 thread (before)']:.0f}x, " + ", ".join(

@@ -119,6 +119,22 @@ def sounding(activation, absolute=ABSOLUTE, relative=RELATIVE):
     return fp.held_by_majority((activation > absolute) & (activation > relative * activation.max(axis=1, keepdims=True)))
 
 
+def heard_keys(activation, W, absolute=ABSOLUTE, relative=RELATIVE, max_noise_share=0.2, noise_steps=12):
+    """Keys heard at each step as a2b hears them (native/features/heard_notes.h), the oracle of its
+    test: `sounding` of the keys' activations [steps × 88 + NOISE], except at steps around which (±
+    noise_steps) the noise components make more than max_noise_share of the modelled magnitude."""
+    part = activation * W.sum(axis=0)
+    all_ = part.sum(axis=1)
+    share = np.where(all_ > 0, part[:, KEYS:].sum(axis=1) / np.where(all_ > 0, all_, 1.0), 0.0)
+    cumulative = np.concatenate([[0.0], np.cumsum(share)])
+    steps = np.arange(len(share))
+    a, b = np.maximum(steps - noise_steps, 0), np.minimum(steps + noise_steps + 1, len(share))
+    noisy = cumulative[b] - cumulative[a] > max_noise_share * (b - a)
+    keys = activation[:, :KEYS]
+    heard = (keys > absolute) & (keys > relative * keys.max(axis=1, keepdims=True)) & ~noisy[:, None]
+    return fp.held_by_majority(heard)
+
+
 def score(dataset, W):
     pairs = [(activations(f, W), truth) for _, f, truth in score_rolls(dataset)]
     act, truth = np.concatenate([a for a, _ in pairs]), np.concatenate([t for _, t in pairs])

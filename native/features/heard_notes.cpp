@@ -124,6 +124,8 @@ void HearingOptions::check() const {
   };
   need(absolute >= 0 && std::isfinite(absolute), "absolute must be a finite number >= 0");
   need(relative >= 0 && relative <= 1, "relative must lie in [0, 1]");
+  need(max_noise_share > 0 && max_noise_share <= 1, "max_noise_share must lie in (0, 1]");
+  need(noise_steps >= 0 && noise_steps <= 960, "noise_steps must lie in 0..960");
   need(first_iterations >= 1 && first_iterations <= 10000, "first_iterations must lie in 1..10000");
   need(iterations >= 1 && iterations <= 10000, "iterations must lie in 1..10000");
   need(min_steps >= 1, "min_steps must be at least 1");
@@ -138,6 +140,8 @@ std::string HearingOptions::to_json() const {
   j["algorithm"] = "kl-nmf, warm-started";
   j["absolute"] = absolute;
   j["relative"] = relative;
+  j["max_noise_share"] = max_noise_share;
+  j["noise_steps"] = noise_steps;
   j["first_iterations"] = first_iterations;
   j["iterations"] = iterations;
   j["min_steps"] = min_steps;
@@ -157,6 +161,8 @@ HearingOptions HearingOptions::from_json(const std::string& text, const std::str
     const nlohmann::json j = nlohmann::json::parse(text);
     o.absolute = j.at("absolute").get<double>();
     o.relative = j.at("relative").get<double>();
+    o.max_noise_share = j.at("max_noise_share").get<double>();
+    o.noise_steps = j.at("noise_steps").get<int>();
     o.first_iterations = j.at("first_iterations").get<int>();
     o.iterations = j.at("iterations").get<int>();
     o.min_steps = j.at("min_steps").get<int>();
@@ -204,12 +210,27 @@ std::vector<float> key_activations(const float* semitone, int64_t T, int stride,
   return out;
 }
 
-std::vector<HeardNote> notes_from_activations(const std::vector<float>& activations, int64_t T, int components,
-                                              int keys, int lowest_midi, const HearingOptions& options) {
+std::vector<HeardNote> notes_from_activations(const std::vector<float>& activations, int64_t T,
+                                              const KeyTemplates& templates, int lowest_midi,
+                                              const HearingOptions& options) {
+  const int keys = templates.bands, components = templates.components;
+  std::vector<double> colsum(components, 0.0);  // (Wᵀ1)_c: what a unit of component c adds to the step's magnitude
+  for (int m = 0; m < keys; ++m)
+    for (int c = 0; c < components; ++c) colsum[c] += templates.w[size_t(m) * components + c];
   // heard[t][k]; then held: heard in 3 of the 5 steps t − 2 .. t + 2 (steps beyond either end count as
   // unheard), step by step over all keys at once; each key's runs of held steps are its notes.
+  std::vector<double> share(size_t(T) + 1, 0.0);  // cumulative sums of each step's noise share n_s
+  for (int64_t t = 0; t < T; ++t) {
+    const float* h = activations.data() + t * components;
+    double all = 0, noise = 0;
+    for (int c = 0; c < components; ++c) (c < keys ? all : noise) += colsum[c] * h[c];
+    all += noise;
+    share[t + 1] = share[t] + (all > 0 ? noise / all : 0.0);
+  }
   std::vector<uint8_t> heard(size_t(T) * keys, 0);
   for (int64_t t = 0; t < T; ++t) {
+    const int64_t a = std::max<int64_t>(0, t - options.noise_steps), b = std::min(T, t + options.noise_steps + 1);
+    if (share[b] - share[a] > options.max_noise_share * double(b - a)) continue;  // a noise, not notes
     const float* h = activations.data() + t * components;
     const float loudest = *std::max_element(h, h + keys);
     for (int k = 0; k < keys; ++k)

@@ -12,7 +12,11 @@
 //   `first_iterations` of them at step 0 from h = mean(v_0), `iterations` at each later
 //   step from h_{t−1} + 0.001 · mean(v_t) (a warm start: the spectrum changes little in
 //   one step, and the floor lets a key silent until now come in);
-//   key k is heard at step t when h_t[k] > absolute and h_t[k] > relative · max_j h_t[j];
+//   key k is heard at step t when h_t[k] > absolute and h_t[k] > relative · max_j h_t[j],
+//   unless the noise components make more than max_noise_share of the modelled magnitude
+//   around the step: the mean over the steps t − noise_steps .. t + noise_steps of
+//   n_s = Σ_{c ≥ 88} (Wᵀ1)_c h_s[c] / Σ_c (Wᵀ1)_c h_s[c] (white or brown noise as loud as music
+//   would otherwise be heard as notes, dozens a second in white noise);
 //   held where heard in 3 of the 5 steps t − 2 .. t + 2; a run of min_steps or more is a note.
 //
 // Hands (hands_in_context): for each note, the notes sounding within ±context
@@ -36,6 +40,10 @@ struct HeardNote {
 
 struct HearingOptions {
   double absolute = 256, relative = 0.4;  // chosen on training takes (session 17)
+  // Chosen on training takes (session 18): 0.14 % of the steps where their scores sound are
+  // silenced, and no note is heard in their leads (the room's steady noise, as loud as the music).
+  double max_noise_share = 0.2;
+  int noise_steps = 12;
   int first_iterations = 80, iterations = 10;
   int min_steps = 4;
   double context_seconds = 1.0, tail = 0.05;
@@ -62,10 +70,11 @@ struct KeyTemplates {
 std::vector<float> key_activations(const float* semitone, int64_t T, int stride, const KeyTemplates& templates,
                                    const HearingOptions& options);
 
-// The notes the activations [T × components] hold (their first `keys` columns), sorted by
-// start, then pitch; hand 0 until hands_in_context. Key k is MIDI lowest_midi + k.
-std::vector<HeardNote> notes_from_activations(const std::vector<float>& activations, int64_t T, int components,
-                                              int keys, int lowest_midi, const HearingOptions& options);
+// The notes the activations [T × templates.components] hold (one key per band, the rest
+// noise), sorted by start, then pitch; hand 0 until hands_in_context. Key k is MIDI lowest_midi + k.
+std::vector<HeardNote> notes_from_activations(const std::vector<float>& activations, int64_t T,
+                                              const KeyTemplates& templates, int lowest_midi,
+                                              const HearingOptions& options);
 
 // Each note's hand from the notes around it (above).
 void hands_in_context(std::vector<HeardNote>& notes, const HearingOptions& options);

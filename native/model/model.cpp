@@ -271,7 +271,7 @@ std::vector<float> NoteListener::hear(const float* semitone, int64_t T, int stri
   const int keys = templates.bands, lowest = model.features.semitone.lowest_midi;
   const std::vector<float> h = features::key_activations(semitone, T, stride, templates, hearing);
   std::vector<features::HeardNote> notes =
-      features::notes_from_activations(h, T, templates.components, keys, lowest, hearing);
+      features::notes_from_activations(h, T, templates, lowest, hearing);
   features::hands_in_context(notes, hearing);
   return features::notes_by_hand(notes, T, keys, lowest);
 }

@@ -83,7 +83,7 @@ py::tuple hear_notes(FloatArray semitone, FloatArray templates, int lowest_midi,
   {
     py::gil_scoped_release release;
     activations = features::key_activations(semitone.data(), T, int(semitone.shape(1)), w, options);
-    notes = features::notes_from_activations(activations, T, w.components, w.bands, lowest_midi, options);
+    notes = features::notes_from_activations(activations, T, w, lowest_midi, options);
     features::hands_in_context(notes, options);
     roll = features::notes_by_hand(notes, T, w.bands, lowest_midi);
   }

@@ -3,13 +3,26 @@ activations of scripts/nmf_probe.py's warm_activations (float64, the same
 equations), then the notes and hands that nmf_probe.sounding,
 feature_probe.key_runs and feature_probe.hands_in_context give them, and
 feature_probe.piano_roll by hand: the features a piano model that hears notes
-reads. The sound is the bundled piano phrase played by the synthetic pianist."""
+reads. The sound is the bundled piano phrase played by the synthetic pianist.
+Then the pair (a2b model pair, model/model.h "A pair"): made from an MFCC-28
+model and a notes-by-hand model trained on the phrase's score, it predicts the
+mean of the two and bakes; the wrong parts are refused in one sentence."""
 import json
+import wave
 
 import numpy as np
 import pytest
 
+from a2b_paths import ROOT
+from model_tools import read_safetensors
+
 from test_feature_probe import nmf, phrase_dataset, probe, probe_cli
+
+
+def write_wav(path, x, rate=44100):
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(1), w.setsampwidth(2), w.setframerate(rate)
+        w.writeframes(np.clip(x * 32767, -32768, 32767).astype("<i2").tobytes())
 
 
 @pytest.fixture(scope="module")
@@ -28,10 +41,32 @@ def test_the_core_hears_what_its_oracle_hears(a2b_module, phrase):
     # float32 against float64: each activation within 1e-3 of its own size plus 1e-4 of the largest
     assert np.all(np.abs(activations - reference) <= 1e-3 * np.abs(reference) + 1e-4 * reference.max())
 
-    heard = probe.hands_in_context(probe.key_runs(nmf.sounding(reference[:, :probe.BANDS])))
+    heard = probe.hands_in_context(probe.key_runs(nmf.heard_keys(reference, W)))
     assert len(heard) >= 10 and {h for *_, h in heard} == {0, 1}, "the phrase should be heard in both hands"
     assert sorted((a / probe.RATE, b / probe.RATE, p, 76, h) for a, b, p, h in notes) == sorted(heard)
     assert np.array_equal(roll, probe.piano_roll(heard, len(features), by_hand=True))
+
+
+def test_noise_as_loud_as_music_is_heard_as_no_notes(cli, a2b_module, phrase, tmp_path):
+    # The shipped pair's key templates (learnt from the training takes): white and pink noise at the
+    # loudness every input is normalised to are heard as (nearly) no notes, the phrase as its notes.
+    tensors, _ = read_safetensors(ROOT / "models/piano.safetensors")
+    W = tensors["listener.key_templates"]
+    rng = np.random.default_rng(3)
+    white = rng.standard_normal(10 * 44100)
+    spectrum = np.fft.rfft(white)
+    spectrum[1:] /= np.sqrt(np.arange(1, len(spectrum)))  # power falling as 1/f
+    pink = np.fft.irfft(spectrum, len(white))
+    for name, x in (("white", white), ("pink", pink)):
+        write_wav(tmp_path / f"{name}.wav", 0.1 * x / np.sqrt(np.mean(x ** 2)))
+        r = cli("features", tmp_path / f"{name}.wav", "-o", tmp_path / f"{name}.npy", "--features", "semitone",
+                "--instrument", "piano")
+        assert r.returncode == 0, r.stderr
+        _, notes, _ = a2b_module.hear_notes(np.load(tmp_path / f"{name}.npy"), W)
+        assert len(notes) <= 10, f"{name} noise heard as {len(notes)} notes in 10 s"
+    _, features = phrase
+    _, notes, _ = a2b_module.hear_notes(features, W)
+    assert len(notes) >= 20
 
 
 def test_a_silent_key_comes_in_and_stray_notes_do_not_move_the_hands(a2b_module):

@@ -97,20 +97,25 @@ def activations(features, W, iterations=80):
     return H[:KEYS].T
 
 
-def warm_activations(features, W, iterations=10, first_iterations=80):
+def warm_activations(features, W, iterations=7, first_iterations=80, every=2):
     """[steps × 88 + NOISE] the activations as a2b hears them (native/features/heard_notes.h), the
-    oracle of its test: step by step, the first from its mean magnitude with first_iterations
-    updates, each later one from the step before plus 0.001 of its mean with `iterations`."""
+    oracle of its test: every `every`-th step, the first from its mean magnitude with first_iterations
+    updates, each later one from the analysed step before plus 0.001 of its mean with `iterations`;
+    the steps between linear between their analysed neighbours, those after the last held."""
     V = magnitude(features)
-    H = np.empty((W.shape[1], V.shape[1]))
+    T = V.shape[1]
+    H = np.empty((W.shape[1], T))
     colsum = W.sum(axis=0)[:, None] + EPS
     h = None
-    for t in range(V.shape[1]):
+    for t in range(0, T, every):
         v = V[:, t:t + 1]
         h = np.full((W.shape[1], 1), v.mean() + EPS) if h is None else h + (1e-3 * v.mean() + EPS)
         for _ in range(first_iterations if t == 0 else iterations):
             h *= (W.T @ (v / (W @ h + EPS))) / colsum
         H[:, t:t + 1] = h
+    analysed = np.arange(0, T, every)
+    for c in range(W.shape[1]):
+        H[c] = np.interp(np.arange(T), analysed, H[c, analysed])  # held beyond the last
     return H.T
 
 

@@ -128,6 +128,7 @@ void HearingOptions::check() const {
   need(noise_steps >= 0 && noise_steps <= 960, "noise_steps must lie in 0..960");
   need(first_iterations >= 1 && first_iterations <= 10000, "first_iterations must lie in 1..10000");
   need(iterations >= 1 && iterations <= 10000, "iterations must lie in 1..10000");
+  need(analysis_every >= 1 && analysis_every <= 8, "analysis_every must lie in 1..8");
   need(min_steps >= 1, "min_steps must be at least 1");
   need(context_seconds > 0 && std::isfinite(context_seconds), "context_seconds must be positive");
   need(tail >= 0 && tail < 0.5, "tail must lie in [0, 0.5)");
@@ -144,6 +145,7 @@ std::string HearingOptions::to_json() const {
   j["noise_steps"] = noise_steps;
   j["first_iterations"] = first_iterations;
   j["iterations"] = iterations;
+  j["analysis_every"] = analysis_every;
   j["min_steps"] = min_steps;
   j["held_by"] = "3 of 5 steps";
   j["hands"] = "in context";
@@ -165,6 +167,7 @@ HearingOptions HearingOptions::from_json(const std::string& text, const std::str
     o.noise_steps = j.at("noise_steps").get<int>();
     o.first_iterations = j.at("first_iterations").get<int>();
     o.iterations = j.at("iterations").get<int>();
+    o.analysis_every = j.at("analysis_every").get<int>();
     o.min_steps = j.at("min_steps").get<int>();
     o.context_seconds = j.at("context_seconds").get<double>();
     o.tail = j.at("tail").get<double>();
@@ -195,10 +198,10 @@ void KeyTemplates::check(const std::string& where) const {
 std::vector<float> key_activations(const float* semitone, int64_t T, int stride, const KeyTemplates& templates,
                                    const HearingOptions& options) {
   const Padded p(templates);
-  const int B = p.bands, C = p.components;
+  const int B = p.bands, C = p.components, every = options.analysis_every;
   if (stride < B) throw Error("key_activations: rows narrower than the templates' bands");
   std::vector<float> out(size_t(T) * C), v(kPadded, 0.0f), h(kPadded, 0.0f);
-  for (int64_t t = 0; t < T; ++t) {
+  for (int64_t t = 0; t < T; t += every) {
     magnitudes(semitone + t * stride, B, v.data());
     double sum = 0;
     for (int m = 0; m < B; ++m) sum += v[m];
@@ -206,6 +209,20 @@ std::vector<float> key_activations(const float* semitone, int64_t T, int stride,
     for (int c = 0; c < C; ++c) h[c] = t == 0 ? mean + kEps : h[c] + (kFloor * mean + kEps);
     update(p, v.data(), t == 0 ? options.first_iterations : options.iterations, h.data());
     std::copy_n(h.begin(), C, out.begin() + t * C);
+  }
+  // The steps between: linear between the analysed ones around them; after the last, held.
+  for (int64_t t = 0; t < T; ++t) {
+    const int64_t a = t / every * every, b = a + every;
+    if (t == a) continue;
+    float* row = out.data() + t * C;
+    const float* before = out.data() + a * C;
+    if (b >= T) {
+      std::copy_n(before, C, row);
+      continue;
+    }
+    const float* after = out.data() + b * C;
+    const float w = float(t - a) / float(every);
+    for (int c = 0; c < C; ++c) row[c] = before[c] + w * (after[c] - before[c]);
   }
   return out;
 }
@@ -238,14 +255,19 @@ std::vector<HeardNote> notes_from_activations(const std::vector<float>& activati
   }
   std::vector<HeardNote> notes;
   std::vector<int64_t> run(keys, -1);  // the first step of each key's current run of held steps
-  std::vector<int> votes(keys);
+  std::vector<int> votes(keys, 0);  // heard in t − 2 .. t + 2, kept as the window slides
   for (int64_t t = 0; t <= T; ++t) {
-    std::fill(votes.begin(), votes.end(), 0);
-    if (t < T)
-      for (int64_t s = std::max<int64_t>(0, t - 2); s <= std::min(T - 1, t + 2); ++s)
+    if (t == 0)
+      for (int64_t s = 0; s <= std::min<int64_t>(T - 1, 2); ++s)
         for (int k = 0; k < keys; ++k) votes[k] += heard[s * keys + k];
+    else if (t < T) {
+      if (t + 2 < T)
+        for (int k = 0; k < keys; ++k) votes[k] += heard[(t + 2) * keys + k];
+      if (t - 3 >= 0)
+        for (int k = 0; k < keys; ++k) votes[k] -= heard[(t - 3) * keys + k];
+    }
     for (int k = 0; k < keys; ++k) {
-      const bool now = votes[k] >= 3;
+      const bool now = t < T && votes[k] >= 3;
       if (now && run[k] < 0) run[k] = t;
       if (!now && run[k] >= 0) {
         if (t - run[k] >= options.min_steps) notes.push_back({run[k], t, lowest_midi + k, 0});

@@ -10,8 +10,9 @@
 //   Kullback–Leibler divergence D(v ‖ Wh) (Lee & Seung 2001):
 //     h ← h ⊙ Wᵀ(v / Wh) / Wᵀ1,
 //   `first_iterations` of them at step 0 from h = mean(v_0), `iterations` at each later
-//   step from h_{t−1} + 0.001 · mean(v_t) (a warm start: the spectrum changes little in
-//   one step, and the floor lets a key silent until now come in);
+//   analysed step t (every analysis_every-th) from h_{t−e} + 0.001 · mean(v_t) (a warm start:
+//   the spectrum changes little in a step or two, and the floor lets a key silent until now
+//   come in); the steps between analysed ones interpolated linearly, those after the last held;
 //   key k is heard at step t when h_t[k] > absolute and h_t[k] > relative · max_j h_t[j],
 //   unless the noise components make more than max_noise_share of the modelled magnitude
 //   around the step: the mean over the steps t − noise_steps .. t + noise_steps of
@@ -44,7 +45,14 @@ struct HearingOptions {
   // silenced, and no note is heard in their leads (the room's steady noise, as loud as the music).
   double max_noise_share = 0.2;
   int noise_steps = 12;
-  int first_iterations = 80, iterations = 10;
+  // 7 updates a step (session 18): the fewest that keep key-steps of 40 training sequences at F1
+  // 0.693 (0.701 with 10 at every step) and the bake at 500x (bench/bake_bench.cpp pair: 514x).
+  int first_iterations = 80, iterations = 7;
+  // Every analysis_every-th step is analysed (the warm start from the analysed step before), the
+  // steps between interpolated linearly: the semitone set itself analyses every second frame and
+  // interpolates the ones between (semitone.h), so they add little to hear. 2 (session 18): the
+  // bake's 500x needs it, with the iterations above.
+  int analysis_every = 2;
   int min_steps = 4;
   double context_seconds = 1.0, tail = 0.05;
   int min_span = 10;

@@ -66,7 +66,7 @@ py::dict audio_info(const std::string& path) {
 
 // The piano's heard notes (features/heard_notes.h) of semitone rows [T, >= bands] with templates
 // [bands, components]: (activations [T, components], notes [(start, end, pitch, hand)], the by-hand roll).
-py::tuple hear_notes(FloatArray semitone, FloatArray templates, int lowest_midi, int iterations) {
+py::tuple hear_notes(FloatArray semitone, FloatArray templates, int lowest_midi, int iterations, int analysis_every) {
   if (semitone.ndim() != 2 || templates.ndim() != 2)
     throw InvalidInput("hear_notes: semitone and templates must be 2-D arrays");
   features::KeyTemplates w;
@@ -76,6 +76,7 @@ py::tuple hear_notes(FloatArray semitone, FloatArray templates, int lowest_midi,
   if (semitone.shape(1) < w.bands) throw InvalidInput("hear_notes: semitone rows are narrower than the templates' bands");
   features::HearingOptions options;
   options.iterations = iterations;
+  options.analysis_every = analysis_every;
   options.check();
   const int64_t T = semitone.shape(0);
   std::vector<float> activations, roll;
@@ -109,6 +110,7 @@ void bind_audio(py::module_& m) {
         "Header facts of an audio file: format, subtype, sample_rate, channels, frames, seconds.");
   m.def("hear_notes", &hear_notes, py::arg("semitone"), py::arg("templates"), py::arg("lowest_midi") = 21,
         py::arg("iterations") = features::HearingOptions{}.iterations,
+        py::arg("analysis_every") = features::HearingOptions{}.analysis_every,
         "The piano notes the semitone rows [T, >= bands] hold, by the key templates [bands, components] "
         "(features/heard_notes.h): (activations [T, components], [(start step, end step, pitch, hand 0 "
         "right / 1 left)], the by-hand roll [T, bands + 2]). Raises InvalidInput.");

@@ -20,6 +20,12 @@ H fitted from uniform; a key sounds at a step when its activation exceeds ABSOLU
 and RELATIVE times the step's largest, held by a majority of 5 steps; a run of 4
 steps or more is a note. DATASET: as for feature_probe.py (a piano dataset of the
 semitone set, its takes at hand). Runs with /usr/bin/python3 (numpy).
+
+Since session 18 the core hears this way too (native/features/heard_notes.h, the
+shipped piano pair's second network). It is warm-started, every second step, and
+gated against noise. `warm_activations` and `heard_keys` are its numpy oracle
+(tests/python/test_heard_notes.py), and `learn` makes its templates
+(scripts/build_models.sh).
 """
 import json
 import os

@@ -70,7 +70,7 @@ int run_train(const std::vector<std::string>& argv) {
 }
 
 const Command train_command{
-    "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--features mfcc28|semitone|semitone-relative|mfcc28+semitone] [--epochs N] [--patience N] [--pca-k K | "
+    "train", "DATASET -o MODEL.safetensors [--instrument piano|violin] [--features mfcc28|semitone|semitone-relative|mfcc28+semitone|notes-by-hand] [--epochs N] [--patience N] [--pca-k K | "
              "--pca-variance F] [--hidden N] [--seq-len N] [--batch N] [--lr X] [--lr-schedule constant|cosine] [--dropout X] [--delay-ms X] "
              "[--bidirectional] [--velocity-weight X] [--ema-decay B] [--validation pieces|chunks] "
              "[--seed N] [--clip X] [--curve PREFIX] [--restart] [--quiet]",

@@ -46,64 +46,55 @@ struct Padded {
   }
 };
 
+// sum = Σ_i scale[i] · row i of `rows` (count rows of 96 floats), in two sets of six vectors, even
+// rows and odd rows: a multiply-add waits only for the one before it in its own set, so two chains
+// of half the length keep both FMA units busy. Inlined into each clone of update() (its vectors
+// go by reference: see model/kernels.cpp, A2B_V16_HELPER).
+inline __attribute__((always_inline)) void sum_of_scaled_rows(const float* __restrict rows,
+                                                              const float* __restrict scale, int count,
+                                                              v16 (&sum)[kBlocks]) {
+  v16 odd[kBlocks] = {};
+  for (int j = 0; j < kBlocks; ++j) sum[j] = v16{};
+  int i = 0;
+  for (; i + 1 < count; i += 2) {
+    const float* row = rows + size_t(i) * kPadded;
+    for (int j = 0; j < kBlocks; ++j) {
+      v16 x, x_odd;
+      std::memcpy(&x, row + 16 * j, sizeof x);
+      std::memcpy(&x_odd, row + kPadded + 16 * j, sizeof x_odd);
+      sum[j] += x * scale[i];
+      odd[j] += x_odd * scale[i + 1];
+    }
+  }
+  for (; i < count; ++i)
+    for (int j = 0; j < kBlocks; ++j) {
+      v16 x;
+      std::memcpy(&x, rows + size_t(i) * kPadded + 16 * j, sizeof x);
+      sum[j] += x * scale[i];
+    }
+  for (int j = 0; j < kBlocks; ++j) sum[j] += odd[j];
+}
+
 // `iterations` updates h ← h ⊙ Wᵀ(v / Wh) / Wᵀ1 of one step; v and h [96], zero in the padding.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void update(
     const Padded& p, const float* __restrict v, int iterations, float* __restrict h) {
-  const float* __restrict w = p.w.data();
-  const float* __restrict wt = p.wt.data();
   alignas(64) float ratio[kPadded];
-  v16 vv[kBlocks], colsum[kBlocks];
+  v16 vv[kBlocks], colsum[kBlocks], y[kBlocks], acc[kBlocks];
   for (int j = 0; j < kBlocks; ++j) {
     std::memcpy(&vv[j], v + 16 * j, sizeof(v16));
     std::memcpy(&colsum[j], p.colsum.data() + 16 * j, sizeof(v16));
   }
-  // Each product sums in two sets of six vectors, even rows and odd rows: a multiply-add waits for the
-  // one before it in its own sum only, so two chains of half the length keep both FMA units busy.
   for (int i = 0; i < iterations; ++i) {
-    v16 y[kBlocks] = {}, y_odd[kBlocks] = {};  // Wh, as Σ_c h[c] · (column c of W)
-    int c = 0;
-    for (; c + 1 < p.components; c += 2) {
-      const float* row = wt + size_t(c) * kPadded;
-      for (int j = 0; j < kBlocks; ++j) {
-        v16 x, x_odd;
-        std::memcpy(&x, row + 16 * j, sizeof x);
-        std::memcpy(&x_odd, row + kPadded + 16 * j, sizeof x_odd);
-        y[j] += x * h[c];
-        y_odd[j] += x_odd * h[c + 1];
-      }
-    }
-    for (; c < p.components; ++c)
-      for (int j = 0; j < kBlocks; ++j) {
-        v16 x;
-        std::memcpy(&x, wt + size_t(c) * kPadded + 16 * j, sizeof x);
-        y[j] += x * h[c];
-      }
+    sum_of_scaled_rows(p.wt.data(), h, p.components, y);  // Wh, as Σ_c h[c] · (column c of W)
     for (int j = 0; j < kBlocks; ++j) {
-      const v16 r = vv[j] / (y[j] + y_odd[j] + kEps);  // 0 in the padding, where v is 0
+      const v16 r = vv[j] / (y[j] + kEps);  // v / Wh; 0 in the padding, where v is 0
       std::memcpy(ratio + 16 * j, &r, sizeof r);
     }
-    v16 acc[kBlocks] = {}, acc_odd[kBlocks] = {};  // Wᵀ(v / Wh)
-    int m = 0;
-    for (; m + 1 < p.bands; m += 2) {
-      const float* row = w + size_t(m) * kPadded;
-      for (int j = 0; j < kBlocks; ++j) {
-        v16 x, x_odd;
-        std::memcpy(&x, row + 16 * j, sizeof x);
-        std::memcpy(&x_odd, row + kPadded + 16 * j, sizeof x_odd);
-        acc[j] += x * ratio[m];
-        acc_odd[j] += x_odd * ratio[m + 1];
-      }
-    }
-    for (; m < p.bands; ++m)
-      for (int j = 0; j < kBlocks; ++j) {
-        v16 x;
-        std::memcpy(&x, w + size_t(m) * kPadded + 16 * j, sizeof x);
-        acc[j] += x * ratio[m];
-      }
+    sum_of_scaled_rows(p.w.data(), ratio, p.bands, acc);  // Wᵀ(v / Wh)
     for (int j = 0; j < kBlocks; ++j) {
       v16 x;
       std::memcpy(&x, h + 16 * j, sizeof x);
-      x *= (acc[j] + acc_odd[j]) / colsum[j];
+      x *= acc[j] / colsum[j];
       std::memcpy(h + 16 * j, &x, sizeof x);
     }
   }

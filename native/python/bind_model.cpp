@@ -110,7 +110,8 @@ void bind_model(py::module_& m) {
           },
           py::arg("features"), py::arg("threads") = 1, py::arg("sequential") = false,
           py::arg("warmup") = kDefaultWarmupSteps,
-          "Normalised network outputs [T, k] for features [T, 28] (z-normalised inside; no delay).")
+          "Normalised network outputs [T, k] for features [T, D] of the model's set (z-normalised inside; no delay); "
+          "a pair's: its MFCC-28 network's.")
       .def(
           "predict",
           [](const Model& m, FloatArray features, int threads, bool sequential, int warmup) {
@@ -120,7 +121,8 @@ void bind_model(py::module_& m) {
           },
           py::arg("features"), py::arg("threads") = 1, py::arg("sequential") = false,
           py::arg("warmup") = kDefaultWarmupSteps,
-          "Keypoints [T, 50, 2] in pixels of a 1920x1080 frame for features [T, 28] at 96 Hz, delay applied.");
+          "Keypoints [T, 50, 2] in pixels of a 1920x1080 frame for features [T, D] of the model's set at 96 Hz, "
+          "delay applied; a pair's the mean of its two networks'.");
   m.def("lstm_loss_and_grads", &loss_and_grads, py::arg("weights"), py::arg("x"), py::arg("target"), py::arg("mask"),
         py::arg("dropout") = 0.0f, py::arg("seed") = 0,
         "Masked mean squared error of LSTM+Linear on a batch and its gradients (dict by PyTorch tensor name; "

@@ -35,6 +35,12 @@ def audio_info(path: str) -> dict:
     """format, subtype, sample_rate, channels, frames, seconds."""
 
 
+def hear_notes(semitone: npt.ArrayLike, templates: npt.ArrayLike, lowest_midi: int = 21, iterations: int = 7,
+               analysis_every: int = 2) -> tuple:
+    """(activations [T, components], [(start, end, pitch, hand)], the by-hand roll [T, 90]): the piano
+    notes the semitone rows hold, by the key templates (features/heard_notes.h)."""
+
+
 def load_rig(path: str) -> dict:
     """bones, animated, props (rigs/*.json as plain data)."""
 

@@ -474,7 +474,14 @@ Model model_from(const SafeTensors& f, const std::string& path) {
     fail(path, "metadata 'delay_steps' is '" + delay + "', expected a whole number of 96 Hz steps in [0, 960]");
   m.delay_steps = d;
   m.prepare();
-  if (pair) m.listener = listener_from(f, path);
+  if (pair) {
+    m.listener = listener_from(f, path);
+    // The listener hears the semitone columns: they must be its keys (a violin's set has fewer bands).
+    const SemitoneOptions& heard = m.listener->model.features.semitone;
+    if (m.features.semitone.lowest_midi != heard.lowest_midi || m.features.semitone.num_bands() != heard.num_bands())
+      fail(path, "its semitone columns are not the keys its listener hears (MIDI " +
+                     std::to_string(heard.lowest_midi) + ".." + std::to_string(heard.highest_midi) + ")");
+  }
   return m;
 }
 

@@ -282,6 +282,15 @@ TEST(Model, PairRefusesMembersInTheWrongPlaceAndBadTemplates) {
   } catch (const ModelFormatError& e) {
     EXPECT_NE(std::string(e.what()).find("listener"), std::string::npos) << e.what();
   }
+  // Nor may its semitone columns be another range than the keys its listener hears (the violin's 48).
+  f.metadata["features"] = features::named("mfcc28+semitone", "violin").to_json();
+  write_safetensors(path, f);
+  try {
+    load_model(path);
+    FAIL() << "loaded";
+  } catch (const ModelFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("keys its listener hears"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

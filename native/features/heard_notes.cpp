@@ -225,8 +225,6 @@ std::vector<HeardNote> notes_from_activations(const std::vector<float>& activati
   std::vector<double> colsum(components, 0.0);  // (Wᵀ1)_c: what a unit of component c adds to the step's magnitude
   for (int m = 0; m < keys; ++m)
     for (int c = 0; c < components; ++c) colsum[c] += templates.w[size_t(m) * components + c];
-  // heard[t][k]; then held: heard in 3 of the 5 steps t − 2 .. t + 2 (steps beyond either end count as
-  // unheard), step by step over all keys at once; each key's runs of held steps are its notes.
   std::vector<double> share(size_t(T) + 1, 0.0);  // cumulative sums of each step's noise share n_s
   for (int64_t t = 0; t < T; ++t) {
     const float* h = activations.data() + t * components;
@@ -235,6 +233,8 @@ std::vector<HeardNote> notes_from_activations(const std::vector<float>& activati
     all += noise;
     share[t + 1] = share[t] + (all > 0 ? noise / all : 0.0);
   }
+  // heard[t][k]; then held: heard in 3 of the 5 steps t − 2 .. t + 2 (steps beyond either end count as
+  // unheard), step by step over all keys at once; each key's runs of held steps are its notes.
   std::vector<uint8_t> heard(size_t(T) * keys, 0);
   for (int64_t t = 0; t < T; ++t) {
     const int64_t a = std::max<int64_t>(0, t - options.noise_steps), b = std::min(T, t + options.noise_steps + 1);

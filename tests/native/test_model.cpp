@@ -239,7 +239,7 @@ TEST(Model, PairIsTheMeanOfItsMembersAndSurvivesItsFile) {
   const std::vector<float> p = pair.predict(rows.data(), T);
   for (size_t i = 0; i < p.size(); ++i) ASSERT_FLOAT_EQ(p[i], 0.5f * (a[i] + b[i])) << i;
 
-  const std::string path = temp("pair.safetensors");
+  const std::string path = temp("pair_mean.safetensors");
   save_model(path, pair);
   const Model back = load_model(path);
   ASSERT_TRUE(back.listener);
@@ -271,7 +271,7 @@ TEST(Model, PairRefusesMembersInTheWrongPlaceAndBadTemplates) {
   EXPECT_THROW(make_pair(mfcc, notes, bad), InvalidInput);
   // A file with a listener's tensors but another feature record is refused as it loads.
   Model pair = make_pair(mfcc, notes, diagonal_templates());
-  const std::string path = temp("pair.safetensors");
+  const std::string path = temp("pair_refused.safetensors");
   save_model(path, pair);
   SafeTensors f = read_safetensors(path);
   f.metadata["features"] = features::named("mfcc28", "piano").to_json();

@@ -273,24 +273,22 @@ TEST(Model, PairRefusesMembersInTheWrongPlaceAndBadTemplates) {
   Model pair = make_pair(mfcc, notes, diagonal_templates());
   const std::string path = temp("pair_refused.safetensors");
   save_model(path, pair);
-  SafeTensors f = read_safetensors(path);
-  f.metadata["features"] = features::named("mfcc28", "piano").to_json();
-  write_safetensors(path, f);
-  try {
-    load_model(path);
-    FAIL() << "loaded";
-  } catch (const ModelFormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("listener"), std::string::npos) << e.what();
-  }
+  const SafeTensors saved = read_safetensors(path);
+  // The file with its feature record replaced is refused as it loads, in a sentence holding `why`.
+  auto refused_with = [&](const features::FeatureSpec& record, const std::string& why) {
+    SafeTensors f = saved;
+    f.metadata["features"] = record.to_json();
+    write_safetensors(path, f);
+    try {
+      load_model(path);
+      ADD_FAILURE() << "loaded with " << record.to_json();
+    } catch (const ModelFormatError& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  refused_with(features::named("mfcc28", "piano"), "listener");
   // Nor may its semitone columns be another range than the keys its listener hears (the violin's 48).
-  f.metadata["features"] = features::named("mfcc28+semitone", "violin").to_json();
-  write_safetensors(path, f);
-  try {
-    load_model(path);
-    FAIL() << "loaded";
-  } catch (const ModelFormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("keys its listener hears"), std::string::npos) << e.what();
-  }
+  refused_with(features::named("mfcc28+semitone", "violin"), "keys its listener hears");
 }
 
 }  // namespace

@@ -35,7 +35,6 @@ int main(int argc, char** argv) {
   const std::string instrument = a2b::rig::load_rig(rig).instrument;
   const bool pair = argc > 3 && std::string(argv[3]) == "pair";
   const a2b::features::FeatureSpec spec = a2b::features::named(pair ? "mfcc28" : argc > 3 ? argv[3] : "mfcc28", instrument);
-  const int I = spec.dim();
   const bool bidirectional = argc > 4 && std::string(argv[4]) == "bidirectional";
   const int threads = argc > 5 ? std::max(1, std::atoi(argv[5])) : 1;
   const std::string wav = "/tmp/a2b_bake_bench.wav", model_path = "/tmp/a2b_bake_bench.safetensors",

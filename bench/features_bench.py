@@ -156,7 +156,8 @@ def main():
     if args.before:
         before = dict(rows)
         print(f"before ({args.before}): MFCC-28 {duration / before['a2b CLI, 1 thread (before)']:.0f}x, " + ", ".join(
-            f"semitone {i} {duration / before[f'a2b CLI semitone {i}, 1 thread (before)']:.0f}x" for i in ("piano", "violin")))
+            f"semitone {i} {duration / before[f'a2b CLI semitone {i}, 1 thread (before)']:.0f}x" for i in ("piano", "violin"))
+            + f", mfcc28+semitone {duration / before['a2b CLI mfcc28+semitone piano, 1 thread (before)']:.0f}x")
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/huge_pages.h"
 
 namespace a2b::features {
 
@@ -135,15 +136,16 @@ std::vector<float> compute(const FeatureSpec& spec, const float* samples, int64_
                        "sound alone");
   if (spec.kind == Kind::semitone) return SemitoneSpectrum(spec.semitone).compute(samples, num_samples, threads);
   if (spec.kind == Kind::mfcc28) return Mfcc(spec.mfcc).compute(samples, num_samples, threads);
-  const std::vector<float> mfcc = Mfcc(spec.mfcc).compute(samples, num_samples, threads);
-  const std::vector<float> tones = SemitoneSpectrum(spec.semitone).compute(samples, num_samples, threads);
-  const size_t a = 2 * spec.mfcc.num_ceps, b = spec.semitone.dim(), frames = mfcc.size() / a;
-  if (tones.size() != frames * b) throw Error("the MFCC and semitone frame counts differ");  // both are ceil(samples / hop)
-  std::vector<float> out(frames * (a + b));
-  for (size_t t = 0; t < frames; ++t) {
-    std::copy_n(mfcc.begin() + t * a, a, out.begin() + t * (a + b));
-    std::copy_n(tones.begin() + t * b, b, out.begin() + t * (a + b) + a);
-  }
+  // Both parts are written in place, side by side in each row: no copy of either.
+  const Mfcc mfcc(spec.mfcc);
+  const SemitoneSpectrum tones(spec.semitone);
+  const int64_t a = mfcc.dim(), b = spec.semitone.dim(), frames = mfcc.num_frames(num_samples);
+  if (tones.num_frames(num_samples) != frames) throw Error("the MFCC and semitone frame counts differ");
+  std::vector<float> out;
+  reserve_in_huge_pages(out, static_cast<size_t>(frames * (a + b)));
+  out.resize(static_cast<size_t>(frames * (a + b)));
+  mfcc.compute_into(samples, num_samples, threads, out.data(), a + b);
+  tones.compute_into(samples, num_samples, threads, out.data() + a, a + b);
   return out;
 }
 

@@ -323,12 +323,12 @@ void Mfcc::compute_static(const float* samples, int64_t num_samples, int64_t beg
 
 void log_floored_for_tests(const float* in, float* out, int n) { log_floored(in, out, n); }
 
-void append_deltas(const float* ceps, int64_t frames, int num_ceps, int window, float* features) {
+void append_deltas(const float* ceps, int64_t frames, int num_ceps, int window, float* features,
+                   int64_t row_stride) {
   float denominator = 0;
   for (int k = 1; k <= window; ++k) denominator += 2.0f * k * k;
-  const int dim = 2 * num_ceps;
   for (int64_t t = 0; t < frames; ++t) {
-    float* row = features + t * dim;
+    float* row = features + t * row_stride;
     for (int i = 0; i < num_ceps; ++i) {
       float sum = 0;
       for (int k = 1; k <= window; ++k) {
@@ -342,6 +342,15 @@ void append_deltas(const float* ceps, int64_t frames, int num_ceps, int window, 
 }
 
 std::vector<float> Mfcc::compute(const float* samples, int64_t num_samples, int threads) const {
+  std::vector<float> features;
+  reserve_in_huge_pages(features, static_cast<size_t>(num_frames(num_samples)) * dim());
+  features.resize(static_cast<size_t>(num_frames(num_samples)) * dim());
+  compute_into(samples, num_samples, threads, features.data(), dim());
+  return features;
+}
+
+void Mfcc::compute_into(const float* samples, int64_t num_samples, int threads, float* out,
+                        int64_t row_stride) const {
   if (num_samples < window_length_) {
     char msg[200];
     std::snprintf(msg, sizeof msg,
@@ -364,11 +373,7 @@ std::vector<float> Mfcc::compute(const float* samples, int64_t num_samples, int 
     }
     for (auto& th : pool) th.join();
   }
-  std::vector<float> features;
-  reserve_in_huge_pages(features, static_cast<size_t>(frames) * dim());
-  features.resize(static_cast<size_t>(frames) * dim());
-  append_deltas(ceps.data(), frames, nc, options_.delta_window, features.data());
-  return features;
+  append_deltas(ceps.data(), frames, nc, options_.delta_window, out, row_stride);
 }
 
 }  // namespace a2b

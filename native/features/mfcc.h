@@ -69,6 +69,9 @@ class Mfcc {
   // features: row-major [num_frames × dim]. Throws InvalidInput when the
   // signal is shorter than one window. Splits the frames over `threads`.
   std::vector<float> compute(const float* samples, int64_t num_samples, int threads = 1) const;
+  // The same rows written `row_stride` floats apart into `out` (num_frames rows),
+  // so that a feature set of several parts is filled in place.
+  void compute_into(const float* samples, int64_t num_samples, int threads, float* out, int64_t row_stride) const;
 
   // Static coefficients [logE, c1..c13] of frames [begin, end) into ceps
   // (row-major, num_ceps per frame).
@@ -105,6 +108,8 @@ void log_floored_for_tests(const float* in, float* out, int n);
 
 // Δ by regression over ±w frames with the first and last frame replicated:
 //   Δc[t] = Σ_{n=1..w} n (c[t+n] − c[t−n]) / (2 Σ n²).
-void append_deltas(const float* ceps, int64_t frames, int num_ceps, int window, float* features);
+// Row t of `features` ([c, Δc], 2 · num_ceps values) starts at features + t · row_stride.
+void append_deltas(const float* ceps, int64_t frames, int num_ceps, int window, float* features,
+                   int64_t row_stride);
 
 }  // namespace a2b

@@ -88,9 +88,9 @@ int64_t SemitoneSpectrum::window_start(int64_t t) const {
 }
 
 void SemitoneSpectrum::compute_bands(const float* samples, int64_t num_samples, int64_t begin, int64_t end,
-                                     float* rows) const {
+                                     float* rows, int64_t row_stride) const {
   const int step = options_.analysis_every;
-  const int n = options_.fft_size, nb = options_.num_bands(), dim = options_.dim();
+  const int n = options_.fft_size, nb = options_.num_bands();
   const float scale = static_cast<float>(options_.input_scale), inv_n = 1.0f / n;
   PowerSpectrum8 spectrum(n);
   std::vector<float> frames(size_t(n) * kLanes), power(size_t(last_bin_ + 1) * kLanes);  // [index][lane]
@@ -131,7 +131,7 @@ void SemitoneSpectrum::compute_bands(const float* samples, int64_t num_samples, 
     for (int l = 0; l < kLanes; ++l) band[size_t(nb) * kLanes + l] = 1 + total[l] / nb;
     log_floored(band.data(), log_band.data(), (nb + 1) * kLanes);  // ln(1 + e): the argument is ≥ 1
     for (int l = 0; l < kLanes && t0 + l < end; ++l) {
-      float* row = rows + step * (t0 + l) * dim;
+      float* row = rows + step * (t0 + l) * row_stride;
       for (int b = 0; b < nb; ++b) row[b] = log_band[size_t(b) * kLanes + l];
       row[nb + 1] = log_band[size_t(nb) * kLanes + l];
     }
@@ -139,6 +139,15 @@ void SemitoneSpectrum::compute_bands(const float* samples, int64_t num_samples, 
 }
 
 std::vector<float> SemitoneSpectrum::compute(const float* samples, int64_t num_samples, int threads) const {
+  std::vector<float> rows;  // 20 MB for 10 minutes of the piano's set
+  reserve_in_huge_pages(rows, static_cast<size_t>(num_frames(num_samples)) * options_.dim());
+  rows.resize(static_cast<size_t>(num_frames(num_samples)) * options_.dim());
+  compute_into(samples, num_samples, threads, rows.data(), options_.dim());
+  return rows;
+}
+
+void SemitoneSpectrum::compute_into(const float* samples, int64_t num_samples, int threads, float* out,
+                                    int64_t row_stride) const {
   const int n = options_.fft_size, nb = options_.num_bands(), dim = options_.dim();
   if (num_samples < n) {
     char msg[200];
@@ -148,43 +157,39 @@ std::vector<float> SemitoneSpectrum::compute(const float* samples, int64_t num_s
   }
   const int64_t frames = num_frames(num_samples), step = options_.analysis_every;
   const int64_t analysed = (frames + step - 1) / step;  // frames 0, step, 2 step, …
-  std::vector<float> rows;  // 20 MB for 10 minutes of the piano's set
-  reserve_in_huge_pages(rows, static_cast<size_t>(frames) * dim);
-  rows.resize(static_cast<size_t>(frames) * dim);
   threads = static_cast<int>(std::clamp<int64_t>(threads, 1, std::max<int64_t>(1, analysed / 256)));
   std::vector<std::thread> pool;
   for (int w = 1; w < threads; ++w) {
     const int64_t begin = analysed * w / threads, end = analysed * (w + 1) / threads;
-    pool.emplace_back([=, &rows] { compute_bands(samples, num_samples, begin, end, rows.data()); });
+    pool.emplace_back([=] { compute_bands(samples, num_samples, begin, end, out, row_stride); });
   }
-  compute_bands(samples, num_samples, 0, analysed / threads, rows.data());
+  compute_bands(samples, num_samples, 0, analysed / threads, out, row_stride);
   for (auto& th : pool) th.join();
   // The frames between analysed ones: linear interpolation (the last ones hold the last analysed frame).
   for (int64_t t = 0; t < frames; ++t) {
     const int64_t a = t / step * step, b = a + step;
     if (t == a) continue;
     const float u = b < frames ? float(t - a) / step : 0.f;
-    const float* ra = rows.data() + a * dim;
-    const float* rb = rows.data() + (b < frames ? b : a) * dim;
-    float* row = rows.data() + t * dim;
+    const float* ra = out + a * row_stride;
+    const float* rb = out + (b < frames ? b : a) * row_stride;
+    float* row = out + t * row_stride;
     for (int j = 0; j < dim; ++j) row[j] = ra[j] + u * (rb[j] - ra[j]);
   }
   // Onset strength: the rise of the log band powers since the previous frame
   // (the rises vectorised, their sum in order).
   std::vector<float> rises(nb);
   for (int64_t t = 0; t < frames; ++t) {
-    float* row = rows.data() + t * dim;
+    float* row = out + t * row_stride;
     double rise = 0;
     if (t > 0) {
-      positive_rise(row - dim, row, nb, rises.data());
+      positive_rise(row - row_stride, row, nb, rises.data());
       for (int b = 0; b < nb; ++b) rise += rises[b];
     }
     row[nb] = static_cast<float>(rise / nb);
   }
   if (options_.relative)  // after the flux, which reads the absolute bands
     for (int64_t t = 0; t < frames; ++t)
-      for (int b = 0; b < nb; ++b) rows[t * dim + b] -= rows[t * dim + nb + 1];
-  return rows;
+      for (int b = 0; b < nb; ++b) out[t * row_stride + b] -= out[t * row_stride + nb + 1];
 }
 
 }  // namespace a2b

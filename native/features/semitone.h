@@ -70,10 +70,15 @@ class SemitoneSpectrum {
   // features: row-major [num_frames × dim]. Throws InvalidInput when the
   // signal is shorter than one window. Splits the frames over `threads`.
   std::vector<float> compute(const float* samples, int64_t num_samples, int threads = 1) const;
+  // The same rows written `row_stride` floats apart into `out` (num_frames rows),
+  // so that a feature set of several parts is filled in place.
+  void compute_into(const float* samples, int64_t num_samples, int threads, float* out, int64_t row_stride) const;
 
  private:
-  // S and loudness of the analysed frames t = j · analysis_every, j in [begin, end), into rows [frames × dim].
-  void compute_bands(const float* samples, int64_t num_samples, int64_t begin, int64_t end, float* bands) const;
+  // S and loudness of the analysed frames t = j · analysis_every, j in [begin, end), into `rows`
+  // (row t at rows + t · row_stride).
+  void compute_bands(const float* samples, int64_t num_samples, int64_t begin, int64_t end, float* rows,
+                     int64_t row_stride) const;
 
   SemitoneOptions options_;
   std::vector<float> window_;  // periodic Hann, fft_size

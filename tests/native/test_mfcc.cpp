@@ -80,7 +80,7 @@ TEST(MfccDeltas, RegressionOfARampIsItsSlope) {
     ceps[t * nc] = 3.0f * t;
     ceps[t * nc + 1] = 5.0f;
   }
-  a2b::append_deltas(ceps.data(), frames, nc, 2, out.data());
+  a2b::append_deltas(ceps.data(), frames, nc, 2, out.data(), 2 * nc);
   for (int t = 2; t < frames - 2; ++t) {
     EXPECT_FLOAT_EQ(out[t * 4 + 0], 3.0f * t);
     EXPECT_FLOAT_EQ(out[t * 4 + 2], 3.0f);

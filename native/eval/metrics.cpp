@@ -181,6 +181,28 @@ std::vector<float> without_bow_direction(const float* g, int64_t T) {
   return out;
 }
 
+std::vector<float> with_planned_bow(const float* k, int64_t T, const std::vector<float>& planned) {
+  std::vector<float> out(k, k + T * 100);
+  if (T == 0 || planned.empty()) return out;
+  const double angle = 25.5 * M_PI / 180;  // performer.cpp: (12 + 9 · string)° at string 1.5
+  const Axis bow{-std::cos(angle), std::sin(angle)};
+  const std::vector<double> a = along(k, T, kRightWrist, bow);
+  const int64_t n = std::min<int64_t>(T, planned.size());
+  const double model_mean = std::accumulate(a.begin(), a.end(), 0.0) / T;
+  const double plan_mean = std::accumulate(planned.begin(), planned.begin() + n, 0.0) / n;
+  std::vector<int> arm = {kRightWrist};
+  for (int i = 0; i < 21; ++i) arm.push_back(kRightHandBase + i);
+  for (int64_t t = 0; t < T; ++t) {
+    const double s = planned[std::min(t, n - 1)];
+    const double shift = (s - plan_mean) * synth::kViolinBowPx - (a[t] - model_mean);
+    for (int point : arm) {
+      out[t * 100 + 2 * point] += static_cast<float>(shift * bow.x);
+      out[t * 100 + 2 * point + 1] += static_cast<float>(shift * bow.y);
+    }
+  }
+  return out;
+}
+
 std::vector<int> direction_changes(const std::vector<double>& pos, double deadband) {
   std::vector<int> out;
   int dir = 0;

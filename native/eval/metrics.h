@@ -78,6 +78,16 @@ std::vector<double> along(const float* k, int64_t T, int point, Axis axis);
 // everything but which way the bow travels: the violin report's reference row.
 std::vector<float> without_bow_direction(const float* truth, int64_t T);
 
+// The prediction as the bake bows it: a2b bake moves the right hand along the
+// bow by the bow it plans from the sound (motion/bowing.h), not by the model's
+// right wrist. Here the prediction's right wrist and right hand have their
+// displacement along the bow replaced by the planned bow's, (s − mean s) ·
+// synth::kViolinBowPx toward the tip; `planned` is s per step (0 frog … 1 tip).
+// The bow's image direction is the synthetic violinist's on the middle strings
+// (toward the tip: left and down, 25.5° below the horizontal), a geometry of
+// the performer, not of the truth.
+std::vector<float> with_planned_bow(const float* prediction, int64_t T, const std::vector<float>& planned);
+
 // Frames (24 fps: every fourth step) at which the movement along the series
 // reverses: the velocity, the difference of successive frames, changes sign,
 // a new direction counting once its speed exceeds `deadband` px per frame.

@@ -124,6 +124,8 @@ struct Piece {
   double model = 0, mean_pose = 0, own_mean = 0, other = 0;
   // Violin: the truth without the bow's direction (metrics.h), its error and right-wrist planar r.
   double blind = 0, blind_right = 0;
+  // Violin, semitone features: the prediction with the bake's planned bow (metrics.h), its error and right-wrist r.
+  double bowed = 0, bowed_right = 0;
   double part_model[kNumParts] = {0}, part_own[kNumParts] = {0};
   Tracking right, left;
   double jerk = 0;
@@ -157,7 +159,8 @@ namespace {
 
 void finish(Piece& p) {
   const double w = double(p.steps);
-  for (double* v : {&p.model, &p.mean_pose, &p.own_mean, &p.other, &p.blind, &p.blind_right, &p.jerk, &p.fingerboard,
+  for (double* v : {&p.model, &p.mean_pose, &p.own_mean, &p.other, &p.blind, &p.blind_right, &p.bowed, &p.bowed_right,
+                    &p.jerk, &p.fingerboard,
                     &p.right.x, &p.right.y, &p.right.mean, &p.right.planar,
                     &p.left.x, &p.left.y, &p.left.mean, &p.left.planar})
     *v /= w;
@@ -219,8 +222,12 @@ void accumulate(Piece& p, const train::Sequence& q, const std::vector<float>& pr
       const int d = m.features.dim();
       const float* f = q.features.data();
       const auto strokes = motion::strokes_from_sound(f + d - 2, f + d - 1, T, d, kStepRate);
-      const F1 pb = planned_bow_change_f1(motion::bow_positions(strokes, T, kStepRate), g, T);
+      const std::vector<float> planned = motion::bow_positions(strokes, T, kStepRate);
+      const F1 pb = planned_bow_change_f1(planned, g, T);
       p.planned_bow.truth += pb.truth, p.planned_bow.predicted += pb.predicted, p.planned_bow.matched += pb.matched;
+      const std::vector<float> bowed = with_planned_bow(pred.data(), T, planned);
+      add_weighted(p.bowed, pixel_error(bowed.data(), g, T), w);
+      add_weighted(p.bowed_right, wrist_tracking(bowed.data(), g, T, kRightWrist).planar, w);
     }
     const std::vector<int> strings = string_per_step(notes, T);
     const StringShare s = string_share(pred.data(), g, T, strings), still = string_share(own.data(), g, T, strings);
@@ -236,6 +243,7 @@ void pool(Piece& total, const Piece& p) {
   total.steps += p.steps;
   for (auto [a, b] : {std::pair{&total.model, p.model}, {&total.mean_pose, p.mean_pose}, {&total.own_mean, p.own_mean},
                       {&total.other, p.other}, {&total.blind, p.blind}, {&total.blind_right, p.blind_right},
+                      {&total.bowed, p.bowed}, {&total.bowed_right, p.bowed_right},
                       {&total.jerk, p.jerk}, {&total.fingerboard, p.fingerboard},
                       {&total.right.x, p.right.x}, {&total.right.y, p.right.y}, {&total.right.mean, p.right.mean},
                       {&total.left.x, p.left.x}, {&total.left.y, p.left.y}, {&total.left.mean, p.left.mean},
@@ -467,9 +475,12 @@ ReportSummary write_report(const ReportOptions& o) {
   if (instrument == "violin") {
     checks.push_back({"bow-change F1 (the model's right wrist)", all.has_score ? f2(all.bow.f1) : "n/a", ">= 0.60",
                       all.has_score && all.bow.f1 >= 0.6});
-    if (all.has_score && all.planned_bow.truth)
+    if (all.has_score && all.planned_bow.truth) {
       checks.push_back({"bow-change F1 (the bake's bow, planned from the sound)", f2(all.planned_bow.f1), ">= 0.60",
                         all.planned_bow.f1 >= 0.6});
+      checks.push_back({"right wrist correlation (bowed as the bake bows it)", f2(all.bowed_right), ">= 0.70",
+                        all.bowed_right >= 0.7});
+    }
   } else
     checks.push_back({"onsets within one key width", all.has_score ? pct(all.keys.within_one) : "n/a", ">= 50 %",
                       all.has_score && all.keys.within_one >= 0.5});
@@ -521,6 +532,10 @@ ReportSummary write_report(const ReportOptions& o) {
     md += "| reference: the truth without the bow's direction | " + f2(all.blind) + " | " + f2(all.blind / all.stronger()) +
           " | " + f2(all.blind / all.mean_pose) + " | " + f2(all.blind / all.other) +
           " | the truth, the right hand's travel along the bow held at its mean | |\n";
+  if (instrument == "violin" && all.has_score && all.planned_bow.truth)
+    md += "| final, bowed as the bake bows it | " + f2(all.bowed) + " | " + f2(all.bowed / all.stronger()) + " | " +
+          f2(all.bowed / all.mean_pose) + " | " + f2(all.bowed / all.other) +
+          " | the final model, its right hand's travel along the bow the bow planned from the sound | |\n";
   md += "\n";
   if (instrument == "violin")
     md += "The reference is the truth with one thing taken out: which way the bow travels. Its right hand's travel "
@@ -528,6 +543,13 @@ ReportSummary write_report(const ReportOptions& o) {
           "every other point is the truth's. A down-bow and an up-bow sound alike, so no model that hears only the "
           "sound does much better than this: its error is " + f2(all.blind / all.stronger()) + "x the stronger baseline and its right "
           "wrist's planar correlation " + f2(all.blind_right) + " (docs/metrics.md).\n\n";
+  if (instrument == "violin" && all.has_score && all.planned_bow.truth)
+    md += "A bake does not draw the bow where the model's right wrist goes: it plans the bows from the recording's "
+          "onsets and slides the bow through the right hand by that plan (docs/metrics.md, \"bowed as the bake bows it\"). "
+          "Its bow changes fall nearer the truth's (F1 " + f2(all.planned_bow.f1) + " against the model's " +
+          f2(all.bow.f1) + "), but which way each bow goes is the plan's guess, so the right arm as the bake moves it "
+          "is " + f2(all.bowed) + " px from the truth with a right-wrist correlation of " + f2(all.bowed_right) +
+          ", against the model's " + f2(all.model) + " px and " + f2(all.right.planar) + ".\n\n";
 
   md += "## Per piece (final model)\n\n| piece | minutes | model, px | training mean pose, px | own mean pose, px | other piece, px | "
         "x stronger baseline | right wrist r | left wrist r | jerk ratio | ";

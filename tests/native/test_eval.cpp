@@ -193,6 +193,43 @@ TEST(EvalMetrics, WithoutBowDirectionKeepsAllButTheBowsTravel) {
               std::sqrt(across_var / (across_var + along_var)), 1e-3);
 }
 
+TEST(EvalMetrics, WithPlannedBowMovesTheRightHandByThePlan) {
+  // A prediction whose right wrist wanders along the bow and across it, and a
+  // plan of bows from s = 0.2 to 0.8 and back: the result's right wrist travels
+  // along the bow by the plan's (s − mean s) · 475 px toward the tip (left and
+  // down, 25.5° below the horizontal), keeps the prediction's movement across
+  // the bow, and carries its hand; every other point stays the prediction's.
+  const int64_t T = 960;
+  const double angle = 25.5 * M_PI / 180, ux = -std::cos(angle), uy = std::sin(angle);
+  Keypoints pred(size_t(T) * 100, 0.f);
+  std::vector<float> planned(T);
+  for (int64_t t = 0; t < T; ++t) {
+    planned[t] = static_cast<float>(0.2 + 0.6 * triangle(t, 48));
+    const double wander = 40 * std::sin(t / 30.0), across = 25 * std::cos(t / 70.0);
+    for (int i = 0; i < 50; ++i) set(pred, t, i, 900 + 3 * i + 20 * std::sin(t / 50.0 + i), 500 + 2 * i);
+    for (int i : {kRightWrist, kRightHandBase, kRightHandBase + 20})
+      set(pred, t, i, 700 + 5 * i + wander * ux - across * uy, 600 + wander * uy + across * ux);
+  }
+  const Keypoints bowed = with_planned_bow(pred.data(), T, planned);
+  const std::vector<double> a_bowed = along(bowed.data(), T, kRightWrist, {ux, uy});
+  const std::vector<double> a_pred = along(pred.data(), T, kRightWrist, {ux, uy});
+  const std::vector<double> c_bowed = along(bowed.data(), T, kRightWrist, {-uy, ux});
+  const std::vector<double> c_pred = along(pred.data(), T, kRightWrist, {-uy, ux});
+  const double mean_pred = std::accumulate(a_pred.begin(), a_pred.end(), 0.0) / T;
+  const double mean_plan = std::accumulate(planned.begin(), planned.end(), 0.0) / T;
+  for (int64_t t = 0; t < T; t += 5) {
+    EXPECT_NEAR(a_bowed[t], mean_pred + (planned[t] - mean_plan) * 475, 1e-2);
+    EXPECT_NEAR(c_bowed[t], c_pred[t], 1e-2);
+    for (int c = 0; c < 2; ++c) {  // the hand keeps its place on the wrist
+      const size_t wrist = t * 100 + 2 * kRightWrist + c, tip = t * 100 + 2 * (kRightHandBase + 20) + c;
+      EXPECT_NEAR(bowed[tip] - bowed[wrist], pred[tip] - pred[wrist], 1e-3);
+    }
+    for (int i : {0, 3, kLeftWrist, kLeftHandBase + 5})
+      EXPECT_EQ(bowed[t * 100 + 2 * i], pred[t * 100 + 2 * i]);
+  }
+  EXPECT_EQ(with_planned_bow(pred.data(), T, {}), pred);  // no plan: the prediction
+}
+
 TEST(EvalMetrics, JerkRatio) {
   Violin v;
   EXPECT_NEAR(jerk_ratio(v.k.data(), v.k.data(), v.T), 1, 1e-12);

@@ -41,6 +41,8 @@ NOISE = 4         # components active at every step: the room's noise, a soundfo
 LEARN_EVERY = 3   # learning uses every third step (the window spans 9)
 EPS = 1e-9
 ABSOLUTE, RELATIVE = 256.0, 0.4  # chosen on the training takes (session 17): the best F1 of key-steps there
+# Keys never heard (MIDI): native/features/heard_notes.h, HearingOptions::ignored_keys (session 19).
+IGNORED_KEYS = (21, 22, 23, 24, 25, 27, 28, 30, 103, 107, 108)
 
 
 def magnitude(features):

@@ -36,9 +36,11 @@ def audio_info(path: str) -> dict:
 
 
 def hear_notes(semitone: npt.ArrayLike, templates: npt.ArrayLike, lowest_midi: int = 21, iterations: int = 7,
-               analysis_every: int = 2) -> tuple:
+               analysis_every: int = 2,
+               ignored_keys: list[int] = [21, 22, 23, 24, 25, 27, 28, 30, 103, 107, 108]) -> tuple:
     """(activations [T, components], [(start, end, pitch, hand)], the by-hand roll [T, 90]): the piano
-    notes the semitone rows hold, by the key templates (features/heard_notes.h)."""
+    notes the semitone rows hold, by the key templates (features/heard_notes.h); the notes of
+    ignored_keys (MIDI) are not heard."""
 
 
 def load_rig(path: str) -> dict:

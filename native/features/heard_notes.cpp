@@ -121,6 +121,9 @@ void HearingOptions::check() const {
   need(iterations >= 1 && iterations <= 10000, "iterations must lie in 1..10000");
   need(analysis_every >= 1 && analysis_every <= 8, "analysis_every must lie in 1..8");
   need(min_steps >= 1, "min_steps must be at least 1");
+  for (size_t i = 0; i < ignored_keys.size(); ++i)
+    need(ignored_keys[i] >= 0 && ignored_keys[i] <= 127 && (i == 0 || ignored_keys[i] > ignored_keys[i - 1]),
+         "ignored_keys must be MIDI numbers 0..127 in increasing order");
   need(context_seconds > 0 && std::isfinite(context_seconds), "context_seconds must be positive");
   need(tail >= 0 && tail < 0.5, "tail must lie in [0, 0.5)");
   need(min_span >= 0, "min_span must be at least 0");
@@ -138,6 +141,7 @@ std::string HearingOptions::to_json() const {
   j["iterations"] = iterations;
   j["analysis_every"] = analysis_every;
   j["min_steps"] = min_steps;
+  if (!ignored_keys.empty()) j["ignored_keys"] = ignored_keys;
   j["held_by"] = "3 of 5 steps";
   j["hands"] = "in context";
   j["context_seconds"] = context_seconds;
@@ -160,6 +164,7 @@ HearingOptions HearingOptions::from_json(const std::string& text, const std::str
     o.iterations = j.at("iterations").get<int>();
     o.analysis_every = j.at("analysis_every").get<int>();
     o.min_steps = j.at("min_steps").get<int>();
+    o.ignored_keys = j.contains("ignored_keys") ? j.at("ignored_keys").get<std::vector<int>>() : std::vector<int>{};
     o.context_seconds = j.at("context_seconds").get<double>();
     o.tail = j.at("tail").get<double>();
     o.min_span = j.at("min_span").get<int>();
@@ -261,7 +266,8 @@ std::vector<HeardNote> notes_from_activations(const std::vector<float>& activati
       const bool now = t < T && votes[k] >= 3;
       if (now && run[k] < 0) run[k] = t;
       if (!now && run[k] >= 0) {
-        if (t - run[k] >= options.min_steps) notes.push_back({run[k], t, lowest_midi + k, 0});
+        const bool ignored = std::binary_search(options.ignored_keys.begin(), options.ignored_keys.end(), lowest_midi + k);
+        if (t - run[k] >= options.min_steps && !ignored) notes.push_back({run[k], t, lowest_midi + k, 0});
         run[k] = -1;
       }
     }

@@ -18,7 +18,8 @@
 //   around the step: the mean over the steps t − noise_steps .. t + noise_steps of
 //   n_s = Σ_{c ≥ 88} (Wᵀ1)_c h_s[c] / Σ_c (Wᵀ1)_c h_s[c] (white or brown noise as loud as music
 //   would otherwise be heard as notes, dozens a second in white noise);
-//   held where heard in 3 of the 5 steps t − 2 .. t + 2; a run of min_steps or more is a note.
+//   held where heard in 3 of the 5 steps t − 2 .. t + 2; a run of min_steps or more is a note,
+//   unless its key is one of ignored_keys.
 //
 // Hands (hands_in_context): for each note, the notes sounding within ±context
 // seconds of its onset, weighted by how long they sound there, split at the
@@ -54,6 +55,12 @@ struct HearingOptions {
   // bake's 500x needs it, with the iterations above.
   int analysis_every = 2;
   int min_steps = 4;
+  // Keys (MIDI) never heard: those whose heard notes on 40 training sequences are under a quarter
+  // true, among keys heard there 5 times or more (session 19, the shipped key templates): A0–C#1,
+  // D#1, E1, F#1 at the bottom (1 of 87 true for A0), G7, B7 and C8 at the top. They are what the
+  // room's rumble and the partials' leak become; real music is seldom there. Sorted. A record
+  // without the field (a pair of session 18) hears every key.
+  std::vector<int> ignored_keys = {21, 22, 23, 24, 25, 27, 28, 30, 103, 107, 108};
   double context_seconds = 1.0, tail = 0.05;
   int min_span = 10;
   double step_rate = 96;

@@ -9,6 +9,8 @@
 #include "features/mfcc.h"
 #include "python/bindings.h"
 
+#include <pybind11/stl.h>
+
 namespace a2b::python {
 namespace {
 
@@ -66,7 +68,8 @@ py::dict audio_info(const std::string& path) {
 
 // The piano's heard notes (features/heard_notes.h) of semitone rows [T, >= bands] with templates
 // [bands, components]: (activations [T, components], notes [(start, end, pitch, hand)], the by-hand roll).
-py::tuple hear_notes(FloatArray semitone, FloatArray templates, int lowest_midi, int iterations, int analysis_every) {
+py::tuple hear_notes(FloatArray semitone, FloatArray templates, int lowest_midi, int iterations, int analysis_every,
+                     std::vector<int> ignored_keys) {
   if (semitone.ndim() != 2 || templates.ndim() != 2)
     throw InvalidInput("hear_notes: semitone and templates must be 2-D arrays");
   features::KeyTemplates w;
@@ -77,6 +80,7 @@ py::tuple hear_notes(FloatArray semitone, FloatArray templates, int lowest_midi,
   features::HearingOptions options;
   options.iterations = iterations;
   options.analysis_every = analysis_every;
+  options.ignored_keys = std::move(ignored_keys);
   options.check();
   const int64_t T = semitone.shape(0);
   std::vector<float> activations, roll;
@@ -111,6 +115,7 @@ void bind_audio(py::module_& m) {
   m.def("hear_notes", &hear_notes, py::arg("semitone"), py::arg("templates"), py::arg("lowest_midi") = 21,
         py::arg("iterations") = features::HearingOptions{}.iterations,
         py::arg("analysis_every") = features::HearingOptions{}.analysis_every,
+        py::arg("ignored_keys") = features::HearingOptions{}.ignored_keys,
         "The piano notes the semitone rows [T, >= bands] hold, by the key templates [bands, components] "
         "(features/heard_notes.h): (activations [T, components], [(start step, end step, pitch, hand 0 "
         "right / 1 left)], the by-hand roll [T, bands + 2]). Raises InvalidInput.");

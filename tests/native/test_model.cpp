@@ -255,6 +255,24 @@ TEST(Model, PairIsTheMeanOfItsMembersAndSurvivesItsFile) {
   EXPECT_EQ(load_model(path).metadata.count("hearing"), 0u);
 }
 
+// The hearing record of a pair: today's names the keys it ignores and reads back the same; a
+// session 18 record, which has no such field, hears every key; a record out of order is refused.
+TEST(Model, HearingRecordKeepsItsIgnoredKeys) {
+  const features::HearingOptions today;
+  ASSERT_FALSE(today.ignored_keys.empty());
+  EXPECT_EQ(features::HearingOptions::from_json(today.to_json(), "here").ignored_keys, today.ignored_keys);
+  features::HearingOptions all_keys = today;
+  all_keys.ignored_keys.clear();
+  const std::string session18 = all_keys.to_json();
+  EXPECT_EQ(session18.find("ignored_keys"), std::string::npos);
+  const features::HearingOptions back = features::HearingOptions::from_json(session18, "here");
+  EXPECT_TRUE(back.ignored_keys.empty());
+  EXPECT_EQ(back.to_json(), session18);
+  std::string unsorted = today.to_json();
+  unsorted.replace(unsorted.find("[21,22"), 6, "[22,21");
+  EXPECT_THROW(features::HearingOptions::from_json(unsorted, "here"), InvalidInput);
+}
+
 TEST(Model, PairRefusesMembersInTheWrongPlaceAndBadTemplates) {
   const Model mfcc = small_model(28, 3, features::named("mfcc28", "piano"));
   const Model notes = small_model(90, 4, features::named("notes-by-hand", "piano"));

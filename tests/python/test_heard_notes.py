@@ -41,7 +41,8 @@ def test_the_core_hears_what_its_oracle_hears(a2b_module, phrase):
     # float32 against float64: each activation within 1e-3 of its own size plus 1e-4 of the largest
     assert np.all(np.abs(activations - reference) <= 1e-3 * np.abs(reference) + 1e-4 * reference.max())
 
-    heard = probe.hands_in_context(probe.key_runs(nmf.heard_keys(reference, W)))
+    runs = probe.key_runs(nmf.heard_keys(reference, W))
+    heard = probe.hands_in_context([n for n in runs if n[2] not in nmf.IGNORED_KEYS])
     assert len(heard) >= 10 and {h for *_, h in heard} == {0, 1}, "the phrase should be heard in both hands"
     assert sorted((a / probe.RATE, b / probe.RATE, p, 76, h) for a, b, p, h in notes) == sorted(heard)
     assert np.array_equal(roll, probe.piano_roll(heard, len(features), by_hand=True))
@@ -84,6 +85,20 @@ def test_a_silent_key_comes_in_and_stray_notes_do_not_move_the_hands(a2b_module)
     assert all(abs(by_pitch[p][0] - 40) <= 2 for p in (36, 43, 48, 84))  # warm-started, yet on time
     assert [by_pitch[p][2] for p in (36, 43, 48)] == [1, 1, 1] and by_pitch[84][2] == 0 and by_pitch[100][2] == 0
     assert roll.shape == (120, 90) and roll[50, 88 // 2 + (36 - 21) // 2] > 0 and roll[50, (84 - 21) // 2] > 0
+
+
+def test_the_keys_the_hearing_ignores_are_not_heard(a2b_module):
+    # Key templates as above; A0 (21) and C8 (108), keys the hearing ignores by default, sound beside
+    # C4 (60): heard only when no key is ignored. A list out of order is refused.
+    W = np.eye(88, dtype=np.float32) + 1e-3
+    magnitude = np.full((100, 88), 1.0)
+    for pitch in (21, 60, 108):
+        magnitude[20:80, pitch - 21] = 1000.0
+    features = np.log1p(magnitude ** 2).astype(np.float32)
+    assert {p for _, _, p, _ in a2b_module.hear_notes(features, W)[1]} == {60}
+    assert {p for _, _, p, _ in a2b_module.hear_notes(features, W, ignored_keys=[])[1]} == {21, 60, 108}
+    with pytest.raises(a2b_module.InvalidInput, match="ignored_keys must be MIDI numbers 0..127 in increasing order"):
+        a2b_module.hear_notes(features, W, ignored_keys=[60, 21])
 
 
 def test_bad_templates_are_refused_in_one_sentence(a2b_module):

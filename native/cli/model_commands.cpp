@@ -1,5 +1,7 @@
 // a2b predict, a2b model info and a2b model pair: the model stage from the shell.
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -104,14 +106,41 @@ void print_network(const char* label, const Model& m) {
   std::printf("%-17s %d steps (%.1f ms at 96 Hz)\n", "delay", m.delay_steps, m.delay_steps * 1000.0 / 96);
 }
 
+// --ignore-keys: "none", or MIDI numbers separated by commas (any order), as the hearing's
+// ignored_keys; absent, the hearing's own (chosen with the shipped templates).
+std::vector<int> ignored_keys_option(const Args& args) {
+  if (!args.has("--ignore-keys")) return features::HearingOptions{}.ignored_keys;
+  const std::string text = args.get("--ignore-keys");
+  std::vector<int> keys;
+  if (text != "none") {
+    size_t start = 0;
+    while (start <= text.size()) {
+      const size_t comma = std::min(text.find(',', start), text.size());
+      const std::string item = text.substr(start, comma - start);
+      char* end = nullptr;
+      const long key = std::strtol(item.c_str(), &end, 10);
+      if (item.empty() || *end != '\0' || key < 0 || key > 127)
+        throw InvalidInput("--ignore-keys " + text + ": expected 'none' or MIDI numbers 0..127 separated by commas");
+      keys.push_back(int(key));
+      start = comma + 1;
+    }
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  return keys;
+}
+
 // a2b model pair MFCC NOTES --key-templates W.npy -o OUT: the two networks of a pair in one file.
 int run_pair(const std::vector<std::string>& argv) {
-  Args args(argv, {}, {"--key-templates", "-o", "--output"});
+  Args args(argv, {}, {"--key-templates", "-o", "--output", "--ignore-keys"});
   const auto& p = args.positional();
   const std::string templates_path = args.get("--key-templates"), out = args.get("-o", args.get("--output"));
   if (p.size() != 2 || templates_path.empty() || out.empty())
-    throw InvalidInput("usage: a2b model pair MFCC.safetensors NOTES.safetensors --key-templates W.npy -o PAIR.safetensors");
+    throw InvalidInput("usage: a2b model pair MFCC.safetensors NOTES.safetensors --key-templates W.npy -o PAIR.safetensors "
+                       "[--ignore-keys none|K,K,...]");
   check_extension("-o", out, {".safetensors"});
+  features::HearingOptions hearing;
+  hearing.ignored_keys = ignored_keys_option(args);
   check_outputs({p[0], p[1], templates_path}, {{"-o", out, Output::kFile}});
   const Model mfcc = load_model(p[0]), notes = load_model(p[1]);
   const NpyArray w = read_npy(templates_path);
@@ -120,7 +149,7 @@ int run_pair(const std::vector<std::string>& argv) {
   templates.bands = int(w.shape[0]), templates.components = int(w.shape[1]), templates.w = w.data;
   Model pair;
   try {
-    pair = make_pair(mfcc, notes, templates);
+    pair = make_pair(mfcc, notes, templates, hearing);
   } catch (const InvalidInput& e) {
     const std::string what = e.what();
     throw InvalidInput(what.rfind("key templates", 0) == 0 ? templates_path + ": " + what : what);
@@ -155,10 +184,13 @@ int run_model(const std::vector<std::string>& argv) {
 const Command predict_command{
     "predict", "AUDIO --model FILE -o OUT.npy | --format openpose -o DIR [--threads N]",
     "keypoints [T, 50, 2] at 96 Hz in pixels (1920x1080), or one OpenPose JSON per 24 fps frame", &run_predict};
-const Command model_command{"model", "info FILE | pair MFCC.safetensors NOTES.safetensors --key-templates W.npy -o PAIR.safetensors",
+const Command model_command{"model",
+                            "info FILE | pair MFCC.safetensors NOTES.safetensors --key-templates W.npy -o PAIR.safetensors "
+                            "[--ignore-keys none|K,K,...]",
                             "the network size and metadata of a model file; or a piano pair: the mean of an MFCC-28 "
                             "model and a notes-by-hand model that hears notes through key templates "
-                            "(scripts/nmf_probe.py learn)",
+                            "(scripts/nmf_probe.py learn), deaf to the keys --ignore-keys names (MIDI; default: "
+                            "the 11 the shipped templates mostly mishear, features/heard_notes.h)",
                             &run_model};
 
 }  // namespace

@@ -153,6 +153,29 @@ def test_a_pair_bakes_and_predicts_the_mean_of_its_networks(cli, a2b_module, pai
     assert (tmp / "pair.glb").stat().st_size > 1000
 
 
+def test_a_pair_hears_with_the_keys_it_is_told_to_ignore(cli, pair_parts):
+    # By default the hearing's own list (features/heard_notes.h); --ignore-keys sets another, in any
+    # order, or none; a bad list is refused in one sentence naming the option, and nothing is written.
+    tmp, _, mfcc = pair_parts
+    parts = (mfcc, tmp / "notes.safetensors", "--key-templates", tmp / "templates.npy")
+
+    def hearing(out):
+        line = next(l for l in cli("model", "info", out).stdout.splitlines() if l.startswith("hearing"))
+        return json.loads(line.split(None, 1)[1]).get("ignored_keys", [])
+
+    for flags, keys in (((), [21, 22, 23, 24, 25, 27, 28, 30, 103, 107, 108]),
+                        (("--ignore-keys", "108,21,21"), [21, 108]), (("--ignore-keys", "none"), [])):
+        out = tmp / "keys.safetensors"
+        r = cli("model", "pair", *parts, *flags, "-o", out)
+        assert r.returncode == 0, r.stderr
+        assert hearing(out) == keys
+        out.unlink()
+    for bad in ("200", "21,,22", "C8", ""):
+        r = cli("model", "pair", *parts, "--ignore-keys", bad, "-o", tmp / "bad.safetensors")
+        assert r.returncode == 1 and "--ignore-keys" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+        assert not (tmp / "bad.safetensors").exists()
+
+
 def test_a_pair_of_the_wrong_parts_is_refused_and_writes_nothing(cli, pair_parts):
     tmp, _, mfcc = pair_parts
     out = tmp / "wrong.safetensors"

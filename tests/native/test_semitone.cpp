@@ -225,6 +225,17 @@ TEST(FeatureSet, BothSetsSideBySide) {
     for (size_t j = 0; j < 28; ++j) ASSERT_EQ(b[t * d + j], m[t * 28 + j]);
     for (size_t j = 0; j < ds; ++j) ASSERT_EQ(b[t * d + 28 + j], s[t * ds + j]);
   }
+  // The same on two threads, each part split over them (a signal long enough that both split: the
+  // semitone set's 576 analysed frames of 12 s, two threads from 512).
+  const std::vector<float> y = noisy_chord(12.0, 8);
+  const int64_t n = int64_t(y.size());
+  const std::vector<float> m2 = Mfcc().compute(y.data(), n, 2), s2 = features::compute(semi, y.data(), n, 2),
+                           b2 = features::compute(both, y.data(), n, 2);
+  ASSERT_EQ(b2.size(), m2.size() / 28 * d);
+  for (size_t t = 0; t < m2.size() / 28; ++t) {
+    for (size_t j = 0; j < 28; ++j) ASSERT_EQ(b2[t * d + j], m2[t * 28 + j]);
+    for (size_t j = 0; j < ds; ++j) ASSERT_EQ(b2[t * d + 28 + j], s2[t * ds + j]);
+  }
   const features::FeatureSpec read = features::from_json(both.to_json(), "t");
   EXPECT_EQ(read.name(), "mfcc28+semitone");
   EXPECT_EQ(read.semitone.lowest_midi, semi.semitone.lowest_midi);

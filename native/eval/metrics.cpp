@@ -184,7 +184,7 @@ std::vector<float> without_bow_direction(const float* g, int64_t T) {
 std::vector<float> with_planned_bow(const float* k, int64_t T, const std::vector<float>& planned) {
   std::vector<float> out(k, k + T * 100);
   if (T == 0 || planned.empty()) return out;
-  const double angle = 25.5 * M_PI / 180;  // performer.cpp: (12 + 9 · string)° at string 1.5
+  const double angle = synth::violin_bow_image_angle(1.5);  // the middle strings: 25.5°
   const Axis bow{-std::cos(angle), std::sin(angle)};
   const std::vector<double> a = along(k, T, kRightWrist, bow);
   const int64_t n = std::min<int64_t>(T, planned.size());

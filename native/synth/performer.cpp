@@ -486,7 +486,7 @@ Person violinist_frame(const std::vector<Stroke>& st, double t, double phase, do
   }
   // At rest the bow is off the string, held at its middle above the D and A strings.
   s += (0.5 - s) * rest, string += (1.5 - string) * rest, lift = std::max(lift, rest);
-  const double angle = (12 + 9 * string) * M_PI / 180;  // the rig's bow on each string seen from the front (ik/violin.h)
+  const double angle = violin_bow_image_angle(string);  // (ik/violin.h)
   const V w = rot(V{-std::cos(angle), std::sin(angle)}, theta);
   // The bow plays between the bridge and the fingerboard, nearer the bridge when loud.
   const V contact = bridge + (6 + 14 * (1 - loud)) * axis;

@@ -35,6 +35,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -46,6 +47,9 @@ constexpr int kBody25 = 25, kHandPoints = 21;
 // The violinist's bow in the image, frog to tip: the rig's 0.73 m bow held
 // perpendicular to the strings (ik/violin.h) seen from the front.
 constexpr double kViolinBowPx = 475;
+// The bow's angle below the horizontal in the image (radians, before the camera's roll) when it
+// plays on `string` (0 G … 3 E, fractional between): the rig's bow on each string seen from the front.
+constexpr double violin_bow_image_angle(double string) { return (12 + 9 * string) * M_PI / 180; }
 
 struct Person {
   std::array<float, kBody25 * 3> pose{};       // BODY_25, (x, y, c) per point
